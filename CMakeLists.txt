@@ -1,0 +1,50 @@
+# softlab: soft-robot material calibration and sim-to-real validation.
+cmake_minimum_required(VERSION 3.18)
+project(softlab VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-Wall -Wextra)
+
+option(SOFTLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SOFTLAB_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+# Dependencies: Debian packages only, found with find_package.
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+
+# Bullet in double precision: Debian ships the float64 build beside the float one.
+find_package(Bullet REQUIRED CONFIG CONFIGS BulletConfig-float64.cmake)
+add_library(softlab_bullet INTERFACE)
+foreach(lib LinearMath-float64 BulletCollision-float64 BulletDynamics-float64 BulletSoftBody-float64)
+  find_library(SOFTLAB_${lib}_LIB NAMES ${lib} PATHS ${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS} REQUIRED)
+  list(PREPEND SOFTLAB_BULLET_LIBS ${SOFTLAB_${lib}_LIB})
+endforeach()
+target_link_libraries(softlab_bullet INTERFACE ${SOFTLAB_BULLET_LIBS})
+target_include_directories(softlab_bullet SYSTEM INTERFACE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
+target_compile_definitions(softlab_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
+
+add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(reports)
+add_subdirectory(cli)
+
+if(SOFTLAB_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(SOFTLAB_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

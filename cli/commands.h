@@ -1,0 +1,17 @@
+#pragma once
+// The subcommands of `softlab`. Each Add* registers a command and its flags on
+// the app and returns a function that runs it; the function returns the exit
+// code and throws softlab errors, which main() turns into one line on stderr.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace softlab {
+
+using CommandRunner = std::function<int()>;
+
+CommandRunner AddStretchCommand(CLI::App* app);
+CommandRunner AddSweepCommand(CLI::App* app);
+CommandRunner AddDemoCommand(CLI::App* app);
+
+}  // namespace softlab

@@ -1,0 +1,73 @@
+#include "stretch_flags.h"
+
+#include "softlab/core/units.h"
+
+namespace softlab {
+
+void StretchFlags::Register(CLI::App* c) {
+  c->add_option("--model", model, "fem (Bullet FEM, SI units) or pbd (position-based links)")
+      ->capture_default_str();
+  c->add_option("--specimen", specimen,
+                "sheet thickness x width x length, one unit for all (m, cm, mm)")
+      ->capture_default_str();
+  c->add_option("--load", load, "mass hanging from the bottom edge (kg, g, mg)")
+      ->capture_default_str();
+  c->add_option("--density", density, "sheet density (kg/m3, g/cm3)")->capture_default_str();
+  c->add_option("--youngs", youngs, "fem: small-strain Young's modulus (Pa, kPa, MPa)")
+      ->capture_default_str();
+  c->add_option("--poisson", poisson, "fem: Poisson ratio, in (-1, 0.5)")->capture_default_str();
+  c->add_option("--damping", damping,
+                "fem: stiffness-proportional damping time (s, ms): viscous stress = damping x "
+                "elastic stress rate")
+      ->capture_default_str();
+  c->add_option("--solver-tolerance", solver_tolerance,
+                "fem: relative residual of each step's linear solve (dimensionless)")
+      ->capture_default_str();
+  c->add_option("--solver-iterations", solver_iterations,
+                "fem: conjugate-gradient iterations per step at most")
+      ->capture_default_str();
+  c->add_option("--stiffness", stiffness, "pbd: link stiffness, dimensionless, in (0, 1]")
+      ->capture_default_str();
+  c->add_option("--damping-coefficient", damping_coefficient,
+                "pbd: velocity damping per step, dimensionless, in [0, 1]")
+      ->capture_default_str();
+  c->add_option("--iterations", iterations, "pbd: position-solver iterations per step")
+      ->capture_default_str();
+  c->add_option("--duration", duration, "simulated time (s, ms, min)")->capture_default_str();
+  c->add_option("--dt", dt, "time step (s, ms)")->capture_default_str();
+  c->add_option("--resolution", resolution,
+                "mesh cells across the width (thickness and length follow, near-cubic cells)")
+      ->capture_default_str();
+  c->add_flag("--until-settled", until_settled,
+              "stop once the length has settled (see --settle-tolerance, --settle-window)");
+  c->add_option("--settle-tolerance", settle_tolerance,
+                "settled: length within this fraction of the elongation (dimensionless)")
+      ->capture_default_str();
+  c->add_option("--settle-window", settle_window, "settled: ... for this long (s, ms)")
+      ->capture_default_str();
+}
+
+StretchOptions StretchFlags::ToOptions() const {
+  StretchOptions o;
+  o.model = ParseStretchModel(model);
+  o.specimen = ParseSpecimen(specimen, "--specimen");
+  o.load_kg = ParseQuantity(load, Dimension::kMass, "--load");
+  o.density_kg_m3 = ParseQuantity(density, Dimension::kDensity, "--density");
+  o.youngs_modulus_pa = ParseQuantity(youngs, Dimension::kPressure, "--youngs");
+  o.poisson_ratio = poisson;
+  o.damping_s = ParseQuantity(damping, Dimension::kTime, "--damping");
+  o.solver_tolerance = solver_tolerance;
+  o.solver_max_iterations = solver_iterations;
+  o.pbd_stiffness = stiffness;
+  o.pbd_damping = damping_coefficient;
+  o.pbd_iterations = iterations;
+  o.duration_s = ParseQuantity(duration, Dimension::kTime, "--duration");
+  o.dt_s = ParseQuantity(dt, Dimension::kTime, "--dt");
+  o.resolution = resolution;
+  o.stop_when_settled = until_settled;
+  o.settle_tolerance = settle_tolerance;
+  o.settle_window_s = ParseQuantity(settle_window, Dimension::kTime, "--settle-window");
+  return o;
+}
+
+}  // namespace softlab

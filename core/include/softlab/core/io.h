@@ -1,0 +1,38 @@
+#pragma once
+// File output that never leaves a partial file: content goes to a temporary file
+// beside the target, is flushed, then renamed over it. Used by every writer in
+// the project (CSV, JSON, PNG). Also the small CSV/number formatting helpers
+// that keep written files identical across runs.
+
+#include <string>
+#include <vector>
+
+namespace softlab {
+
+/// Writes `content` to `path` atomically (temporary file in the same folder,
+/// then rename). Throws InputError "cannot write 'path': reason" on failure;
+/// the target is then untouched and no temporary file is left.
+void WriteFileAtomic(const std::string& path, const std::string& content);
+
+/// Checks, before long work starts, that `path` can be created: its folder
+/// exists and is writable. Throws InputError like WriteFileAtomic.
+void CheckWritable(const std::string& path);
+
+/// Creates a folder and its parents (like mkdir -p); throws InputError on failure.
+void MakeDirectories(const std::string& path);
+
+/// Joins folder and file name with one '/'.
+std::string JoinPath(const std::string& folder, const std::string& name);
+
+/// Shortest text that reads back to the same double ("%.17g" trimmed): the
+/// format of every number softlab writes, so files are byte-identical per run.
+std::string FormatNumber(double value);
+
+/// One CSV table: a header and rows of cells, joined with ',' and '\n'.
+struct CsvTable {
+  std::vector<std::string> header;          // column names, with unit suffixes
+  std::vector<std::vector<std::string>> rows;  // #rows by #header cells
+  std::string ToString() const;
+};
+
+}  // namespace softlab

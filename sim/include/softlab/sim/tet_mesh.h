@@ -1,0 +1,38 @@
+#pragma once
+// Tetrahedral meshes as plain arrays (libigl convention) and the structured box
+// mesher used by the stretch test. Meshes of CAD models come from meshing/; this
+// header only needs Eigen.
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace softlab {
+
+/// A tetrahedral mesh. Tets are positively oriented (det[v1-v0, v2-v0, v3-v0] > 0).
+struct TetMesh {
+  Eigen::MatrixX3d V;  // #V by 3 node positions (m)
+  Eigen::MatrixX4i T;  // #T by 4 node indices into V
+};
+
+/// Cells of a box mesh along each axis.
+struct BoxCells {
+  int x{4};  // across the width
+  int y{1};  // through the thickness
+  int z{16};  // along the length
+};
+
+/// Box of size width (x) by thickness (y) by length (z), occupying
+/// x in [-w/2, w/2], y in [-t/2, t/2], z in [-L, 0]: the top face is z = 0.
+/// Every cell is split into six tets around its main diagonal (Kuhn split),
+/// which is conforming across cells. Node (i, j, k) has index
+/// i + (cells.x + 1) * (j + (cells.y + 1) * k). Throws InputError on non-positive
+/// sizes or cell counts.
+TetMesh MakeBoxTetMesh(double width_m, double thickness_m, double length_m, const BoxCells& cells);
+
+/// Signed volume of tet t (m^3), positive for a well-oriented tet.
+double TetVolume(const TetMesh& mesh, int t);
+
+/// The unique undirected edges of the tets, each as (a, b) with a < b, sorted.
+std::vector<std::pair<int, int>> TetEdges(const Eigen::MatrixX4i& T);
+
+}  // namespace softlab

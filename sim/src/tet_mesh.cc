@@ -1,0 +1,83 @@
+#include "softlab/sim/tet_mesh.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <string>
+
+#include "softlab/core/error.h"
+
+namespace softlab {
+
+TetMesh MakeBoxTetMesh(double width_m, double thickness_m, double length_m, const BoxCells& cells) {
+  if (!(width_m > 0 && thickness_m > 0 && length_m > 0)) {
+    throw InputError("box mesh: sizes must be positive (got width " + std::to_string(width_m) +
+                     " m, thickness " + std::to_string(thickness_m) + " m, length " +
+                     std::to_string(length_m) + " m)");
+  }
+  if (cells.x < 1 || cells.y < 1 || cells.z < 1) {
+    throw InputError("box mesh: cell counts must be at least 1 (got " + std::to_string(cells.x) +
+                     " x " + std::to_string(cells.y) + " x " + std::to_string(cells.z) + ")");
+  }
+  const int nx = cells.x + 1, ny = cells.y + 1, nz = cells.z + 1;
+  auto index = [&](int i, int j, int k) { return i + nx * (j + ny * k); };
+
+  TetMesh mesh;
+  mesh.V.resize(nx * ny * nz, 3);
+  for (int k = 0; k < nz; ++k) {
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        mesh.V.row(index(i, j, k)) << -0.5 * width_m + width_m * i / cells.x,
+            -0.5 * thickness_m + thickness_m * j / cells.y, -length_m * k / cells.z;
+      }
+    }
+  }
+
+  // Kuhn split: each of the 3! axis orders gives a path 0 -> e_a -> e_a + e_b -> 7
+  // through the cell's corners (corner bit 0 = +x, bit 1 = +y, bit 2 = +z).
+  static const int kOrders[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                    {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  mesh.T.resize(6 * cells.x * cells.y * cells.z, 4);
+  int t = 0;
+  for (int k = 0; k < cells.z; ++k) {
+    for (int j = 0; j < cells.y; ++j) {
+      for (int i = 0; i < cells.x; ++i) {
+        auto corner = [&](int bits) {
+          return index(i + (bits & 1), j + ((bits >> 1) & 1), k + ((bits >> 2) & 1));
+        };
+        for (const auto& order : kOrders) {
+          const int b1 = 1 << order[0];
+          const int b2 = b1 | (1 << order[1]);
+          mesh.T.row(t) << corner(0), corner(b1), corner(b2), corner(7);
+          if (TetVolume(mesh, t) < 0) std::swap(mesh.T(t, 2), mesh.T(t, 3));
+          ++t;
+        }
+      }
+    }
+  }
+  return mesh;
+}
+
+double TetVolume(const TetMesh& mesh, int t) {
+  const Eigen::Vector3d a = mesh.V.row(mesh.T(t, 0));
+  Eigen::Matrix3d edges;
+  for (int c = 0; c < 3; ++c) edges.col(c) = mesh.V.row(mesh.T(t, c + 1)).transpose() - a;
+  return edges.determinant() / 6.0;
+}
+
+std::vector<std::pair<int, int>> TetEdges(const Eigen::MatrixX4i& T) {
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(6 * T.rows());
+  for (int t = 0; t < T.rows(); ++t) {
+    for (int a = 0; a < 4; ++a) {
+      for (int b = a + 1; b < 4; ++b) {
+        edges.emplace_back(std::min(T(t, a), T(t, b)), std::max(T(t, a), T(t, b)));
+      }
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  return edges;
+}
+
+}  // namespace softlab
