@@ -12,8 +12,9 @@ int ResolveThreadCount(int requested);
 
 /// Calls body(i) for i in [0, count) on up to `threads` threads (0 = all cores).
 /// Items are taken from a shared counter, so long and short items balance.
-/// If any body throws, the remaining items are skipped and the exception of
-/// the lowest failing index is rethrown after all threads have joined.
+/// If a body throws, items not yet started are skipped and, after all threads
+/// have joined, the exception of the lowest failing index among those that ran
+/// is rethrown. Callers that need every item to run catch inside the body.
 void ParallelFor(int count, int threads, const std::function<void(int)>& body);
 
 }  // namespace softlab

@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+# softlab_test(<name> <source> <libraries...>): one test executable, its tests discovered.
+function(softlab_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "SOFTLAB_BIN=$<TARGET_FILE:softlab>")
+endfunction()
+
+softlab_test(core_units_test core/units_test.cc softlab::core)
+softlab_test(core_io_test core/io_test.cc softlab::core)
+softlab_test(core_parallel_test core/parallel_test.cc softlab::core)
+softlab_test(sim_tet_mesh_test sim/tet_mesh_test.cc softlab::sim)
+softlab_test(sim_elasticity_test sim/elasticity_test.cc softlab::sim)
+softlab_test(sim_stretch_options_test sim/stretch_options_test.cc softlab::sim)
+softlab_test(sim_stretch_fem_test sim/stretch_fem_test.cc softlab::sim)
+softlab_test(sim_stretch_pbd_test sim/stretch_pbd_test.cc softlab::sim)
+softlab_test(reports_plot_test reports/plot_test.cc softlab::reports opencv_core opencv_imgcodecs)
+softlab_test(reports_stretch_files_test reports/stretch_files_test.cc softlab::reports nlohmann_json::nlohmann_json)
+softlab_test(cli_test cli/cli_test.cc softlab::core)
+add_dependencies(cli_test softlab)
