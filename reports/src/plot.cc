@@ -14,9 +14,10 @@
 namespace softlab {
 namespace {
 
-// A colour-blind-safe palette (Okabe-Ito), BGR.
-const cv::Scalar kPalette[] = {{178, 114, 0},  {0, 94, 213},   {115, 158, 0},  {167, 121, 204},
-                               {233, 180, 86}, {66, 228, 240}, {0, 159, 230},  {0, 0, 0}};
+// Okabe-Ito first, then darker shades so up to twelve series stay distinct.
+const cv::Scalar kPalette[] = {{178, 114, 0},   {0, 94, 213},   {115, 158, 0},  {167, 121, 204},
+                               {233, 180, 86},  {66, 228, 240}, {0, 159, 230},  {0, 0, 0},
+                               {120, 120, 120}, {40, 40, 160},  {100, 60, 20},  {60, 120, 60}};
 const int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 std::string TickLabel(double value, double step) {
