@@ -33,6 +33,14 @@ target_link_libraries(softlab_bullet INTERFACE ${SOFTLAB_BULLET_LIBS})
 target_include_directories(softlab_bullet SYSTEM INTERFACE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
 target_compile_definitions(softlab_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
 
+# softlab_add_module(<name> <sources...>): library softlab_<name>, alias
+# softlab::<name>, public headers in <name>/include.
+function(softlab_add_module name)
+  add_library(softlab_${name} ${ARGN})
+  add_library(softlab::${name} ALIAS softlab_${name})
+  target_include_directories(softlab_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+endfunction()
+
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(reports)

@@ -44,6 +44,15 @@ double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// figN_<model>.csv and .png in out_dir, checked writable before any run.
+FigureOutput FigurePaths(int figure, const StretchOptions& base, const std::string& out_dir) {
+  const std::string stem = JoinPath(out_dir, "fig" + std::to_string(figure) + "_" +
+                                                 StretchModelName(base.model));
+  FigureOutput output{stem + ".csv", stem + ".png"};
+  CheckWritable(output.csv_path);
+  return output;
+}
+
 }  // namespace
 
 std::vector<SpecimenSize> PaperSpecimens() {
@@ -65,9 +74,7 @@ std::vector<double> DefaultFigure7Values(StretchModel model) {
 FigureOutput WriteFigure6(const StretchOptions& base, const std::vector<double>& values,
                           int threads, const std::string& out_dir) {
   const auto start = std::chrono::steady_clock::now();
-  const std::string stem = JoinPath(out_dir, std::string("fig6_") + StretchModelName(base.model));
-  FigureOutput output{stem + ".csv", stem + ".png"};
-  CheckWritable(output.csv_path);
+  FigureOutput output = FigurePaths(6, base, out_dir);
 
   std::vector<StretchOptions> runs;
   for (double value : values) runs.push_back(WithValue(base, value));
@@ -124,9 +131,7 @@ FigureOutput WriteFigure7(const StretchOptions& base, const std::vector<Specimen
                           const std::vector<int>& resolutions, const std::vector<double>& values,
                           int threads, const std::string& out_dir) {
   const auto start = std::chrono::steady_clock::now();
-  const std::string stem = JoinPath(out_dir, std::string("fig7_") + StretchModelName(base.model));
-  FigureOutput output{stem + ".csv", stem + ".png"};
-  CheckWritable(output.csv_path);
+  FigureOutput output = FigurePaths(7, base, out_dir);
 
   std::vector<StretchOptions> runs;
   for (const SpecimenSize& specimen : specimens) {
