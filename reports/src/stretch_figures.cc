@@ -151,10 +151,11 @@ FigureOutput WriteFigure7(const StretchOptions& base, const std::vector<Specimen
   table.header = {"specimen", "resolution", "nodes", ValueColumn(base), "final_length_m",
                   "elongation_m", "settled", "settle_time_s", "analytic_elongation_m", "status"};
   Plot plot;
-  plot.title = "Figure 7: resting length, " + FormatNumber(base.load_kg * 1e3) + " g load (" +
+  plot.title = "Figure 7: sheets at rest, " + FormatNumber(base.load_kg * 1e3) + " g load (" +
                StretchModelName(base.model) + ")";
   plot.x_label = IsFem(base) ? "Young's modulus (kPa)" : "link stiffness (dimensionless)";
-  plot.y_label = "resting length (mm)";
+  // fem elongations are millimetres on 20-30 cm sheets: plot them, not lengths.
+  plot.y_label = IsFem(base) ? "elongation at rest (mm)" : "resting length (mm)";
   size_t index = 0;
   for (const SpecimenSize& specimen : specimens) {
     for (int resolution : resolutions) {
@@ -182,7 +183,7 @@ FigureOutput WriteFigure7(const StretchOptions& base, const std::vector<Specimen
              FormatNumber(s.settle_time_s),
              IsFem(run) ? FormatNumber(s.analytic_elongation_m) : "", "ok"});
         series.x.push_back(PlotValue(base, value));
-        series.y.push_back(s.final_length_m * 1e3);
+        series.y.push_back((IsFem(base) ? s.elongation_m : s.final_length_m) * 1e3);
       }
       series.label = SpecimenLabel(specimen) + ", " + std::to_string(nodes) + " nodes";
       plot.series.push_back(series);
@@ -195,8 +196,7 @@ FigureOutput WriteFigure7(const StretchOptions& base, const std::vector<Specimen
         StretchOptions options = WithValue(base, value);
         options.specimen = specimen;
         theory.x.push_back(PlotValue(base, value));
-        theory.y.push_back((specimen.length_m + LinearHangingElongation(HangingSheetOf(options))) *
-                           1e3);
+        theory.y.push_back(LinearHangingElongation(HangingSheetOf(options)) * 1e3);
       }
       plot.series.push_back(theory);
     }
