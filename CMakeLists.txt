@@ -42,6 +42,7 @@ function(softlab_add_module name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(meshing)
 add_subdirectory(sim)
 add_subdirectory(reports)
 add_subdirectory(cli)

@@ -4,8 +4,11 @@ include(GoogleTest)
 function(softlab_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "SOFTLAB_BIN=$<TARGET_FILE:softlab>")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Where the project (and ../shared/data beside it) and the built CLI are.
+  target_compile_definitions(${name} PRIVATE
+    SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SOFTLAB_BIN="$<TARGET_FILE:softlab>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 softlab_test(core_units_test core/units_test.cc softlab::core)
@@ -20,3 +23,4 @@ softlab_test(reports_plot_test reports/plot_test.cc softlab::reports opencv_core
 softlab_test(reports_stretch_files_test reports/stretch_files_test.cc softlab::reports nlohmann_json::nlohmann_json)
 softlab_test(cli_test cli/cli_test.cc softlab::core)
 add_dependencies(cli_test softlab)
+softlab_test(meshing_surface_io_test meshing/surface_io_test.cc softlab::meshing)

@@ -19,9 +19,7 @@ struct Outcome {
 };
 
 Outcome Softlab(const std::string& arguments) {
-  const char* binary = std::getenv("SOFTLAB_BIN");
-  EXPECT_NE(binary, nullptr) << "SOFTLAB_BIN is not set (run through ctest)";
-  const std::string command = std::string(binary ? binary : "softlab") + " " + arguments + " 2>&1";
+  const std::string command = std::string(SOFTLAB_BIN) + " " + arguments + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::string out;
   std::array<char, 4096> buffer;
