@@ -32,6 +32,8 @@ endforeach()
 target_link_libraries(softlab_bullet INTERFACE ${SOFTLAB_BULLET_LIBS})
 target_include_directories(softlab_bullet SYSTEM INTERFACE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
 target_compile_definitions(softlab_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
+# Bullet's headers trip -Wmaybe-uninitialized wherever their templates are instantiated.
+target_compile_options(softlab_bullet INTERFACE -Wno-maybe-uninitialized)
 
 # softlab_add_module(<name> <sources...>): library softlab_<name>, alias
 # softlab::<name>, public headers in <name>/include.

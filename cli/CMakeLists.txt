@@ -2,8 +2,9 @@ add_executable(softlab
   main.cc
   stretch_flags.cc
   list_flags.cc
+  mesh_command.cc
   stretch_command.cc
   sweep_command.cc
   demo_command.cc)
 target_compile_definitions(softlab PRIVATE SOFTLAB_VERSION="${PROJECT_VERSION}")
-target_link_libraries(softlab PRIVATE softlab::core softlab::sim softlab::reports CLI11::CLI11)
+target_link_libraries(softlab PRIVATE softlab::core softlab::meshing softlab::sim softlab::reports CLI11::CLI11)

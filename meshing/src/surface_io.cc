@@ -14,25 +14,10 @@
 #include <vector>
 
 #include "softlab/core/error.h"
+#include "text_reader.h"
 
 namespace softlab {
 namespace {
-
-std::string Lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return text;
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
-  std::stringstream content;
-  content << in.rdbuf();
-  std::string bytes = content.str();
-  if (bytes.empty()) throw InputError(Located(path, 0, "file is empty"));
-  return bytes;
-}
 
 // Accumulates vertices and triangles, checking indices as faces arrive.
 class SoupBuilder {
@@ -71,10 +56,8 @@ class SoupBuilder {
   SurfaceMesh Finish() const {
     if (triangles_.empty()) throw InputError(Located(path_, 0, "no faces"));
     SurfaceMesh mesh;
-    mesh.V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
-        positions_.data(), num_vertices(), 3);
-    mesh.F = Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(
-        triangles_.data(), static_cast<long>(triangles_.size() / 3), 3);
+    mesh.V = RowsFrom<3>(positions_);
+    mesh.F = RowsFrom<3>(triangles_);
     return mesh;
   }
 
@@ -83,57 +66,6 @@ class SoupBuilder {
   double scale_;
   std::vector<double> positions_;
   std::vector<int> triangles_;
-};
-
-// Text lines with their numbers; '#' starts a comment.
-class LineReader {
- public:
-  LineReader(const std::string& path, const std::string& text) : path_(path), stream_(text) {}
-
-  // Next non-empty line split into tokens; false at the end.
-  bool Next(std::vector<std::string>* tokens) {
-    std::string line;
-    while (std::getline(stream_, line)) {
-      ++line_number_;
-      if (line_number_ == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
-      const size_t hash = line.find('#');
-      if (hash != std::string::npos) line.erase(hash);
-      std::istringstream words(line);
-      tokens->clear();
-      std::string word;
-      while (words >> word) tokens->push_back(word);
-      if (!tokens->empty()) return true;
-    }
-    return false;
-  }
-
-  int line() const { return line_number_; }
-  const std::string& path() const { return path_; }
-
-  double Number(const std::string& token, const char* what) const {
-    char* end = nullptr;
-    const double value = std::strtod(token.c_str(), &end);
-    if (end == token.c_str() || *end != '\0') {
-      throw InputError(Located(path_, line_number_, std::string(what) + " '" + token +
-                                                         "' is not a number"));
-    }
-    return value;
-  }
-
-  long Integer(const std::string& token, const char* what) const {
-    char* end = nullptr;
-    const long value = std::strtol(token.c_str(), &end, 10);
-    if (end == token.c_str() || *end != '\0') {
-      throw InputError(Located(path_, line_number_, std::string(what) + " '" + token +
-                                                         "' is not a whole number"));
-    }
-    return value;
-  }
-
- private:
-  std::string path_;
-  std::istringstream stream_;
-  int line_number_{0};
 };
 
 SurfaceMesh ReadObj(const std::string& path, const std::string& text, double scale) {
@@ -147,14 +79,14 @@ SurfaceMesh ReadObj(const std::string& path, const std::string& text, double sca
       if (tokens.size() < 4) {
         throw InputError(Located(path, reader.line(), "vertex needs 3 coordinates"));
       }
-      soup.AddVertex(reader.Number(tokens[1], "coordinate"), reader.Number(tokens[2], "coordinate"),
-                     reader.Number(tokens[3], "coordinate"), reader.line());
+      soup.AddVertex(reader.ParseNumber(tokens[1], "coordinate"), reader.ParseNumber(tokens[2], "coordinate"),
+                     reader.ParseNumber(tokens[3], "coordinate"), reader.line());
     } else if (key == "f") {
       polygon.clear();
       for (size_t k = 1; k < tokens.size(); ++k) {
         // "7", "7/1", "7//3", "7/1/3": the vertex is the first field.
         const std::string field = tokens[k].substr(0, tokens[k].find('/'));
-        const long index = reader.Integer(field, "face index");
+        const long index = reader.ParseInteger(field, "face index");
         if (index == 0) throw InputError(Located(path, reader.line(), "face index 0 (OBJ counts from 1)"));
         polygon.push_back(index > 0 ? index - 1 : soup.num_vertices() + index);
       }
@@ -178,8 +110,8 @@ SurfaceMesh ReadOff(const std::string& path, const std::string& text, double sca
     throw InputError(Located(path, reader.line(), "missing vertex and face counts"));
   }
   if (tokens.size() < 2) throw InputError(Located(path, reader.line(), "missing face count"));
-  const long num_vertices = reader.Integer(tokens[0], "vertex count");
-  const long num_faces = reader.Integer(tokens[1], "face count");
+  const long num_vertices = reader.ParseInteger(tokens[0], "vertex count");
+  const long num_faces = reader.ParseInteger(tokens[1], "face count");
   // Each vertex and face needs at least one line of a few bytes: no count may
   // exceed what the file can hold.
   const long most = static_cast<long>(text.size() / 2);
@@ -195,8 +127,8 @@ SurfaceMesh ReadOff(const std::string& path, const std::string& text, double sca
                                                         " vertices"));
     }
     if (tokens.size() < 3) throw InputError(Located(path, reader.line(), "vertex needs 3 coordinates"));
-    soup.AddVertex(reader.Number(tokens[0], "coordinate"), reader.Number(tokens[1], "coordinate"),
-                   reader.Number(tokens[2], "coordinate"), reader.line());
+    soup.AddVertex(reader.ParseNumber(tokens[0], "coordinate"), reader.ParseNumber(tokens[1], "coordinate"),
+                   reader.ParseNumber(tokens[2], "coordinate"), reader.line());
   }
   std::vector<long> polygon;
   for (long f = 0; f < num_faces; ++f) {
@@ -205,14 +137,14 @@ SurfaceMesh ReadOff(const std::string& path, const std::string& text, double sca
                                                         " of " + std::to_string(num_faces) +
                                                         " faces"));
     }
-    const long count = reader.Integer(tokens[0], "face size");
+    const long count = reader.ParseInteger(tokens[0], "face size");
     if (count < 0 || static_cast<size_t>(count) + 1 > tokens.size()) {
       throw InputError(Located(path, reader.line(), "face lists " + tokens[0] +
                                                         " vertices but has " +
                                                         std::to_string(tokens.size() - 1)));
     }
     polygon.clear();
-    for (long k = 1; k <= count; ++k) polygon.push_back(reader.Integer(tokens[k], "face index"));
+    for (long k = 1; k <= count; ++k) polygon.push_back(reader.ParseInteger(tokens[k], "face index"));
     soup.AddPolygon(polygon, reader.line());
   }
   return soup.Finish();
@@ -281,7 +213,7 @@ SurfaceMesh ReadStl(const std::string& path, const std::string& bytes, double sc
     if (tokens[0] == "vertex") {
       if (tokens.size() < 4) throw InputError(Located(path, reader.line(), "vertex needs 3 coordinates"));
       double p[3];
-      for (int k = 0; k < 3; ++k) p[k] = reader.Number(tokens[k + 1], "coordinate");
+      for (int k = 0; k < 3; ++k) p[k] = reader.ParseNumber(tokens[k + 1], "coordinate");
       loop.push_back(welder.Add(p, reader.line()));
     } else if (tokens[0] == "endloop") {
       soup.AddPolygon(loop, reader.line());
@@ -361,7 +293,7 @@ SurfaceMesh ReadPly(const std::string& path, const std::string& bytes, double sc
     if (tokens[0] == "format" && tokens.size() >= 2) {
       format = tokens[1];
     } else if (tokens[0] == "element" && tokens.size() >= 3) {
-      const long count = header.Integer(tokens[2], "element count");
+      const long count = header.ParseInteger(tokens[2], "element count");
       if (count < 0 || static_cast<size_t>(count) > bytes.size()) {
         throw InputError(Located(path, header.line(), "element count " + tokens[2] +
                                                           " does not fit the file"));
@@ -401,7 +333,7 @@ SurfaceMesh ReadPly(const std::string& path, const std::string& bytes, double sc
         if (next_token >= tokens.size()) {
           throw InputError(Located(path, header.line() + text.line() + 1, "too few values"));
         }
-        return text.Number(tokens[next_token++], "value");
+        return text.ParseNumber(tokens[next_token++], "value");
       };
       double xyz[3] = {NAN, NAN, NAN};
       polygon.clear();

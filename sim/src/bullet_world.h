@@ -15,7 +15,7 @@
 #include <memory>
 #include <vector>
 
-#include "softlab/sim/tet_mesh.h"
+#include "softlab/meshing/tet_mesh.h"
 
 namespace softlab {
 

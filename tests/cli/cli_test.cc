@@ -9,7 +9,13 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+
+#include "common/temp_folder.h"
+#include "meshing/procedural.h"
 
 namespace {
 
@@ -34,10 +40,7 @@ bool Exists(const std::string& path) {
   return stat(path.c_str(), &info) == 0;
 }
 
-std::string TempFolder() {
-  char pattern[] = "/tmp/softlab_cli_test_XXXXXX";
-  return mkdtemp(pattern);
-}
+std::string TempFolder() { return softlab::testing::MakeTempFolder("cli_test"); }
 
 int CountLines(const std::string& text) {
   int lines = 0;
@@ -48,7 +51,7 @@ int CountLines(const std::string& text) {
 TEST(CliTest, HelpListsCommandsAndVersionPrints) {
   const Outcome help = Softlab("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* command : {"stretch", "sweep", "demo"}) {
+  for (const char* command : {"mesh", "stretch", "sweep", "demo"}) {
     EXPECT_NE(help.out.find(command), std::string::npos) << command;
   }
   const Outcome version = Softlab("--version");
@@ -130,6 +133,70 @@ TEST(CliTest, SweepWritesFigureSix) {
   EXPECT_EQ(run.exit_code, 0) << run.out;
   EXPECT_TRUE(Exists(folder + "/fig6_pbd.csv"));
   EXPECT_TRUE(Exists(folder + "/fig6_pbd.png"));
+  std::system(("rm -rf " + folder).c_str());
+}
+
+using softlab::testing::ReadText;
+
+TEST(CliMeshTest, MeshesAnObjWithReportAndUnits) {
+  const std::string folder = TempFolder();
+  // A 50 x 20 x 10 mm box, in millimetres.
+  softlab::testing::WriteObj(softlab::testing::Box(50, 20, 10), folder + "/box.obj");
+  const Outcome run = Softlab("mesh " + folder + "/box.obj --units mm -o " + folder + "/box.vtk --report " +
+                              folder + "/q.json");
+  EXPECT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("dihedral angles"), std::string::npos) << run.out;
+  const nlohmann::json report = nlohmann::json::parse(ReadText(folder + "/q.json"));
+  for (const char* key : {"vertices", "tets", "boundary_faces", "min_dihedral_deg", "max_dihedral_deg",
+                          "max_radius_edge_ratio", "mean_radius_edge_ratio", "slivers_below_10deg",
+                          "inverted_tets", "mesh_volume_m3", "surface_volume_m3", "volume_error_percent",
+                          "seconds"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  EXPECT_NEAR(report["mesh_volume_m3"].get<double>(), 1e-5, 1e-12);  // metres inside
+  EXPECT_EQ(report["inverted_tets"].get<int>(), 0);
+  // The same input gives the same bytes.
+  EXPECT_EQ(Softlab("mesh " + folder + "/box.obj --units mm -o " + folder + "/again.vtk").exit_code, 0);
+  EXPECT_EQ(ReadText(folder + "/box.vtk"), ReadText(folder + "/again.vtk"));
+  // Every output format by extension; TetGen writes three files.
+  for (const char* name : {"box.node", "box.tet", "box.mesh", "box.msh"}) {
+    EXPECT_EQ(Softlab("mesh " + folder + "/box.obj --units mm -o " + folder + "/" + name).exit_code, 0) << name;
+    EXPECT_TRUE(Exists(folder + "/" + name)) << name;
+  }
+  EXPECT_TRUE(Exists(folder + "/box.ele"));
+  EXPECT_TRUE(Exists(folder + "/box.face"));
+  std::system(("rm -rf " + folder).c_str());
+}
+
+TEST(CliMeshTest, BrokenSurfacesFailClearlyWithoutOutput) {
+  const std::string folder = TempFolder();
+  softlab::testing::WriteObj(softlab::testing::Box(1, 1, 1, 0, 2), folder + "/open.obj");
+  softlab::testing::WriteObj(softlab::testing::IntersectingBoxes(), folder + "/crossing.obj");
+  softlab::testing::WriteObj(softlab::testing::InwardBox(), folder + "/inward.obj");
+  std::ofstream(folder + "/empty.obj").close();
+  struct Case {
+    std::string file, expected;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"open.obj", "open.obj: cannot mesh: 4 boundary edges (the surface is open) (try --repair wrap)"},
+           {"crossing.obj", "pairs of self-intersecting faces (try --repair wrap)"},
+           {"inward.obj", "faces point inward"},
+           {"empty.obj", "empty.obj: file is empty"},
+           {"missing.obj", "cannot read"},
+       }) {
+    const Outcome run = Softlab("mesh " + folder + "/" + c.file + " -o " + folder + "/out.vtk");
+    EXPECT_EQ(run.exit_code, 1) << c.file << ": " << run.out;
+    EXPECT_NE(run.out.find(c.expected), std::string::npos) << run.out;
+    EXPECT_EQ(CountLines(run.out), 1) << run.out;
+    EXPECT_FALSE(Exists(folder + "/out.vtk")) << c.file;
+  }
+  // Repairs: orientation by soup repair, the hole by wrapping.
+  EXPECT_EQ(Softlab("mesh " + folder + "/inward.obj --repair -o " + folder + "/fixed.vtk").exit_code, 0);
+  const Outcome wrapped =
+      Softlab("mesh " + folder + "/open.obj --repair wrap --wrap-alpha 1.5 -o " + folder + "/wrapped.vtk");
+  EXPECT_EQ(wrapped.exit_code, 0) << wrapped.out;
+  EXPECT_NE(wrapped.out.find("repair: replaced the surface by its alpha wrap"), std::string::npos);
+  EXPECT_EQ(Softlab("mesh " + folder + "/inward.obj --size 0 --units inch -o " + folder + "/x.vtk").exit_code, 1);
   std::system(("rm -rf " + folder).c_str());
 }
 

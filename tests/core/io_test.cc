@@ -7,24 +7,15 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/temp_folder.h"
 #include "softlab/core/error.h"
 
 namespace softlab {
 namespace {
 
-std::string TempFolder() {
-  char pattern[] = "/tmp/softlab_io_test_XXXXXX";
-  const char* folder = mkdtemp(pattern);
-  EXPECT_NE(folder, nullptr);
-  return folder;
-}
+std::string TempFolder() { return testing::MakeTempFolder("io_test"); }
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream content;
-  content << in.rdbuf();
-  return content.str();
-}
+std::string Read(const std::string& path) { return testing::ReadText(path); }
 
 TEST(IoTest, WriteFileAtomicWritesExactBytesAndLeavesNoTemporary) {
   const std::string folder = TempFolder();

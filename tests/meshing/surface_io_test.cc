@@ -15,6 +15,7 @@
 #include <fstream>
 
 #include "common/shared_data.h"
+#include "common/temp_folder.h"
 #include "softlab/core/error.h"
 
 namespace softlab {
@@ -27,10 +28,7 @@ const int kQuads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
                           {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
 
 std::string Folder() {
-  static const std::string folder = [] {
-    char pattern[] = "/tmp/softlab_surface_test_XXXXXX";
-    return std::string(mkdtemp(pattern));
-  }();
+  static const std::string folder = testing::MakeTempFolder("surface_test");
   return folder;
 }
 

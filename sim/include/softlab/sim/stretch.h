@@ -12,7 +12,7 @@
 
 #include "softlab/core/units.h"
 #include "softlab/sim/elasticity.h"
-#include "softlab/sim/tet_mesh.h"
+#include "softlab/meshing/tet_mesh.h"
 
 namespace softlab {
 

@@ -1,4 +1,4 @@
-#include "softlab/sim/tet_mesh.h"
+#include "softlab/meshing/tet_mesh.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 #pragma once
-// Tetrahedral meshes as plain arrays (libigl convention) and the structured box
-// mesher used by the stretch test. Meshes of CAD models come from meshing/; this
-// header only needs Eigen.
+// Tetrahedral meshes as plain arrays (libigl convention), the structured box
+// mesher used by the stretch test, and small geometric helpers. Meshes of CAD
+// models come from MeshSurface (tet_mesher.h); this header only needs Eigen.
 
 #include <Eigen/Core>
 #include <vector>
@@ -13,6 +13,15 @@ struct TetMesh {
   Eigen::MatrixX3d V;  // #V by 3 node positions (m)
   Eigen::MatrixX4i T;  // #T by 4 node indices into V
 };
+
+/// The triangles used by exactly one tet, oriented outward (counter-clockwise
+/// seen from outside), sorted. #F by 3 indices into V.
+Eigen::MatrixX3i BoundaryFaces(const Eigen::MatrixX4i& T);
+
+/// Flips negatively oriented tets (swapping two corners) and removes vertices
+/// no tet uses, renumbering T. Returns the number of vertices removed; writes
+/// the number of tets flipped to *flipped if given.
+int CompactTetMesh(TetMesh* mesh, int* flipped = nullptr);
 
 /// Cells of a box mesh along each axis.
 struct BoxCells {

@@ -1,4 +1,4 @@
-#include "softlab/sim/tet_mesh.h"
+#include "softlab/meshing/tet_mesh.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -78,6 +78,72 @@ std::vector<std::pair<int, int>> TetEdges(const Eigen::MatrixX4i& T) {
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   return edges;
+}
+
+Eigen::MatrixX3i BoundaryFaces(const Eigen::MatrixX4i& T) {
+  // The faces of a positive tet (a, b, c, d), each outward.
+  static const int kFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  struct Face {
+    std::array<int, 3> sorted;
+    std::array<int, 3> oriented;
+  };
+  std::vector<Face> faces;
+  faces.reserve(4 * T.rows());
+  for (int t = 0; t < T.rows(); ++t) {
+    for (const auto& f : kFaces) {
+      Face face{{T(t, f[0]), T(t, f[1]), T(t, f[2])}, {T(t, f[0]), T(t, f[1]), T(t, f[2])}};
+      std::sort(face.sorted.begin(), face.sorted.end());
+      faces.push_back(face);
+    }
+  }
+  std::sort(faces.begin(), faces.end(),
+            [](const Face& a, const Face& b) { return a.sorted < b.sorted; });
+  std::vector<std::array<int, 3>> boundary;
+  for (size_t i = 0; i < faces.size();) {
+    size_t j = i + 1;
+    while (j < faces.size() && faces[j].sorted == faces[i].sorted) ++j;
+    if (j == i + 1) boundary.push_back(faces[i].oriented);
+    i = j;
+  }
+  Eigen::MatrixX3i F(boundary.size(), 3);
+  for (size_t f = 0; f < boundary.size(); ++f) {
+    F.row(f) << boundary[f][0], boundary[f][1], boundary[f][2];
+  }
+  return F;
+}
+
+int CompactTetMesh(TetMesh* mesh, int* flipped) {
+  int flips = 0;
+  for (int t = 0; t < mesh->T.rows(); ++t) {
+    if (TetVolume(*mesh, t) < 0) {
+      std::swap(mesh->T(t, 2), mesh->T(t, 3));
+      ++flips;
+    }
+  }
+  if (flipped != nullptr) *flipped = flips;
+  std::vector<int> new_index(mesh->V.rows(), -1);
+  int used = 0;
+  for (int t = 0; t < mesh->T.rows(); ++t) {
+    for (int c = 0; c < 4; ++c) {
+      int& index = new_index[mesh->T(t, c)];
+      if (index < 0) index = used++;
+    }
+  }
+  // Keep the original vertex order among the used ones.
+  used = 0;
+  for (int& index : new_index) {
+    if (index >= 0) index = used++;
+  }
+  Eigen::MatrixX3d V(used, 3);
+  for (int v = 0; v < static_cast<int>(new_index.size()); ++v) {
+    if (new_index[v] >= 0) V.row(new_index[v]) = mesh->V.row(v);
+  }
+  for (int t = 0; t < mesh->T.rows(); ++t) {
+    for (int c = 0; c < 4; ++c) mesh->T(t, c) = new_index[mesh->T(t, c)];
+  }
+  const int removed = static_cast<int>(mesh->V.rows()) - used;
+  mesh->V = V;
+  return removed;
 }
 
 }  // namespace softlab

@@ -1,0 +1,163 @@
+// softlab mesh: a CAD surface (OBJ, OFF, STL, PLY) to a checked tet mesh.
+
+#include <iostream>
+
+#include "commands.h"
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+#include "softlab/core/units.h"
+#include "softlab/meshing/quality.h"
+#include "softlab/meshing/repair.h"
+#include "softlab/meshing/surface_check.h"
+#include "softlab/meshing/tet_io.h"
+#include "softlab/meshing/tet_mesher.h"
+
+namespace softlab {
+namespace {
+
+double UnitLength(const std::string& unit, const std::string& flag) {
+  if (unit == "m") return 1.0;
+  if (unit == "cm") return 1e-2;
+  if (unit == "mm") return 1e-3;
+  if (unit == "um") return 1e-6;
+  throw InputError(flag + ": unknown unit '" + unit + "' (expected m, cm, mm or um)");
+}
+
+// Checks the surface and, if asked, repairs it; throws with every defect named.
+SurfaceMesh PrepareSurface(const std::string& path, SurfaceMesh surface, bool repair,
+                           const RepairOptions& repair_options) {
+  SurfaceDefects defects = CheckSurface(surface);
+  if (defects.ok()) {
+    if (defects.unused_vertices > 0) {
+      std::cout << "note: " << defects.unused_vertices << " unused vertices ignored\n";
+    }
+    return surface;
+  }
+  if (!repair) {
+    const bool wrap_needed = defects.boundary_edges > 0 || defects.self_intersections > 0 ||
+                             defects.nonmanifold_edges > 0;
+    throw InputError(path + ": cannot mesh: " + defects.Describe() + " (try --repair" +
+                     (wrap_needed ? " wrap" : "") + ")");
+  }
+  std::vector<std::string> changes;
+  surface = RepairSurface(surface, repair_options, &changes);
+  for (const std::string& change : changes) std::cout << "repair: " << change << "\n";
+  defects = CheckSurface(surface);
+  if (!defects.ok()) {
+    throw InputError(path + ": cannot mesh after repair: " + defects.Describe() +
+                     (repair_options.mode == RepairMode::kSoup ? " (try --repair wrap)" : ""));
+  }
+  return surface;
+}
+
+}  // namespace
+
+CommandRunner AddMeshCommand(CLI::App* app) {
+  CLI::App* command = app->add_subcommand(
+      "mesh", "CAD surface (OBJ, OFF, STL, PLY) to a tetrahedral mesh with CGAL, checked first");
+  struct Args {
+    std::string input, output;
+    std::string size{"0"}, facet_distance{"0"};
+    std::string units{"m"}, out_units{"m"};
+    std::string input_format{"auto"}, format{"auto"};
+    std::string repair;
+    std::string wrap_alpha{"0"}, wrap_offset{"0"};
+    std::string report;
+    MeshingOptions meshing;
+    bool no_features{false}, no_perturb{false}, no_exude{false}, no_embed{false};
+  };
+  auto args = std::make_shared<Args>();
+  command->add_option("input", args->input, "surface: .obj, .off, .stl (ASCII or binary), .ply")->required();
+  command->add_option("-o,--output", args->output,
+                      "tet mesh: .node (+ .ele, .face), .tet, .mesh, .vtk or .msh")
+      ->required();
+  command->add_option("--size", args->size, "target element size (m, cm, mm); 0 = min(bounding diagonal / 20, volume / (2 area))")
+      ->capture_default_str();
+  command->add_option("--units", args->units, "what the input's numbers mean: m, cm, mm, um")
+      ->capture_default_str();
+  command->add_option("--out-units", args->out_units, "units of the written coordinates: m, cm, mm, um")
+      ->capture_default_str();
+  command->add_option("--input-format", args->input_format, "obj, off, stl, ply or auto (by extension)")
+      ->capture_default_str();
+  command->add_option("--format", args->format, "tetgen, tet, mesh, vtk, msh or auto (by extension)")
+      ->capture_default_str();
+  command->add_option("--repair", args->repair,
+                      "repair before meshing: soup (default when given without a value: duplicates, "
+                      "degenerate faces, orientation, stitching) or wrap (alpha wrap: holes, "
+                      "self-intersections)")
+      ->expected(0, 1);
+  command->add_option("--wrap-alpha", args->wrap_alpha,
+                      "wrap: largest gap the wrap does not enter (m, cm, mm); 0 = diagonal / 20")
+      ->capture_default_str();
+  command->add_option("--wrap-offset", args->wrap_offset,
+                      "wrap: distance of the wrap from the input (m, cm, mm); 0 = alpha / 30")
+      ->capture_default_str();
+  command->add_option("--facet-distance", args->facet_distance,
+                      "surface approximation bound (m, cm, mm); 0 = size / 20")
+      ->capture_default_str();
+  command->add_option("--feature-angle", args->meshing.feature_angle_deg,
+                      "edges sharper than this are protected (degrees)")
+      ->capture_default_str();
+  command->add_flag("--no-features", args->no_features, "do not protect sharp edges");
+  command->add_option("--facet-angle", args->meshing.facet_angle_deg,
+                      "lower bound on surface triangle angles (degrees)")
+      ->capture_default_str();
+  command->add_option("--radius-edge", args->meshing.radius_edge_ratio,
+                      "upper bound on cell circumradius / shortest edge (dimensionless)")
+      ->capture_default_str();
+  command->add_flag("--odt", args->meshing.odt, "ODT smoothing");
+  command->add_flag("--lloyd", args->meshing.lloyd, "Lloyd smoothing");
+  command->add_flag("--no-perturb", args->no_perturb, "skip sliver perturbation");
+  command->add_flag("--no-exude", args->no_exude, "skip sliver exudation");
+  command->add_option("--sliver-bound", args->meshing.sliver_bound_deg,
+                      "perturbation and exudation aim for dihedral angles above this (degrees)")
+      ->capture_default_str();
+  command->add_option("--seed", args->meshing.seed, "random seed (same seed, same mesh)")->capture_default_str();
+  command->add_flag("--no-embed", args->no_embed,
+                    ".tet output: leave out the l lines embedding the input's vertices");
+  command->add_option("--report", args->report, "quality report JSON (softlab.mesh-quality/1)");
+
+  CLI::App* command_ref = command;
+  return [args, command_ref]() {
+    // Parse everything, and check the outputs, before any work.
+    const double in_unit = UnitLength(args->units, "--units");
+    const double out_unit = UnitLength(args->out_units, "--out-units");
+    MeshingOptions meshing = args->meshing;
+    meshing.size_m = ParseQuantity(args->size, Dimension::kLength, "--size");
+    meshing.facet_distance_m = ParseQuantity(args->facet_distance, Dimension::kLength, "--facet-distance");
+    meshing.protect_features = !args->no_features;
+    meshing.perturb = !args->no_perturb;
+    meshing.exude = !args->no_exude;
+    std::string error;
+    if (!meshing.IsValid(&error)) throw InputError("mesh: " + error);
+    RepairOptions repair;
+    const bool repair_asked = command_ref->count("--repair") > 0;
+    repair.mode = ParseRepairMode(args->repair);
+    repair.wrap_alpha_m = ParseQuantity(args->wrap_alpha, Dimension::kLength, "--wrap-alpha");
+    repair.wrap_offset_m = ParseQuantity(args->wrap_offset, Dimension::kLength, "--wrap-offset");
+    const SurfaceFormat input_format = ParseSurfaceFormat(args->input_format);
+    TetFormat format = ParseTetFormat(args->format);
+    if (format == TetFormat::kAuto) format = TetFormatOfPath(args->output);
+    CheckWritable(args->output);
+    if (!args->report.empty()) CheckWritable(args->report);
+
+    const SurfaceMesh input = ReadSurface(args->input, input_format, in_unit);
+    const SurfaceMesh surface = PrepareSurface(args->input, input, repair_asked, repair);
+    MeshingSummary summary;
+    const TetMesh mesh = MeshSurface(surface, meshing, &summary);
+    TetQuality quality = MeasureQuality(mesh, EnclosedVolume(surface));
+    quality.seconds = summary.seconds;
+
+    TetWriteOptions write;
+    write.metres_per_unit = out_unit;
+    if (format == TetFormat::kTet && !args->no_embed) write.render = &input;
+    WriteTetMesh(mesh, args->output, format, write);
+    if (!args->report.empty()) WriteFileAtomic(args->report, quality.Json());
+    std::cout << args->output << ": size " << FormatNumber(summary.size_m) << " m, "
+              << summary.feature_edges << " feature edges protected\n"
+              << quality.Table();
+    return 0;
+  };
+}
+
+}  // namespace softlab

@@ -1,0 +1,53 @@
+#pragma once
+// Tetrahedral meshing of a closed surface with CGAL's 3D mesh generator
+// (Mesh_3): the polyhedral domain with its sharp features protected, sizing
+// from one length, and the optimisers. Sequential, with a fixed random seed:
+// the same input and options give the same mesh in a fresh process (as each
+// `softlab mesh` is). CGAL orders some of its work by memory address, so a
+// second call in the same process may give a different, equally valid mesh.
+// The surface must pass CheckSurface.
+
+#include <string>
+
+#include "softlab/meshing/surface_io.h"
+#include "softlab/meshing/tet_mesh.h"
+
+namespace softlab {
+
+struct MeshingOptions {
+  double size_m{0.0};               // target edge, facet and cell size (m); 0 = DefaultMeshSize
+  double facet_distance_m{0.0};     // surface approximation bound (m); 0 = size / 20
+  double feature_angle_deg{60.0};   // edges sharper than this are protected
+  bool protect_features{true};
+  double facet_angle_deg{25.0};     // lower bound on surface triangle angles
+  double radius_edge_ratio{2.0};    // upper bound on cell circumradius / shortest edge
+  bool odt{false};                  // ODT smoothing
+  bool lloyd{false};                // Lloyd smoothing
+  bool perturb{true};               // sliver perturbation
+  bool exude{true};                 // sliver exudation
+  double sliver_bound_deg{12.0};    // perturbation and exudation aim for dihedral angles above this
+  unsigned seed{0};                 // CGAL random seed
+
+  /// True if usable; otherwise false with the reason.
+  bool IsValid(std::string* error) const;
+};
+
+struct MeshingSummary {
+  double size_m{0.0};            // the sizes actually used
+  double facet_distance_m{0.0};
+  int feature_edges{0};          // mesh edges on protected features
+  int flipped_tets{0};           // reoriented to positive volume
+  int removed_vertices{0};       // unused by any tet, removed
+  double seconds{0.0};
+};
+
+/// The size used when none is given: min(bounding diagonal / 20, volume /
+/// (2 area)), so thin parts (a tube, a sheet) get several elements across.
+double DefaultMeshSize(const SurfaceMesh& surface);
+
+/// Meshes the inside of `surface` (closed, manifold, outward). Throws
+/// InputError if the options are invalid or CGAL produces no tets.
+TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options,
+                    MeshingSummary* summary = nullptr);
+
+}  // namespace softlab

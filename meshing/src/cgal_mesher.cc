@@ -1,0 +1,142 @@
+// CGAL 3D mesh generation (Mesh_3) of a polyhedral domain with features. The
+// heaviest translation unit of the project: keep CGAL's meshing here only.
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Mesh_complex_3_in_triangulation_3.h>
+#include <CGAL/Mesh_criteria_3.h>
+#include <CGAL/Mesh_triangulation_3.h>
+#include <CGAL/Polyhedral_mesh_domain_with_features_3.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Random.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/make_mesh_3.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "softlab/core/error.h"
+#include "softlab/meshing/quality.h"
+#include "softlab/meshing/tet_mesher.h"
+
+namespace softlab {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Polyhedron = CGAL::Surface_mesh<Point>;
+using Domain = CGAL::Polyhedral_mesh_domain_with_features_3<Kernel, Polyhedron>;
+using Triangulation = CGAL::Mesh_triangulation_3<Domain, CGAL::Default, CGAL::Sequential_tag>::type;
+using Complex = CGAL::Mesh_complex_3_in_triangulation_3<Triangulation, Domain::Corner_index, Domain::Curve_index>;
+using Criteria = CGAL::Mesh_criteria_3<Triangulation>;
+
+// Default facet distance = size / this: keeps the volume of curved inputs
+// within 1% at the default size.
+constexpr double kDefaultDistanceDivisor = 20.0;
+
+}  // namespace
+
+double DefaultMeshSize(const SurfaceMesh& surface) {
+  const double diagonal = (surface.V.colwise().maxCoeff() - surface.V.colwise().minCoeff()).norm();
+  double area = 0.0;
+  for (int f = 0; f < surface.F.rows(); ++f) {
+    const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)),
+                          c = surface.V.row(surface.F(f, 2));
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  const double thickness = area > 0 ? std::abs(EnclosedVolume(surface)) / area : diagonal;
+  return std::min(diagonal / 20.0, 0.5 * thickness);
+}
+
+bool MeshingOptions::IsValid(std::string* error) const {
+  std::ostringstream why;
+  if (!(size_m >= 0) || !std::isfinite(size_m)) {
+    why << "size must be positive (got " << size_m << " m)";
+  } else if (!(facet_distance_m >= 0) || !std::isfinite(facet_distance_m)) {
+    why << "facet distance must be positive (got " << facet_distance_m << " m)";
+  } else if (!(feature_angle_deg > 0 && feature_angle_deg < 180)) {
+    why << "feature angle must be in (0, 180) degrees (got " << feature_angle_deg << ")";
+  } else if (!(facet_angle_deg > 0 && facet_angle_deg <= 30)) {
+    why << "facet angle must be in (0, 30] degrees (got " << facet_angle_deg << ")";
+  } else if (!(radius_edge_ratio >= 1)) {
+    why << "radius-edge ratio must be at least 1 (got " << radius_edge_ratio << ")";
+  } else if (odt && lloyd) {
+    why << "choose ODT or Lloyd smoothing, not both";
+  }
+  if (error != nullptr) *error = why.str();
+  return why.str().empty();
+}
+
+TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, MeshingSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("mesh: " + error);
+  const auto start = std::chrono::steady_clock::now();
+  MeshingSummary local;
+  MeshingSummary& s = summary != nullptr ? *summary : local;
+
+  // Surface to a CGAL polyhedron.
+  std::vector<Point> points;
+  std::vector<std::vector<std::size_t>> faces;
+  for (int v = 0; v < surface.V.rows(); ++v) points.emplace_back(surface.V(v, 0), surface.V(v, 1), surface.V(v, 2));
+  for (int f = 0; f < surface.F.rows(); ++f) {
+    faces.push_back({std::size_t(surface.F(f, 0)), std::size_t(surface.F(f, 1)), std::size_t(surface.F(f, 2))});
+  }
+  Polyhedron polyhedron;
+  CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(points, faces, polyhedron);
+
+  s.size_m = options.size_m > 0 ? options.size_m : DefaultMeshSize(surface);
+  s.facet_distance_m = options.facet_distance_m > 0 ? options.facet_distance_m : s.size_m / kDefaultDistanceDivisor;
+
+  // Deterministic: CGAL's perturbation draws from its (thread-local) default generator.
+  CGAL::Random random(options.seed);
+  CGAL::get_default_random() = CGAL::Random(options.seed);
+  Domain domain(polyhedron, &random);
+  if (options.protect_features) {
+    domain.detect_features(options.feature_angle_deg);
+  }
+
+  using namespace CGAL::parameters;
+  const Criteria criteria(edge_size = s.size_m, facet_angle = options.facet_angle_deg,
+                          facet_size = s.size_m, facet_distance = s.facet_distance_m,
+                          cell_radius_edge_ratio = options.radius_edge_ratio, cell_size = s.size_m);
+  const Complex complex = CGAL::make_mesh_3<Complex>(
+      domain, criteria, features(domain),
+      options.lloyd ? CGAL::parameters::lloyd() : CGAL::parameters::no_lloyd(),
+      options.odt ? CGAL::parameters::odt() : CGAL::parameters::no_odt(),
+      options.perturb ? CGAL::parameters::perturb(sliver_bound = options.sliver_bound_deg)
+                      : CGAL::parameters::no_perturb(),
+      options.exude ? CGAL::parameters::exude(sliver_bound = options.sliver_bound_deg)
+                    : CGAL::parameters::no_exude());
+
+  s.feature_edges = static_cast<int>(complex.number_of_edges_in_complex());
+
+  // Cells of the complex to arrays.
+  std::map<Triangulation::Vertex_handle, int> index;
+  std::vector<std::array<int, 4>> tets;
+  std::vector<Point> positions;
+  for (auto cell = complex.cells_in_complex_begin(); cell != complex.cells_in_complex_end(); ++cell) {
+    std::array<int, 4> tet;
+    for (int c = 0; c < 4; ++c) {
+      const auto vertex = cell->vertex(c);
+      const auto [it, inserted] = index.emplace(vertex, static_cast<int>(positions.size()));
+      if (inserted) positions.push_back(vertex->point().point());
+      tet[c] = it->second;
+    }
+    tets.push_back(tet);
+  }
+  if (tets.empty()) throw InputError("mesh: CGAL produced no tetrahedra (is the surface closed and outward?)");
+  TetMesh mesh;
+  mesh.V.resize(positions.size(), 3);
+  for (size_t v = 0; v < positions.size(); ++v) mesh.V.row(v) << positions[v].x(), positions[v].y(), positions[v].z();
+  mesh.T.resize(tets.size(), 4);
+  for (size_t t = 0; t < tets.size(); ++t) mesh.T.row(t) << tets[t][0], tets[t][1], tets[t][2], tets[t][3];
+  s.removed_vertices = CompactTetMesh(&mesh, &s.flipped_tets);
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return mesh;
+}
+
+}  // namespace softlab
