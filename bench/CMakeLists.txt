@@ -4,3 +4,8 @@ target_link_libraries(stretch_compare PRIVATE softlab::sim softlab_bullet)
 
 add_executable(pbd_throughput_bench pbd_throughput_bench.cc)
 target_link_libraries(pbd_throughput_bench PRIVATE softlab::sim benchmark::benchmark)
+add_executable(mesh_compare mesh_compare.cc)
+target_link_libraries(mesh_compare PRIVATE softlab::meshing)
+target_include_directories(mesh_compare PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(mesh_compare PRIVATE
+  SOFTLAB_BIN="$<TARGET_FILE:softlab>" SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -64,7 +64,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     std::string wrap_alpha{"0"}, wrap_offset{"0"};
     std::string report;
     MeshingOptions meshing;
-    bool no_features{false}, no_perturb{false}, no_exude{false}, no_embed{false};
+    bool no_features{false}, no_perturb{false}, no_exude{false}, no_embed{false}, no_peel{false};
   };
   auto args = std::make_shared<Args>();
   command->add_option("input", args->input, "surface: .obj, .off, .stl (ASCII or binary), .ply")->required();
@@ -112,6 +112,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
   command->add_option("--sliver-bound", args->meshing.sliver_bound_deg,
                       "perturbation and exudation aim for dihedral angles above this (degrees)")
       ->capture_default_str();
+  command->add_flag("--no-peel", args->no_peel, "keep boundary slivers (below --sliver-bound)");
   command->add_option("--seed", args->meshing.seed, "random seed (same seed, same mesh)")->capture_default_str();
   command->add_flag("--no-embed", args->no_embed,
                     ".tet output: leave out the l lines embedding the input's vertices");
@@ -128,6 +129,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     meshing.protect_features = !args->no_features;
     meshing.perturb = !args->no_perturb;
     meshing.exude = !args->no_exude;
+    meshing.peel = !args->no_peel;
     std::string error;
     if (!meshing.IsValid(&error)) throw InputError("mesh: " + error);
     RepairOptions repair;
@@ -154,7 +156,8 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     WriteTetMesh(mesh, args->output, format, write);
     if (!args->report.empty()) WriteFileAtomic(args->report, quality.Json());
     std::cout << args->output << ": size " << FormatNumber(summary.size_m) << " m, "
-              << summary.feature_edges << " feature edges protected\n"
+              << summary.feature_edges << " feature edges protected, " << summary.peeled_slivers
+              << " boundary slivers peeled\n"
               << quality.Table();
     return 0;
   };

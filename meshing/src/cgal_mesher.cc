@@ -134,7 +134,11 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
   for (size_t v = 0; v < positions.size(); ++v) mesh.V.row(v) << positions[v].x(), positions[v].y(), positions[v].z();
   mesh.T.resize(tets.size(), 4);
   for (size_t t = 0; t < tets.size(); ++t) mesh.T.row(t) << tets[t][0], tets[t][1], tets[t][2], tets[t][3];
+  int flipped = 0;
+  CompactTetMesh(&mesh, &flipped);  // orientation first: the peeling reads outward faces
+  if (options.peel) s.peeled_slivers = PeelBoundarySlivers(&mesh, options.sliver_bound_deg);
   s.removed_vertices = CompactTetMesh(&mesh, &s.flipped_tets);
+  s.flipped_tets = flipped;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return mesh;
 }

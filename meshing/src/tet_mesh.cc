@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <set>
 #include <string>
 
 #include "softlab/core/error.h"
@@ -110,6 +112,95 @@ Eigen::MatrixX3i BoundaryFaces(const Eigen::MatrixX4i& T) {
     F.row(f) << boundary[f][0], boundary[f][1], boundary[f][2];
   }
   return F;
+}
+
+namespace {
+
+// Smallest dihedral angle of tet t (degrees).
+double MinDihedral(const TetMesh& mesh, int t) {
+  Eigen::Vector3d p[4];
+  for (int c = 0; c < 4; ++c) p[c] = mesh.V.row(mesh.T(t, c));
+  static const int kEdges[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
+                                   {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
+  double smallest = 180.0;
+  for (const auto& e : kEdges) {
+    const Eigen::Vector3d axis = (p[e[1]] - p[e[0]]).normalized();
+    Eigen::Vector3d u = p[e[2]] - p[e[0]], v = p[e[3]] - p[e[0]];
+    u -= u.dot(axis) * axis;
+    v -= v.dot(axis) * axis;
+    const double cosine = std::max(-1.0, std::min(1.0, u.dot(v) / (u.norm() * v.norm())));
+    smallest = std::min(smallest, std::acos(cosine) * 180.0 / M_PI);
+  }
+  return smallest;
+}
+
+std::array<int, 3> SortedFace(int a, int b, int c) {
+  std::array<int, 3> face = {a, b, c};
+  std::sort(face.begin(), face.end());
+  return face;
+}
+
+}  // namespace
+
+int PeelBoundarySlivers(TetMesh* mesh, double min_dihedral_deg) {
+  static const int kFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  int removed = 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    const Eigen::MatrixX3i boundary = BoundaryFaces(mesh->T);
+    std::set<std::array<int, 3>> boundary_faces;
+    std::set<std::pair<int, int>> boundary_edges;
+    for (int f = 0; f < boundary.rows(); ++f) {
+      boundary_faces.insert(SortedFace(boundary(f, 0), boundary(f, 1), boundary(f, 2)));
+      for (int k = 0; k < 3; ++k) {
+        const int a = boundary(f, k), b = boundary(f, (k + 1) % 3);
+        boundary_edges.insert({std::min(a, b), std::max(a, b)});
+      }
+    }
+    std::vector<int> uses(mesh->V.rows(), 0);
+    for (int t = 0; t < mesh->T.rows(); ++t)
+      for (int c = 0; c < 4; ++c) ++uses[mesh->T(t, c)];
+
+    std::vector<char> remove(mesh->T.rows(), 0);
+    std::set<int> touched;  // vertices of tets removed in this pass: one change per region
+    for (int t = 0; t < mesh->T.rows(); ++t) {
+      if (MinDihedral(*mesh, t) >= min_dihedral_deg) continue;
+      int on_boundary[4], count = 0;
+      for (int f = 0; f < 4; ++f) {
+        on_boundary[f] = boundary_faces.count(SortedFace(mesh->T(t, kFaces[f][0]), mesh->T(t, kFaces[f][1]),
+                                                         mesh->T(t, kFaces[f][2])));
+        count += on_boundary[f];
+      }
+      bool keeps_manifold = false;
+      if (count == 2) {
+        // The faces not on the boundary share the edge that becomes a boundary edge;
+        // face f is opposite corner f, so that edge joins the two boundary faces' corners.
+        int ends[2], n = 0;
+        for (int f = 0; f < 4; ++f) {
+          if (on_boundary[f]) ends[n++] = mesh->T(t, f);
+        }
+        keeps_manifold = boundary_edges.count({std::min(ends[0], ends[1]), std::max(ends[0], ends[1])}) == 0;
+      } else if (count == 3) {
+        for (int f = 0; f < 4; ++f) {
+          if (!on_boundary[f]) keeps_manifold = uses[mesh->T(t, f)] == 1;  // the apex
+        }
+      }
+      bool isolated = true;
+      for (int c = 0; c < 4; ++c) isolated = isolated && touched.count(mesh->T(t, c)) == 0;
+      if (!keeps_manifold || !isolated) continue;
+      remove[t] = 1;
+      for (int c = 0; c < 4; ++c) touched.insert(mesh->T(t, c));
+      ++removed;
+      changed = true;
+    }
+    if (!changed) break;
+    Eigen::MatrixX4i kept(mesh->T.rows() - std::count(remove.begin(), remove.end(), 1), 4);
+    for (int t = 0, k = 0; t < mesh->T.rows(); ++t) {
+      if (!remove[t]) kept.row(k++) = mesh->T.row(t);
+    }
+    mesh->T = kept;
+  }
+  return removed;
 }
 
 int CompactTetMesh(TetMesh* mesh, int* flipped) {

@@ -18,6 +18,15 @@ struct TetMesh {
 /// seen from outside), sorted. #F by 3 indices into V.
 Eigen::MatrixX3i BoundaryFaces(const Eigen::MatrixX4i& T);
 
+/// Removes slivers (tets with a dihedral angle below `min_dihedral_deg`) that
+/// sit on the boundary, where removing them keeps the boundary a closed
+/// manifold: a sliver with two boundary faces whose opposite edge is not on
+/// the boundary yet, or with three boundary faces whose apex no other tet uses.
+/// Such slivers are nearly flat caps between surface vertices, so the volume
+/// barely changes. Repeats until none is left; returns how many were removed.
+/// Vertices left unused stay in V (CompactTetMesh removes them).
+int PeelBoundarySlivers(TetMesh* mesh, double min_dihedral_deg);
+
 /// Flips negatively oriented tets (swapping two corners) and removes vertices
 /// no tet uses, renumbering T. Returns the number of vertices removed; writes
 /// the number of tets flipped to *flipped if given.

@@ -26,6 +26,7 @@ struct MeshingOptions {
   bool perturb{true};               // sliver perturbation
   bool exude{true};                 // sliver exudation
   double sliver_bound_deg{12.0};    // perturbation and exudation aim for dihedral angles above this
+  bool peel{true};                  // then remove boundary slivers below it (PeelBoundarySlivers)
   unsigned seed{0};                 // CGAL random seed
 
   /// True if usable; otherwise false with the reason.
@@ -37,6 +38,7 @@ struct MeshingSummary {
   double facet_distance_m{0.0};
   int feature_edges{0};          // mesh edges on protected features
   int flipped_tets{0};           // reoriented to positive volume
+  int peeled_slivers{0};         // boundary slivers removed
   int removed_vertices{0};       // unused by any tet, removed
   double seconds{0.0};
 };
