@@ -21,6 +21,7 @@
 
 #include "softlab/core/error.h"
 #include "softlab/meshing/quality.h"
+#include "softlab/meshing/surface_check.h"
 #include "softlab/meshing/tet_mesher.h"
 
 namespace softlab {
@@ -74,6 +75,9 @@ bool MeshingOptions::IsValid(std::string* error) const {
 TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, MeshingSummary* summary) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("mesh: " + error);
+  // CGAL crashes on open or non-manifold input: never hand it one.
+  const SurfaceDefects defects = CheckSurface(surface, /*count_self_intersections=*/false);
+  if (!defects.ok()) throw InputError("mesh: cannot mesh: " + defects.Describe());
   const auto start = std::chrono::steady_clock::now();
   MeshingSummary local;
   MeshingSummary& s = summary != nullptr ? *summary : local;

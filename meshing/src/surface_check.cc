@@ -38,7 +38,7 @@ std::string SurfaceDefects::Describe() const {
   return text;
 }
 
-SurfaceDefects CheckSurface(const SurfaceMesh& s) {
+SurfaceDefects CheckSurface(const SurfaceMesh& s, bool count_self_intersections) {
   SurfaceDefects d;
   const int num_vertices = static_cast<int>(s.V.rows());
   if (num_vertices > 0) {
@@ -120,7 +120,7 @@ SurfaceDefects CheckSurface(const SurfaceMesh& s) {
   const bool closed_manifold = d.degenerate_faces == 0 && d.duplicate_faces == 0 &&
                                d.boundary_edges == 0 && d.nonmanifold_edges == 0 &&
                                d.nonmanifold_vertices == 0 && d.inconsistent_edges == 0;
-  if (closed_manifold) d.self_intersections = CountSelfIntersections(s);
+  if (closed_manifold && count_self_intersections) d.self_intersections = CountSelfIntersections(s);
   return d;
 }
 

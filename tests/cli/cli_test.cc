@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/shared_data.h"
 #include "common/temp_folder.h"
 #include "meshing/procedural.h"
 
@@ -197,6 +198,16 @@ TEST(CliMeshTest, BrokenSurfacesFailClearlyWithoutOutput) {
   EXPECT_EQ(wrapped.exit_code, 0) << wrapped.out;
   EXPECT_NE(wrapped.out.find("repair: replaced the surface by its alpha wrap"), std::string::npos);
   EXPECT_EQ(Softlab("mesh " + folder + "/inward.obj --size 0 --units inch -o " + folder + "/x.vtk").exit_code, 1);
+  // The real broken meshes: refused with their defect, nothing written.
+  const std::string real = softlab::testing::SharedDataDir("meshes");
+  if (!real.empty()) {
+    for (const char* name : {"cube-ouvert.off", "hedra_open.off", "pig.off", "cow.obj"}) {
+      const Outcome run = Softlab("mesh " + real + "/" + name + " -o " + folder + "/real.vtk");
+      EXPECT_EQ(run.exit_code, 1) << name << ": " << run.out;
+      EXPECT_NE(run.out.find("cannot mesh"), std::string::npos) << run.out;
+      EXPECT_FALSE(Exists(folder + "/real.vtk")) << name;
+    }
+  }
   std::system(("rm -rf " + folder).c_str());
 }
 

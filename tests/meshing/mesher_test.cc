@@ -7,6 +7,7 @@
 
 #include "common/shared_data.h"
 #include "meshing/procedural.h"
+#include "softlab/core/error.h"
 #include "softlab/meshing/quality.h"
 #include "softlab/meshing/repair.h"
 #include "softlab/meshing/surface_check.h"
@@ -58,6 +59,15 @@ TEST(MesherTest, SizeControlsResolution) {
   fine.size_m = 0.005;
   const SurfaceMesh cylinder = Cylinder(0.01, 0.04, 48);
   EXPECT_GT(MeshSurface(cylinder, fine).T.rows(), 3 * MeshSurface(cylinder, coarse).T.rows());
+}
+
+TEST(MesherTest, RefusesOpenSurfacesItself) {
+  try {
+    MeshSurface(Box(1, 1, 1, 0, 2), {});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "mesh: cannot mesh: 4 boundary edges (the surface is open)");
+  }
 }
 
 TEST(SurfaceCheckTest, NamesEveryDefect) {

@@ -30,8 +30,8 @@ struct SurfaceDefects {
 };
 
 /// Combinatorial and geometric checks; self-intersections are counted with
-/// CGAL only when the surface is closed and manifold (otherwise left at -1).
-SurfaceDefects CheckSurface(const SurfaceMesh& surface);
+/// CGAL when asked and the surface is closed and manifold (otherwise -1).
+SurfaceDefects CheckSurface(const SurfaceMesh& surface, bool count_self_intersections = true);
 
 /// Pairs of faces that intersect other than at shared vertices or edges
 /// (CGAL). Requires a closed, manifold, consistently oriented surface.

@@ -48,7 +48,9 @@ struct MeshingSummary {
 double DefaultMeshSize(const SurfaceMesh& surface);
 
 /// Meshes the inside of `surface` (closed, manifold, outward). Throws
-/// InputError if the options are invalid or CGAL produces no tets.
+/// InputError if the options are invalid, if the surface is open,
+/// non-manifold, degenerate or inward (checked here too: CGAL would crash), or
+/// if CGAL produces no tets. Self-intersections are the caller's to check.
 TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options,
                     MeshingSummary* summary = nullptr);
 
