@@ -46,6 +46,7 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(meshing)
 add_subdirectory(sim)
+add_subdirectory(calib)
 add_subdirectory(reports)
 add_subdirectory(cli)
 

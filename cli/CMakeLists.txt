@@ -3,8 +3,9 @@ add_executable(softlab
   stretch_flags.cc
   list_flags.cc
   mesh_command.cc
+  calibrate_command.cc
   stretch_command.cc
   sweep_command.cc
   demo_command.cc)
 target_compile_definitions(softlab PRIVATE SOFTLAB_VERSION="${PROJECT_VERSION}")
-target_link_libraries(softlab PRIVATE softlab::core softlab::meshing softlab::sim softlab::reports CLI11::CLI11)
+target_link_libraries(softlab PRIVATE softlab::core softlab::meshing softlab::sim softlab::calib softlab::reports CLI11::CLI11)

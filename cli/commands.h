@@ -13,6 +13,7 @@ using CommandRunner = std::function<int()>;
 CommandRunner AddStretchCommand(CLI::App* app);
 CommandRunner AddSweepCommand(CLI::App* app);
 CommandRunner AddMeshCommand(CLI::App* app);
+CommandRunner AddCalibrateCommand(CLI::App* app);
 CommandRunner AddDemoCommand(CLI::App* app);
 
 }  // namespace softlab

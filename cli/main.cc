@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("softlab ") + SOFTLAB_VERSION);
   app.require_subcommand(1);
   std::map<const CLI::App*, softlab::CommandRunner> runners;
-  for (auto add : {softlab::AddMeshCommand, softlab::AddStretchCommand, softlab::AddSweepCommand,
+  for (auto add : {softlab::AddMeshCommand, softlab::AddCalibrateCommand, softlab::AddStretchCommand, softlab::AddSweepCommand,
                    softlab::AddDemoCommand}) {
     const size_t before = app.get_subcommands({}).size();
     softlab::CommandRunner runner = add(&app);

@@ -1,10 +1,17 @@
 #include "stretch_flags.h"
 
+#include <cmath>
+
+#include "softlab/calib/material_file.h"
 #include "softlab/core/units.h"
 
 namespace softlab {
 
 void StretchFlags::Register(CLI::App* c) {
+  command_ = c;
+  c->add_option("--material", material,
+                "material.json from softlab calibrate: density, E, nu, damping and the pbd block; "
+                "flags given explicitly override it");
   c->add_option("--model", model, "fem (Bullet FEM, SI units) or pbd (position-based links)")
       ->capture_default_str();
   c->add_option("--specimen", specimen,
@@ -47,6 +54,21 @@ void StretchFlags::Register(CLI::App* c) {
       ->capture_default_str();
 }
 
+void StretchFlags::ApplyMaterial(const Material& m, StretchOptions* o) const {
+  auto unset = [this](const char* flag) { return command_ == nullptr || command_->count(flag) == 0; };
+  if (unset("--density")) o->density_kg_m3 = m.density_kg_m3;
+  if (unset("--youngs")) o->youngs_modulus_pa = m.youngs_modulus_pa;
+  if (unset("--poisson")) o->poisson_ratio = m.poisson_ratio;
+  if (unset("--damping") && std::isfinite(m.damping_s)) o->damping_s = m.damping_s;
+  if (m.has_pbd) {
+    if (unset("--stiffness")) o->pbd_stiffness = m.pbd_stiffness;
+    if (unset("--damping-coefficient")) o->pbd_damping = m.pbd_damping_coefficient;
+    if (unset("--iterations")) o->pbd_iterations = m.pbd_iterations;
+    if (o->model == StretchModel::kPbd && unset("--dt")) o->dt_s = m.pbd_dt_s;
+    if (o->model == StretchModel::kPbd && unset("--resolution")) o->resolution = m.pbd_resolution;
+  }
+}
+
 StretchOptions StretchFlags::ToOptions() const {
   StretchOptions o;
   o.model = ParseStretchModel(model);
@@ -67,6 +89,7 @@ StretchOptions StretchFlags::ToOptions() const {
   o.stop_when_settled = until_settled;
   o.settle_tolerance = settle_tolerance;
   o.settle_window_s = ParseQuantity(settle_window, Dimension::kTime, "--settle-window");
+  if (!material.empty()) ApplyMaterial(ReadMaterialFile(material), &o);
   return o;
 }
 

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "softlab/calib/material_file.h"
 #include "softlab/sim/stretch.h"
 
 namespace softlab {
@@ -28,11 +29,18 @@ struct StretchFlags {
   bool until_settled{false};
   double settle_tolerance{0.002};
   std::string settle_window{"0.5s"};
+  std::string material;  // material.json; flags given explicitly take precedence
+
 
   /// Registers the flags on a command, each with its unit and default.
   void Register(CLI::App* command);
   /// The options in SI; throws InputError naming the flag on bad text.
   StretchOptions ToOptions() const;
+
+ private:
+  // Material values for every field whose flag was not given.
+  void ApplyMaterial(const Material& material, StretchOptions* options) const;
+  CLI::App* command_{nullptr};
 };
 
 }  // namespace softlab

@@ -2,5 +2,6 @@ softlab_add_module(core
   src/error.cc
   src/units.cc
   src/io.cc
-  src/parallel.cc)
+  src/parallel.cc
+  src/sha256.cc)
 target_link_libraries(softlab_core PUBLIC Threads::Threads)

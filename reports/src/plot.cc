@@ -126,7 +126,7 @@ std::string RenderPlotPng(const Plot& plot) {
         continue;
       }
       const cv::Point2d p = to_pixel(s.x[i], s.y[i]) - origin;
-      if (have_previous) {
+      if (have_previous && s.line) {
         if (s.dashed) {
           DrawDashed(&clip, previous, p, color);
         } else {
@@ -169,7 +169,9 @@ std::string RenderPlotPng(const Plot& plot) {
   for (size_t k = 0; k < plot.series.size(); ++k) {
     const cv::Scalar color = kPalette[k % (sizeof(kPalette) / sizeof(kPalette[0]))];
     const int y = legend.y + 15 + row * static_cast<int>(k);
-    if (plot.series[k].dashed) {
+    if (!plot.series[k].line) {
+      // markers only
+    } else if (plot.series[k].dashed) {
       DrawDashed(&canvas, cv::Point2d(legend.x + 8, y), cv::Point2d(legend.x + 36, y), color);
     } else {
       cv::line(canvas, {legend.x + 8, y}, {legend.x + 36, y}, color, 2, cv::LINE_AA);

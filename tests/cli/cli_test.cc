@@ -211,4 +211,51 @@ TEST(CliMeshTest, BrokenSurfacesFailClearlyWithoutOutput) {
   std::system(("rm -rf " + folder).c_str());
 }
 
+TEST(CliCalibrateTest, TensileFitWritesMaterialThatStretchUses) {
+  const std::string folder = TempFolder();
+  // A Neo-Hookean curve with C10 = 10 kPa (E = 60 kPa), in MPa.
+  {
+    std::ofstream csv(folder + "/curve.csv");
+    csv << "Engineering Strain;Engineering Stress (MPa)\n";
+    for (int i = 1; i <= 20; ++i) {
+      const double stretch = 1.0 + 0.05 * i;
+      csv << stretch - 1.0 << ";" << 2 * 0.010 * (stretch - 1.0 / (stretch * stretch)) << "\n";
+    }
+  }
+  const Outcome run = Softlab("calibrate " + folder + "/curve.csv -o " + folder + "/material.json --plot " + folder +
+                              "/fit.png");
+  EXPECT_EQ(run.exit_code, 0) << run.out;
+  const nlohmann::json material = nlohmann::json::parse(ReadText(folder + "/material.json"));
+  EXPECT_EQ(material["format"], "softlab.material/1");
+  EXPECT_NEAR(material["youngs_modulus_pa"].get<double>(), 60e3, 1.0);
+  for (const char* key : {"name", "density_kg_m3", "youngs_modulus_sigma_pa", "poisson_ratio", "damping",
+                          "damping_sigma", "model", "parameters", "rmse", "r2", "sources", "simulators"}) {
+    EXPECT_TRUE(material.contains(key)) << key;
+  }
+  EXPECT_EQ(material["sources"][0]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_TRUE(Exists(folder + "/fit.png"));
+  // stretch --material takes E from the file; --youngs still overrides it.
+  const Outcome stretch = Softlab("stretch --material " + folder + "/material.json --duration 50ms -o " + folder +
+                                  "/c.csv --summary " + folder + "/s.json");
+  EXPECT_EQ(stretch.exit_code, 0) << stretch.out;
+  const nlohmann::json summary = nlohmann::json::parse(ReadText(folder + "/s.json"));
+  EXPECT_NEAR(summary["inputs"]["youngs_modulus_pa"].get<double>(), 60e3, 1.0);
+  EXPECT_EQ(Softlab("stretch --material " + folder + "/material.json --youngs 100kPa --duration 50ms -o " + folder +
+                    "/c.csv --summary " + folder + "/s.json").exit_code, 0);
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(ReadText(folder + "/s.json"))["inputs"]["youngs_modulus_pa"].get<double>(),
+                   100e3);
+  // Bad inputs: one line, exit 1, no output.
+  std::ofstream(folder + "/bad.csv") << "strain,stress_MPa\n0.1,0.01\n0.2,x\n";
+  const Outcome bad = Softlab("calibrate " + folder + "/bad.csv -o " + folder + "/bad.json");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.out.find("bad.csv:3: column 'stress_MPa': 'x' is not a number"), std::string::npos) << bad.out;
+  EXPECT_FALSE(Exists(folder + "/bad.json"));
+  EXPECT_EQ(Softlab("calibrate " + folder + "/curve.csv --model foo -o " + folder + "/x.json").exit_code, 1);
+  std::ofstream(folder + "/not.json") << "{\"format\": \"other\"}";
+  const Outcome wrong = Softlab("stretch --material " + folder + "/not.json -o " + folder + "/c2.csv");
+  EXPECT_EQ(wrong.exit_code, 1);
+  EXPECT_NE(wrong.out.find("not a softlab material file"), std::string::npos) << wrong.out;
+  std::system(("rm -rf " + folder).c_str());
+}
+
 }  // namespace

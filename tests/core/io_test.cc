@@ -1,4 +1,5 @@
 #include "softlab/core/io.h"
+#include "softlab/core/sha256.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -68,6 +69,16 @@ TEST(IoTest, MakeDirectoriesCreatesParents) {
   EXPECT_EQ(access(nested.c_str(), W_OK), 0);
   MakeDirectories(nested);  // idempotent
   std::system(("rm -rf " + folder).c_str());
+}
+
+// FIPS 180-4 test vectors.
+TEST(Sha256Test, KnownAnswers) {
+  EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(Sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(Sha256Hex(std::string(1000000, 'a')),
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
 
 }  // namespace

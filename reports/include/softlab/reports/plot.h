@@ -15,6 +15,7 @@ struct PlotSeries {
   std::vector<double> y;   // #points
   bool markers{false};     // draw a dot at each point as well as the line
   bool dashed{false};      // dashed line (for theory or reference curves)
+  bool line{true};         // join the points (false: markers only, for measured data)
 };
 
 struct Plot {
