@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "softlab/core/error.h"
+#include "softlab/core/io.h"
 
 namespace softlab {
 namespace {
@@ -74,13 +75,10 @@ std::string MaterialJson(const Material& m) {
 }
 
 Material ReadMaterialFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
-  std::stringstream text;
-  text << in.rdbuf();
+  const std::string text = ReadFileBytes(path);
   Json json;
   try {
-    json = Json::parse(text.str());
+    json = Json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path + ": not valid JSON: " + e.what());
   }

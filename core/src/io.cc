@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "softlab/core/error.h"
 
@@ -26,6 +28,14 @@ std::string CannotWrite(const std::string& path, const std::string& reason) {
 }
 
 }  // namespace
+
+std::string ReadFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
+  std::stringstream content;
+  content << in.rdbuf();
+  return content.str();
+}
 
 void CheckWritable(const std::string& path) {
   if (path.empty()) throw InputError("cannot write '': empty file name");

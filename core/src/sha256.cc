@@ -1,12 +1,9 @@
 #include "softlab/core/sha256.h"
 
-#include <cerrno>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
-#include "softlab/core/error.h"
+#include "softlab/core/io.h"
 
 namespace softlab {
 namespace {
@@ -74,12 +71,6 @@ std::string Sha256Hex(const std::string& bytes) {
   return hex;
 }
 
-std::string Sha256OfFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
-  std::stringstream content;
-  content << in.rdbuf();
-  return Sha256Hex(content.str());
-}
+std::string Sha256OfFile(const std::string& path) { return Sha256Hex(ReadFileBytes(path)); }
 
 }  // namespace softlab

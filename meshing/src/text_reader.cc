@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "softlab/core/error.h"
+#include "softlab/core/io.h"
 
 namespace softlab {
 
@@ -16,11 +17,7 @@ std::string Lower(std::string text) {
 }
 
 std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
-  std::stringstream content;
-  content << in.rdbuf();
-  std::string bytes = content.str();
+  std::string bytes = ReadFileBytes(path);
   if (bytes.empty()) throw InputError(Located(path, 0, "file is empty"));
   return bytes;
 }

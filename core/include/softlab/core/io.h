@@ -14,6 +14,9 @@ namespace softlab {
 /// the target is then untouched and no temporary file is left.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 
+/// The whole file as bytes; InputError "cannot read 'path': reason".
+std::string ReadFileBytes(const std::string& path);
+
 /// Checks, before long work starts, that `path` can be created: its folder
 /// exists and is writable. Throws InputError like WriteFileAtomic.
 void CheckWritable(const std::string& path);
