@@ -1,3 +1,3 @@
 find_package(Ceres REQUIRED)
-softlab_add_module(calib src/test_data.cc src/tensile_fit.cc src/material_file.cc)
-target_link_libraries(softlab_calib PUBLIC softlab::core PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)
+softlab_add_module(calib src/test_data.cc src/tensile_fit.cc src/material_file.cc src/simulation_fit.cc)
+target_link_libraries(softlab_calib PUBLIC softlab::core softlab::sim PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)

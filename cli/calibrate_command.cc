@@ -1,5 +1,6 @@
 // softlab calibrate: material from real test data, with uncertainties, into
-// material.json. This version fits tensile curves (hyperelastic models).
+// material.json: tensile curves (hyperelastic models), creep curves (E and
+// damping through the FEM stretch simulation), and the pbd simulator bridge.
 
 #include <cmath>
 #include <iostream>
@@ -7,6 +8,7 @@
 #include "commands.h"
 #include "list_flags.h"
 #include "softlab/calib/material_file.h"
+#include "softlab/calib/simulation_fit.h"
 #include "softlab/calib/tensile_fit.h"
 #include "softlab/calib/test_data.h"
 #include "softlab/core/error.h"
@@ -16,14 +18,76 @@
 #include "softlab/reports/plot.h"
 
 namespace softlab {
+namespace {
+
+// Specimen and load of a test: the flag if given, else the file's metadata, else the paper's.
+StretchOptions SetupFor(const MaterialTest& test, StretchOptions setup, const std::string& specimen,
+                        const std::string& load) {
+  if (!specimen.empty()) {
+    setup.specimen = ParseSpecimen(specimen, "--specimen");
+  } else if (test.thickness_m > 0 && test.width_m > 0 && test.length_m > 0) {
+    setup.specimen = {test.thickness_m, test.width_m, test.length_m};
+  }
+  if (!load.empty()) {
+    setup.load_kg = ParseQuantity(load, Dimension::kMass, "--load");
+  } else {
+    for (const auto& [name, value] : test.metadata) {
+      if (name == "Load (g)") setup.load_kg = ParseQuantity(value + "g", Dimension::kMass, test.path + ": Load (g)");
+      if (name == "Load (kg)") setup.load_kg = ParseQuantity(value + "kg", Dimension::kMass, test.path + ": Load (kg)");
+    }
+  }
+  return setup;
+}
+
+CreepCurve CreepCurveOf(const MaterialTest& test, const StretchOptions& setup, const std::string& specimen,
+                        const std::string& load) {
+  if (!test.is_creep()) {
+    throw InputError(test.path + ": not a creep test (needs a time column and a length or elongation column)");
+  }
+  RequireIncreasingTime(test);
+  CreepCurve curve;
+  curve.label = test.path;
+  curve.setup = SetupFor(test, setup, specimen, load);
+  curve.time_s = test.time_s;
+  if (!test.length_m_series.empty()) {
+    curve.length_m = test.length_m_series;
+  } else {
+    for (double e : test.elongation_m) curve.length_m.push_back(curve.setup.specimen.length_m + e);
+  }
+  return curve;
+}
+
+// The FEM sheet's curve with the fitted E (2 s, every 20 ms): the pbd bridge's
+// target when the data are tensile.
+CreepCurve FemTargetCurve(StretchOptions setup, const Material& material, const std::string& specimen,
+                          const std::string& load) {
+  if (!specimen.empty()) setup.specimen = ParseSpecimen(specimen, "--specimen");
+  if (!load.empty()) setup.load_kg = ParseQuantity(load, Dimension::kMass, "--load");
+  setup.model = StretchModel::kFem;
+  setup.youngs_modulus_pa = material.youngs_modulus_pa;
+  setup.duration_s = 2.0;
+  const StretchResult fem = RunStretch(setup);
+  CreepCurve curve;
+  curve.label = "fem target";
+  curve.setup = setup;
+  for (double t = 0.02; t <= setup.duration_s + 1e-9; t += 0.02) {
+    curve.time_s.push_back(t);
+    curve.length_m.push_back(InterpolateLength(fem.curve, t));
+  }
+  return curve;
+}
+
+}  // namespace
 
 CommandRunner AddCalibrateCommand(CLI::App* app) {
   CLI::App* command = app->add_subcommand(
-      "calibrate", "Fit a material to test data (CSV) with Ceres, with uncertainties, into material.json");
+      "calibrate", "Fit a material to test data (CSV: tensile or creep) with Ceres, with uncertainties, into material.json");
   struct Args {
     std::vector<std::string> inputs;
     std::string output, kind{"auto"}, model{"neo-hookean"}, measure{"engineering"}, columns, plot, name;
     std::string density{"1070"}, sim{"none"};
+    std::string specimen, load, dt{"5ms"};
+    int resolution{4}, iterations{16}, threads{0};
     double max_strain{1.0};
     double poisson{0.45};
     bool relative{false};
@@ -44,9 +108,18 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
   command->add_option("--poisson", args->poisson, "Poisson ratio for the simulators, in (-1, 0.5)")
       ->capture_default_str();
   command->add_option("--name", args->name, "material name (default: from the data's metadata or file name)");
-  command->add_option("--sim", args->sim, "simulator bridge to fit: none (fem and pbd bridges: see README)")
+  command->add_option("--sim", args->sim, "also fit the position-based model to the curves (pbd), or not (none, fem)")
       ->capture_default_str();
   command->add_option("--plot", args->plot, "PNG of data and fit");
+  command->add_option("--specimen", args->specimen,
+                      "creep and pbd: sheet thickness x width x length (default: the file's metadata, else 0.5x5x20cm)");
+  command->add_option("--load", args->load, "creep and pbd: hanging mass (default: the file's metadata, else 10g)");
+  command->add_option("--resolution", args->resolution, "creep and pbd: mesh cells across the width")
+      ->capture_default_str();
+  command->add_option("--dt", args->dt, "creep and pbd: simulation time step (s, ms)")->capture_default_str();
+  command->add_option("--iterations", args->iterations, "pbd: position-solver iterations per step")
+      ->capture_default_str();
+  command->add_option("--threads", args->threads, "simulations in parallel, 0 = all cores")->capture_default_str();
 
   return [args]() {
     const HyperelasticModel model = ParseHyperelasticModel(args->model);
@@ -61,43 +134,70 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       throw InputError("--poisson must be in (-1, 0.5) (got " + FormatNumber(args->poisson) + ")");
     }
     if (!(args->max_strain > 0)) throw InputError("--max-strain must be positive");
-    if (args->kind != "auto" && args->kind != "tensile") {
-      throw InputError("calibrate: --kind " + args->kind + " is not available in this version (tensile fits only)");
+    if (args->kind == "ringdown") {
+      throw InputError("calibrate: --kind ringdown is not available in this version (tensile and creep fits)");
     }
-    if (args->sim != "none") {
-      throw InputError("calibrate: --sim " + args->sim + " is not available in this version (tensile fits only)");
+    if (args->kind != "auto" && args->kind != "tensile" && args->kind != "creep") {
+      throw InputError("calibrate: unknown --kind '" + args->kind + "' (expected auto, tensile, creep or ringdown)");
+    }
+    if (args->sim != "none" && args->sim != "fem" && args->sim != "pbd") {
+      throw InputError("calibrate: unknown --sim '" + args->sim + "' (expected none, fem or pbd)");
     }
     CheckWritable(args->output);
     if (!args->plot.empty()) CheckWritable(args->plot);
 
-    // Read every file; all must be tensile tests.
     TestReadOptions read;
     if (!args->columns.empty()) read.columns = SplitList(args->columns, "--columns");
-    std::vector<double> stretch, stress;
+    std::vector<MaterialTest> tests;
     Material material;
     for (const std::string& path : args->inputs) {
-      const MaterialTest test = ReadMaterialTest(path, read);
-      if (!test.is_tensile()) {
-        throw InputError(path + ": not a tensile test (needs a stress column and a strain or stretch column)" +
-                         std::string(test.is_creep() ? "; creep fits are not available in this version" : ""));
-      }
-      const std::vector<double> s = StretchOf(test), p = NominalStressOf(test);
-      stretch.insert(stretch.end(), s.begin(), s.end());
-      stress.insert(stress.end(), p.begin(), p.end());
+      tests.push_back(ReadMaterialTest(path, read));
       material.sources.push_back({path, Sha256OfFile(path)});
-      if (material.name.empty() && test.metadata.count("Material")) material.name = test.metadata.at("Material");
+      if (material.name.empty() && tests.back().metadata.count("Material")) material.name = tests.back().metadata.at("Material");
     }
-    const FitSummary fit = FitTensile(stretch, stress, options);
-
+    const bool creep = args->kind == "creep" || (args->kind == "auto" && !tests.front().is_tensile() && tests.front().is_creep());
     if (!args->name.empty()) material.name = args->name;
     if (material.name.empty()) material.name = args->inputs.front();
     material.density_kg_m3 = density;
+    material.poisson_ratio = args->poisson;
+    material.max_strain = options.max_strain;
+
+    // The simulation setup shared by creep fits and the pbd bridge.
+    StretchOptions setup;
+    setup.density_kg_m3 = density;
+    setup.poisson_ratio = args->poisson;
+    setup.resolution = args->resolution;
+    setup.dt_s = ParseQuantity(args->dt, Dimension::kTime, "--dt");
+    setup.pbd_iterations = args->iterations;
+    SimulationFitOptions simulation;
+    simulation.threads = args->threads;
+    std::vector<CreepCurve> curves;
+    std::vector<double> stretch, stress;
+    FitSummary fit;
+    if (creep) {
+      for (const MaterialTest& test : tests) curves.push_back(CreepCurveOf(test, setup, args->specimen, args->load));
+      const SimulationFitSummary result = FitCreepFem(curves, simulation);
+      fit = result.fit;
+      material.model = "fem-creep";
+      material.damping_s = fit.values[1];
+      material.damping_sigma_s = fit.sigmas[1];
+      std::cout << result.simulations << " simulations in " << FormatNumber(std::round(result.wall_seconds * 10) / 10)
+                << " s\n";
+    } else {
+      for (const MaterialTest& test : tests) {
+        if (!test.is_tensile()) {
+          throw InputError(test.path + ": not a tensile test (needs a stress column and a strain or stretch column)");
+        }
+        const std::vector<double> s = StretchOf(test), p = NominalStressOf(test);
+        stretch.insert(stretch.end(), s.begin(), s.end());
+        stress.insert(stress.end(), p.begin(), p.end());
+      }
+      fit = FitTensile(stretch, stress, options);
+      material.model = HyperelasticModelName(model);
+      material.measure = StrainMeasureName(options.measure);
+    }
     material.youngs_modulus_pa = fit.youngs_modulus_pa;
     material.youngs_modulus_sigma_pa = fit.youngs_modulus_sigma_pa;
-    material.poisson_ratio = args->poisson;
-    material.model = HyperelasticModelName(model);
-    material.measure = StrainMeasureName(options.measure);
-    material.max_strain = options.max_strain;
     material.parameter_names = fit.names;
     material.parameters = fit.values;
     material.parameter_sigmas = fit.sigmas;
@@ -106,9 +206,29 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
     material.r2 = fit.r2;
     material.points = fit.points;
     material.termination = fit.termination;
+
+    if (args->sim == "pbd") {
+      // Target: the measured curves (creep), else the FEM sheet with the fitted E.
+      std::vector<CreepCurve> targets = creep ? curves : std::vector<CreepCurve>{FemTargetCurve(setup, material, args->specimen, args->load)};
+      for (CreepCurve& target : targets) target.setup.model = StretchModel::kPbd;
+      const SimulationFitSummary bridge = FitPbdBridge(targets, simulation);
+      material.has_pbd = true;
+      material.pbd_stiffness = bridge.fit.values[0];
+      material.pbd_damping_coefficient = bridge.fit.values[1];
+      material.pbd_iterations = setup.pbd_iterations;
+      material.pbd_dt_s = setup.dt_s;
+      material.pbd_resolution = setup.resolution;
+      std::cout << "pbd bridge: stiffness " << FormatNumber(bridge.fit.values[0]) << ", damping coefficient "
+                << FormatNumber(bridge.fit.values[1]) << " (RMSE " << FormatNumber(bridge.fit.rmse) << " m, "
+                << bridge.simulations << " simulations)\n";
+      if (bridge.fit.values[0] >= 1.0 - 1e-9) {
+        std::cout << "warning: the pbd stiffness reached its bound 1: the sheet is stiffer than " << setup.pbd_iterations
+                  << " iterations can make it; use more --iterations or a smaller --dt\n";
+      }
+    }
     WriteFileAtomic(args->output, MaterialJson(material));
 
-    if (!args->plot.empty()) {
+    if (!args->plot.empty() && !creep) {
       const bool true_measure = options.measure == StrainMeasure::kTrue;
       Plot plot;
       plot.title = material.name + ": " + material.model + " fit";

@@ -258,4 +258,36 @@ TEST(CliCalibrateTest, TensileFitWritesMaterialThatStretchUses) {
   std::system(("rm -rf " + folder).c_str());
 }
 
+TEST(CliCalibrateTest, CreepFitAndPbdBridgeFromACurveOfKnownMaterial) {
+  const std::string folder = TempFolder();
+  // A hanging-weight curve of a 69 kPa, 0.02 s sheet, made by the simulator itself.
+  ASSERT_EQ(Softlab("stretch --resolution 4 --dt 10ms --duration 1s -o " + folder + "/creep.csv").exit_code, 0);
+  // 64 position iterations: 16 cannot make links as stiff as 69 kPa at dt 10 ms.
+  const Outcome run = Softlab("calibrate " + folder + "/creep.csv --kind creep --resolution 4 --dt 10ms --sim pbd "
+                              "--iterations 64 -o " + folder + "/material.json");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  const nlohmann::json material = nlohmann::json::parse(ReadText(folder + "/material.json"));
+  EXPECT_NEAR(material["youngs_modulus_pa"].get<double>() / 69e3, 1.0, 0.02);
+  EXPECT_NEAR(material["damping"].get<double>() / 0.02, 1.0, 0.1);
+  const nlohmann::json& pbd = material["simulators"]["pbd"];
+  ASSERT_TRUE(pbd.is_object());
+  EXPECT_GT(pbd["stiffness"].get<double>(), 0.0);
+  EXPECT_EQ(pbd["iterations"].get<int>(), 64);
+  // stretch --model pbd with the bridge's parameters lands on the measured length.
+  const Outcome pbd_run = Softlab("stretch --material " + folder + "/material.json --model pbd --duration 1s -o " +
+                                  folder + "/pbd.csv --summary " + folder + "/pbd.json");
+  ASSERT_EQ(pbd_run.exit_code, 0) << pbd_run.out;
+  const double final_pbd = nlohmann::json::parse(ReadText(folder + "/pbd.json"))["final_length_m"].get<double>();
+  std::ifstream curve(folder + "/creep.csv");
+  std::string line, last;
+  while (std::getline(curve, line)) last = line;
+  const double final_fem = std::stod(last.substr(last.find(',') + 1));
+  EXPECT_NEAR(final_pbd, final_fem, 0.02 * (final_fem - 0.2)) << pbd_run.out;
+  // Ring-down is named as not available, with exit 1.
+  const Outcome ring = Softlab("calibrate " + folder + "/creep.csv --kind ringdown -o " + folder + "/r.json");
+  EXPECT_EQ(ring.exit_code, 1);
+  EXPECT_NE(ring.out.find("ringdown is not available"), std::string::npos) << ring.out;
+  std::system(("rm -rf " + folder).c_str());
+}
+
 }  // namespace

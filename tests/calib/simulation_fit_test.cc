@@ -1,0 +1,85 @@
+// Fits through the simulator: E and damping recovered from FEM curves with
+// noise, jointly over the paper's three sheets; a PBD bridge that reproduces
+// its target curve.
+
+#include "softlab/calib/simulation_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
+
+#include "softlab/sim/stretch.h"
+
+namespace softlab {
+namespace {
+
+constexpr double kModulusTolerance = 0.02;  // E from curves with 1% noise
+constexpr double kDampingTolerance = 0.10;
+constexpr double kBridgeTolerance = 0.02;   // PBD curve against its target, fraction of the elongation
+
+// The paper's sheets, 10 g, simulated with `truth`, sampled every 20 ms to
+// `duration_s`, with Gaussian noise of `noise` x the final elongation.
+std::vector<CreepCurve> Curves(StretchModel model, double youngs, double damping, double duration_s, double noise,
+                               unsigned seed) {
+  std::mt19937 random(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<CreepCurve> curves;
+  for (const SpecimenSize& specimen : {SpecimenSize{0.005, 0.05, 0.20}, SpecimenSize{0.005, 0.10, 0.20},
+                                       SpecimenSize{0.005, 0.05, 0.30}}) {
+    StretchOptions setup;
+    setup.model = model;
+    setup.specimen = specimen;
+    setup.resolution = 4;
+    setup.dt_s = 0.01;
+    setup.solver_tolerance = 1e-14;  // as the fit runs it: every step the default 50 iterations
+    setup.duration_s = duration_s;
+    setup.youngs_modulus_pa = youngs;
+    setup.damping_s = damping;
+    const StretchResult truth = RunStretch(setup);
+    CreepCurve curve;
+    curve.label = SpecimenLabel(specimen);
+    curve.setup = setup;
+    const double elongation = truth.summary.elongation_m;
+    for (double t = 0.02; t <= duration_s + 1e-9; t += 0.02) {
+      curve.time_s.push_back(t);
+      curve.length_m.push_back(InterpolateLength(truth.curve, t) + noise * elongation * gauss(random));
+    }
+    curves.push_back(curve);
+  }
+  return curves;
+}
+
+TEST(SimulationFitTest, FemCreepRecoversModulusAndDampingJointly) {
+  const double youngs = 69e3, damping = 0.02;
+  std::vector<CreepCurve> curves = Curves(StretchModel::kFem, youngs, damping, 1.0, 0.01, 7);
+  // Start the fit away from the truth: the first guess is the analytic one.
+  const SimulationFitSummary s = FitCreepFem(curves, {});
+  EXPECT_NEAR(s.fit.values[0] / youngs, 1.0, kModulusTolerance) << s.fit.BriefReport();
+  EXPECT_NEAR(s.fit.values[1] / damping, 1.0, kDampingTolerance) << s.fit.BriefReport();
+  EXPECT_GT(s.fit.sigmas[0], 0.0);
+  EXPECT_GT(s.simulations, 0);
+  std::cout << s.fit.BriefReport() << "start " << s.start[0] << " " << s.start[1] << "; " << s.simulations << " simulations, " << s.iterations << " iterations, " << s.wall_seconds << " s\n";
+  // The analytic first guess is already close for E (within 20%).
+  EXPECT_NEAR(s.start[0] / youngs, 1.0, 0.2);
+}
+
+TEST(SimulationFitTest, PbdBridgeReproducesItsTarget) {
+  // Target: the FEM sheet with a silicone's E; the bridge finds PBD parameters for it.
+  // A soft silicone (10 kPa): within reach of 4 PBD iterations at this mesh.
+  std::vector<CreepCurve> target = Curves(StretchModel::kFem, 10e3, 0.02, 1.0, 0.0, 1);
+  target.resize(1);
+  target[0].setup.model = StretchModel::kPbd;
+  const SimulationFitSummary s = FitPbdBridge(target, {});
+  StretchOptions check = target[0].setup;
+  check.pbd_stiffness = s.fit.values[0];
+  check.pbd_damping = s.fit.values[1];
+  check.duration_s = 1.0;
+  const StretchResult pbd = RunStretch(check);
+  const double elongation = target[0].length_m.back() - check.specimen.length_m;
+  EXPECT_NEAR(pbd.summary.final_length_m, target[0].length_m.back(), kBridgeTolerance * elongation)
+      << s.fit.BriefReport();
+}
+
+}  // namespace
+}  // namespace softlab
