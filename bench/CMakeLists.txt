@@ -9,3 +9,8 @@ target_link_libraries(mesh_compare PRIVATE softlab::meshing)
 target_include_directories(mesh_compare PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(mesh_compare PRIVATE
   SOFTLAB_BIN="$<TARGET_FILE:softlab>" SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(calibrate_bench calibrate_bench.cc)
+target_link_libraries(calibrate_bench PRIVATE softlab::calib softlab::sim)
+target_include_directories(calibrate_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(calibrate_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
