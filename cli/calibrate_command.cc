@@ -1,6 +1,7 @@
 // softlab calibrate: material from real test data, with uncertainties, into
 // material.json: tensile curves (hyperelastic models), creep curves (E and
-// damping through the FEM stretch simulation), and the pbd simulator bridge.
+// damping through the FEM stretch simulation), ring-down curves (damping
+// ratio and frequency), and the pbd simulator bridge.
 
 #include <cmath>
 #include <iostream>
@@ -8,6 +9,7 @@
 #include "commands.h"
 #include "list_flags.h"
 #include "softlab/calib/material_file.h"
+#include "softlab/calib/ringdown_fit.h"
 #include "softlab/calib/simulation_fit.h"
 #include "softlab/calib/tensile_fit.h"
 #include "softlab/calib/test_data.h"
@@ -77,6 +79,30 @@ CreepCurve FemTargetCurve(StretchOptions setup, const Material& material, const 
   return curve;
 }
 
+// Measured curves (markers) and, for creep fits, the fitted simulation of each.
+Plot CurvesPlot(const Material& material, const std::vector<CreepCurve>& curves, bool simulate) {
+  Plot plot;
+  plot.title = material.name + ": " + material.model + " fit";
+  plot.x_label = "time (s)";
+  plot.y_label = "length (mm)";
+  for (const CreepCurve& c : curves) {
+    PlotSeries data{c.label, c.time_s, {}, true};
+    data.line = false;
+    for (double l : c.length_m) data.y.push_back(l * 1e3);
+    plot.series.push_back(data);
+    if (!simulate) continue;
+    StretchOptions fitted = c.setup;
+    fitted.youngs_modulus_pa = material.youngs_modulus_pa;
+    fitted.damping_s = material.damping_s;
+    fitted.duration_s = c.time_s.back();
+    const StretchResult result = RunStretch(fitted);
+    PlotSeries fit{"fit, " + SpecimenLabel(c.setup.specimen), result.curve.time_s, {}};
+    for (double l : result.curve.length_m) fit.y.push_back(l * 1e3);
+    plot.series.push_back(fit);
+  }
+  return plot;
+}
+
 }  // namespace
 
 CommandRunner AddCalibrateCommand(CLI::App* app) {
@@ -134,10 +160,7 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       throw InputError("--poisson must be in (-1, 0.5) (got " + FormatNumber(args->poisson) + ")");
     }
     if (!(args->max_strain > 0)) throw InputError("--max-strain must be positive");
-    if (args->kind == "ringdown") {
-      throw InputError("calibrate: --kind ringdown is not available in this version (tensile and creep fits)");
-    }
-    if (args->kind != "auto" && args->kind != "tensile" && args->kind != "creep") {
+    if (args->kind != "auto" && args->kind != "tensile" && args->kind != "creep" && args->kind != "ringdown") {
       throw InputError("calibrate: unknown --kind '" + args->kind + "' (expected auto, tensile, creep or ringdown)");
     }
     if (args->sim != "none" && args->sim != "fem" && args->sim != "pbd") {
@@ -156,6 +179,7 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       if (material.name.empty() && tests.back().metadata.count("Material")) material.name = tests.back().metadata.at("Material");
     }
     const bool creep = args->kind == "creep" || (args->kind == "auto" && !tests.front().is_tensile() && tests.front().is_creep());
+    const bool ringdown = args->kind == "ringdown";
     if (!args->name.empty()) material.name = args->name;
     if (material.name.empty()) material.name = args->inputs.front();
     material.density_kg_m3 = density;
@@ -174,7 +198,21 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
     std::vector<CreepCurve> curves;
     std::vector<double> stretch, stress;
     FitSummary fit;
-    if (creep) {
+    if (ringdown) {
+      if (tests.size() != 1) throw InputError("calibrate: --kind ringdown takes one file");
+      const CreepCurve curve = CreepCurveOf(tests.front(), setup, args->specimen, args->load);
+      const RingdownFit ring = FitRingdown(curve.time_s, curve.length_m);
+      fit = ring.fit;
+      material.model = "ringdown";
+      material.damping_s = ring.damping_time_s;
+      material.damping_sigma_s = ring.damping_time_s * std::hypot(ring.damping_ratio_sigma / ring.damping_ratio,
+                                                                  ring.fit.sigmas[3] / ring.fit.values[3]);
+      std::cout << "damping ratio " << FormatNumber(ring.damping_ratio) << " +/- " << FormatNumber(ring.damping_ratio_sigma)
+                << ", natural frequency " << FormatNumber(ring.natural_frequency_hz) << " +/- "
+                << FormatNumber(ring.natural_frequency_sigma_hz) << " Hz, damping time 2 zeta / omega_n "
+                << FormatNumber(ring.damping_time_s) << " s\n";
+      curves.push_back(curve);
+    } else if (creep) {
       for (const MaterialTest& test : tests) curves.push_back(CreepCurveOf(test, setup, args->specimen, args->load));
       const SimulationFitSummary result = FitCreepFem(curves, simulation);
       fit = result.fit;
@@ -196,8 +234,8 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       material.model = HyperelasticModelName(model);
       material.measure = StrainMeasureName(options.measure);
     }
-    material.youngs_modulus_pa = fit.youngs_modulus_pa;
-    material.youngs_modulus_sigma_pa = fit.youngs_modulus_sigma_pa;
+    material.youngs_modulus_pa = ringdown ? NAN : fit.youngs_modulus_pa;  // a ring-down does not give E
+    material.youngs_modulus_sigma_pa = ringdown ? NAN : fit.youngs_modulus_sigma_pa;
     material.parameter_names = fit.names;
     material.parameters = fit.values;
     material.parameter_sigmas = fit.sigmas;
@@ -207,6 +245,9 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
     material.points = fit.points;
     material.termination = fit.termination;
 
+    if (args->sim == "pbd" && ringdown) {
+      throw InputError("calibrate: --sim pbd needs a modulus: use tensile or creep data");
+    }
     if (args->sim == "pbd") {
       // Target: the measured curves (creep), else the FEM sheet with the fitted E.
       std::vector<CreepCurve> targets = creep ? curves : std::vector<CreepCurve>{FemTargetCurve(setup, material, args->specimen, args->load)};
@@ -227,6 +268,7 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       }
     }
     WriteFileAtomic(args->output, MaterialJson(material));
+    if (!args->plot.empty() && (creep || ringdown)) WritePlotPng(CurvesPlot(material, curves, creep), args->plot);
 
     if (!args->plot.empty() && !creep) {
       const bool true_measure = options.measure == StrainMeasure::kTrue;

@@ -29,3 +29,4 @@ softlab_test(meshing_tet_io_test meshing/tet_io_test.cc softlab::meshing softlab
 softlab_test(calib_test_data_test calib/test_data_test.cc softlab::calib)
 softlab_test(calib_tensile_fit_test calib/tensile_fit_test.cc softlab::calib)
 softlab_test(calib_simulation_fit_test calib/simulation_fit_test.cc softlab::calib softlab::sim)
+softlab_test(calib_ringdown_fit_test calib/ringdown_fit_test.cc softlab::calib)

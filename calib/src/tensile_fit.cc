@@ -104,8 +104,10 @@ std::string FitSummary::BriefReport() const {
   std::ostringstream out;
   out.precision(5);
   for (size_t i = 0; i < names.size(); ++i) out << names[i] << " = " << values[i] << " +/- " << sigmas[i] << "\n";
-  out << "Young's modulus (small strain) = " << youngs_modulus_pa << " +/- " << youngs_modulus_sigma_pa << " Pa\n"
-      << "RMSE " << rmse << ", R^2 " << r2 << ", " << points << " points; " << termination << "\n";
+  if (youngs_modulus_pa > 0) {
+    out << "Young's modulus (small strain) = " << youngs_modulus_pa << " +/- " << youngs_modulus_sigma_pa << " Pa\n";
+  }
+  out << "RMSE " << rmse << ", R^2 " << r2 << ", " << points << " points; " << termination << "\n";
   return out.str();
 }
 

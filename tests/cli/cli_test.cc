@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -283,10 +284,25 @@ TEST(CliCalibrateTest, CreepFitAndPbdBridgeFromACurveOfKnownMaterial) {
   while (std::getline(curve, line)) last = line;
   const double final_fem = std::stod(last.substr(last.find(',') + 1));
   EXPECT_NEAR(final_pbd, final_fem, 0.02 * (final_fem - 0.2)) << pbd_run.out;
-  // Ring-down is named as not available, with exit 1.
-  const Outcome ring = Softlab("calibrate " + folder + "/creep.csv --kind ringdown -o " + folder + "/r.json");
-  EXPECT_EQ(ring.exit_code, 1);
-  EXPECT_NE(ring.out.find("ringdown is not available"), std::string::npos) << ring.out;
+  // A ring-down: zeta 0.05 at 9 Hz about 204 mm.
+  {
+    std::ofstream ring(folder + "/ring.csv");
+    ring << "time_s,length_mm\n";
+    const double omega = 2 * M_PI * 9.0, zeta = 0.05;
+    for (int i = 0; i < 300; ++i) {
+      const double t = 0.002 * i;
+      ring << t << "," << 204.0 + 4.0 * std::exp(-zeta * omega * t) * std::cos(omega * std::sqrt(1 - zeta * zeta) * t)
+           << "\n";
+    }
+  }
+  const Outcome ring = Softlab("calibrate " + folder + "/ring.csv --kind ringdown -o " + folder + "/r.json --plot " +
+                               folder + "/r.png");
+  ASSERT_EQ(ring.exit_code, 0) << ring.out;
+  EXPECT_NE(ring.out.find("damping ratio 0.05"), std::string::npos) << ring.out;
+  const nlohmann::json rd = nlohmann::json::parse(ReadText(folder + "/r.json"));
+  EXPECT_NEAR(rd["damping"].get<double>(), 2 * 0.05 / (2 * M_PI * 9.0), 1e-5);
+  EXPECT_TRUE(rd["youngs_modulus_pa"].is_null());
+  EXPECT_TRUE(Exists(folder + "/r.png"));
   std::system(("rm -rf " + folder).c_str());
 }
 

@@ -51,7 +51,7 @@ struct FitSummary {
   int points{0};                           // data points fitted
   std::string termination;                 // Ceres' termination type and message
   bool converged{false};
-  /// One paragraph: parameters with sigmas, E, RMSE, R^2, termination.
+  /// One paragraph: parameters with sigmas, E (when the fit gives one), RMSE, R^2, termination.
   std::string BriefReport() const;
 };
 
