@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fit_statistics.h"
 #include "softlab/core/error.h"
 
 namespace softlab {
@@ -82,20 +83,7 @@ RingdownFit FitRingdown(const std::vector<double>& time_s, const std::vector<dou
   for (size_t i = 0; i < n; ++i) mean += position_m[i] / n;
   for (size_t i = 0; i < n; ++i) ss += (position_m[i] - mean) * (position_m[i] - mean);
   fit.r2 = ss > 0 ? 1.0 - 2.0 * summary.final_cost / ss : 0.0;
-  const double variance = 2.0 * summary.final_cost / std::max<size_t>(1, n - 5);
-  std::vector<double> covariance(25, NAN);
-  ceres::Covariance::Options covariance_options;
-  ceres::Covariance estimator(covariance_options);
-  std::vector<std::pair<const double*, const double*>> blocks = {{p.data(), p.data()}};
-  if (estimator.Compute(blocks, &problem)) {
-    estimator.GetCovarianceBlock(p.data(), p.data(), covariance.data());
-    for (double& c : covariance) c *= variance;
-  }
-  fit.sigmas.resize(5);
-  fit.correlation.assign(5, std::vector<double>(5, NAN));
-  for (int i = 0; i < 5; ++i) fit.sigmas[i] = std::sqrt(covariance[i * 5 + i]);
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j) fit.correlation[i][j] = covariance[i * 5 + j] / (fit.sigmas[i] * fit.sigmas[j]);
+  SetUncertainties(ScaledCovariance(&problem, p.data(), 5, summary.final_cost, static_cast<int>(n)), 5, &fit);
   out.damping_ratio = p[2];
   out.damping_ratio_sigma = fit.sigmas[2];
   out.natural_frequency_hz = p[3] / (2 * M_PI);

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "fit_statistics.h"
 #include "softlab/core/error.h"
 #include "softlab/sim/elasticity.h"
 #include "softlab/sim/stretch_batch.h"
@@ -182,21 +183,12 @@ SimulationFitSummary Fit(const std::vector<CreepCurve>& curves, const Simulation
     for (double l : c.length_m) ss_tot += (l - mean) * (l - mean);
   fit.r2 = ss_tot > 0 ? 1.0 - 2.0 * summary.final_cost / ss_tot : 0.0;
 
-  // Covariance of the two parameters, scaled by the residual variance.
-  const double variance = 2.0 * summary.final_cost / std::max(1, num_residuals - 2);
-  double covariance[4] = {NAN, NAN, NAN, NAN};
-  ceres::Covariance::Options covariance_options;
-  ceres::Covariance estimator(covariance_options);
-  std::vector<std::pair<const double*, const double*>> blocks = {{q.data(), q.data()}};
-  if (estimator.Compute(blocks, &problem)) {
-    estimator.GetCovarianceBlock(q.data(), q.data(), covariance);
-    // Back to physical units: cov(p_i, p_j) = scale_i scale_j cov(q_i, q_j).
-    for (int i = 0; i < 2; ++i)
-      for (int j = 0; j < 2; ++j) covariance[2 * i + j] *= variance * scale[i] * scale[j];
-  }
-  fit.sigmas = {std::sqrt(covariance[0]), std::sqrt(covariance[3])};
-  fit.correlation = {{1.0, covariance[1] / (fit.sigmas[0] * fit.sigmas[1])},
-                     {covariance[2] / (fit.sigmas[0] * fit.sigmas[1]), 1.0}};
+  // Covariance of the two parameters, back in physical units:
+  // cov(p_i, p_j) = scale_i scale_j cov(q_i, q_j).
+  std::vector<double> covariance = ScaledCovariance(&problem, q.data(), 2, summary.final_cost, num_residuals);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) covariance[2 * i + j] *= scale[i] * scale[j];
+  SetUncertainties(covariance, 2, &fit);
   if (which == Which::kFem) {
     fit.youngs_modulus_pa = p[0];
     fit.youngs_modulus_sigma_pa = fit.sigmas[0];

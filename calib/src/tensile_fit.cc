@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "fit_statistics.h"
 #include "softlab/core/error.h"
 
 namespace softlab {
@@ -193,21 +194,9 @@ FitSummary FitTensile(const std::vector<double>& stretch, const std::vector<doub
   fit.r2 = ss_tot > 0 ? 1.0 - ss_res / ss_tot : 0.0;
 
   // Covariance: (J^T J)^-1 times the residual variance.
-  const double variance = 2.0 * summary.final_cost / std::max<int>(1, fit.points - n_params);
-  std::vector<double> covariance(n_params * n_params, NAN);
-  ceres::Covariance::Options covariance_options;
-  ceres::Covariance estimator(covariance_options);
-  std::vector<std::pair<const double*, const double*>> blocks = {{p.data(), p.data()}};
-  if (estimator.Compute(blocks, &problem)) {
-    estimator.GetCovarianceBlock(p.data(), p.data(), covariance.data());
-    for (double& c : covariance) c *= variance;
-  }
-  fit.sigmas.resize(n_params);
-  fit.correlation.assign(n_params, std::vector<double>(n_params, NAN));
-  for (int i = 0; i < n_params; ++i) fit.sigmas[i] = std::sqrt(covariance[i * n_params + i]);
-  for (int i = 0; i < n_params; ++i)
-    for (int j = 0; j < n_params; ++j)
-      fit.correlation[i][j] = covariance[i * n_params + j] / (fit.sigmas[i] * fit.sigmas[j]);
+  const std::vector<double> covariance =
+      ScaledCovariance(&problem, p.data(), n_params, summary.final_cost, fit.points);
+  SetUncertainties(covariance, n_params, &fit);
 
   // Small-strain E and its sigma (gradient of E in the parameters).
   std::vector<double> gradient(n_params, 0.0);
