@@ -166,6 +166,9 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
     if (args->sim != "none" && args->sim != "fem" && args->sim != "pbd") {
       throw InputError("calibrate: unknown --sim '" + args->sim + "' (expected none, fem or pbd)");
     }
+    if (args->sim == "pbd" && args->kind == "ringdown") {
+      throw InputError("calibrate: --sim pbd needs a modulus: use tensile or creep data");
+    }
     CheckWritable(args->output);
     if (!args->plot.empty()) CheckWritable(args->plot);
 
@@ -193,6 +196,8 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
     setup.resolution = args->resolution;
     setup.dt_s = ParseQuantity(args->dt, Dimension::kTime, "--dt");
     setup.pbd_iterations = args->iterations;
+    std::string invalid;
+    if (!setup.IsValid(&invalid)) throw InputError("calibrate: " + invalid);
     SimulationFitOptions simulation;
     simulation.threads = args->threads;
     std::vector<CreepCurve> curves;
@@ -245,9 +250,6 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
     material.points = fit.points;
     material.termination = fit.termination;
 
-    if (args->sim == "pbd" && ringdown) {
-      throw InputError("calibrate: --sim pbd needs a modulus: use tensile or creep data");
-    }
     if (args->sim == "pbd") {
       // Target: the measured curves (creep), else the FEM sheet with the fitted E.
       std::vector<CreepCurve> targets = creep ? curves : std::vector<CreepCurve>{FemTargetCurve(setup, material, args->specimen, args->load)};
