@@ -70,10 +70,12 @@ std::string CubeObj() {
   return text;
 }
 
-std::string CubeOff() {
-  std::string text = "OFF\n# comment\n8 6 0\n";
+// Vertex lines ("x y z" + vertex_suffix) then "4 a b c d" face lines: the body
+// OFF and ASCII PLY share.
+std::string CubeVerticesAndQuads(const std::string& vertex_suffix) {
+  std::string text;
   for (const auto& p : kCorners) {
-    text += std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]) + "\n";
+    text += std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]) + vertex_suffix + "\n";
   }
   for (const auto& q : kQuads) {
     text += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " + std::to_string(q[2]) +
@@ -81,6 +83,8 @@ std::string CubeOff() {
   }
   return text;
 }
+
+std::string CubeOff() { return "OFF\n# comment\n8 6 0\n" + CubeVerticesAndQuads(""); }
 
 std::vector<std::array<int, 3>> CubeTriangles() {
   std::vector<std::array<int, 3>> triangles;
@@ -127,17 +131,7 @@ std::string PlyHeader(const std::string& format) {
          "property list uchar int vertex_indices\nend_header\n";
 }
 
-std::string CubePlyAscii() {
-  std::string text = PlyHeader("ascii");
-  for (const auto& p : kCorners) {
-    text += std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]) + " 255\n";
-  }
-  for (const auto& q : kQuads) {
-    text += "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " + std::to_string(q[2]) +
-            " " + std::to_string(q[3]) + "\n";
-  }
-  return text;
-}
+std::string CubePlyAscii() { return PlyHeader("ascii") + CubeVerticesAndQuads(" 255"); }
 
 template <typename T>
 void Append(std::string* bytes, T value, bool big_endian) {
