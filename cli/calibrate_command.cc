@@ -107,7 +107,7 @@ Plot CurvesPlot(const Material& material, const std::vector<CreepCurve>& curves,
 
 CommandRunner AddCalibrateCommand(CLI::App* app) {
   CLI::App* command = app->add_subcommand(
-      "calibrate", "Fit a material to test data (CSV: tensile or creep) with Ceres, with uncertainties, into material.json");
+      "calibrate", "Fit a material to test data (CSV: tensile, creep or ring-down) with Ceres, with uncertainties, into material.json");
   struct Args {
     std::vector<std::string> inputs;
     std::string output, kind{"auto"}, model{"neo-hookean"}, measure{"engineering"}, columns, plot, name;

@@ -15,14 +15,6 @@
 namespace softlab {
 namespace {
 
-double UnitLength(const std::string& unit, const std::string& flag) {
-  if (unit == "m") return 1.0;
-  if (unit == "cm") return 1e-2;
-  if (unit == "mm") return 1e-3;
-  if (unit == "um") return 1e-6;
-  throw InputError(flag + ": unknown unit '" + unit + "' (expected m, cm, mm or um)");
-}
-
 // Checks the surface and, if asked, repairs it; throws with every defect named.
 SurfaceMesh PrepareSurface(const std::string& path, SurfaceMesh surface, bool repair,
                            const RepairOptions& repair_options) {
@@ -121,8 +113,8 @@ CommandRunner AddMeshCommand(CLI::App* app) {
   CLI::App* command_ref = command;
   return [args, command_ref]() {
     // Parse everything, and check the outputs, before any work.
-    const double in_unit = UnitLength(args->units, "--units");
-    const double out_unit = UnitLength(args->out_units, "--out-units");
+    const double in_unit = UnitToSi(args->units, Dimension::kLength, "--units");
+    const double out_unit = UnitToSi(args->out_units, Dimension::kLength, "--out-units");
     MeshingOptions meshing = args->meshing;
     meshing.size_m = ParseQuantity(args->size, Dimension::kLength, "--size");
     meshing.facet_distance_m = ParseQuantity(args->facet_distance, Dimension::kLength, "--facet-distance");

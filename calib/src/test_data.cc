@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "softlab/core/error.h"
+#include "softlab/core/io.h"
 
 namespace softlab {
 namespace {
@@ -21,11 +22,6 @@ std::string Trim(const std::string& text) {
   std::string out = text.substr(begin, end - begin);
   if (out.size() >= 2 && out.front() == '"' && out.back() == '"') out = out.substr(1, out.size() - 2);
   return out;
-}
-
-std::string Lower(std::string text) {
-  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return text;
 }
 
 std::vector<std::string> Split(const std::string& line, char delimiter) {
@@ -55,7 +51,7 @@ struct Column {
 
 // "True Stress (MPa)" -> base "true stress", unit "mpa"; "stress_MPa" -> "stress", "mpa".
 void BaseAndUnit(const std::string& name, std::string* base, std::string* unit) {
-  std::string lower = Lower(Trim(name));
+  std::string lower = AsciiLower(Trim(name));
   unit->clear();
   const size_t open = lower.find('(');
   if (open != std::string::npos && lower.back() == ')') {

@@ -88,6 +88,13 @@ double ParseQuantity(const std::string& text, Dimension dimension, const std::st
                    DimensionName(dimension) + ", units: " + UnitList(dimension) + ")");
 }
 
+double UnitToSi(const std::string& unit, Dimension dimension, const std::string& what) {
+  for (const Unit& known : Units(dimension)) {
+    if (unit == known.suffix) return known.to_si;
+  }
+  throw InputError(what + ": unknown unit '" + unit + "' (expected " + UnitList(dimension) + ")");
+}
+
 SpecimenSize ParseSpecimen(const std::string& text, const std::string& what) {
   // Split on 'x'; a unit on the last part only applies to all three.
   std::vector<std::string> parts;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "softlab/core/error.h"
+#include "softlab/core/io.h"
 #include "text_reader.h"
 
 namespace softlab {
@@ -366,7 +367,7 @@ SurfaceMesh ReadPly(const std::string& path, const std::string& bytes, double sc
 }  // namespace
 
 SurfaceFormat ParseSurfaceFormat(const std::string& name) {
-  const std::string lower = Lower(name);
+  const std::string lower = AsciiLower(name);
   if (lower == "auto") return SurfaceFormat::kAuto;
   if (lower == "obj") return SurfaceFormat::kObj;
   if (lower == "off") return SurfaceFormat::kOff;

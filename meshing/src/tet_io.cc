@@ -354,7 +354,7 @@ Eigen::Vector4d Barycentric(const TetMesh& mesh, int t, const Eigen::Vector3d& p
 }  // namespace
 
 TetFormat ParseTetFormat(const std::string& name) {
-  const std::string lower = Lower(name);
+  const std::string lower = AsciiLower(name);
   if (lower == "auto") return TetFormat::kAuto;
   if (lower == "tetgen" || lower == "node" || lower == "ele") return TetFormat::kTetgen;
   if (lower == "tet" || lower == "physx") return TetFormat::kTet;
@@ -367,7 +367,7 @@ TetFormat ParseTetFormat(const std::string& name) {
 TetFormat TetFormatOfPath(const std::string& path) {
   const size_t dot = path.find_last_of('.');
   const std::string extension = dot == std::string::npos ? "" : path.substr(dot + 1);
-  if (!extension.empty() && Lower(extension) != "auto") {
+  if (!extension.empty() && AsciiLower(extension) != "auto") {
     try {
       return ParseTetFormat(extension);
     } catch (const InputError&) {

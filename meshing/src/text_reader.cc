@@ -11,10 +11,6 @@
 
 namespace softlab {
 
-std::string Lower(std::string text) {
-  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return text;
-}
 
 std::string ReadAll(const std::string& path) {
   std::string bytes = ReadFileBytes(path);

@@ -17,8 +17,6 @@ Eigen::Matrix<Scalar, Eigen::Dynamic, Columns> RowsFrom(const std::vector<Scalar
       values.data(), static_cast<Eigen::Index>(values.size() / Columns), Columns);
 }
 
-/// ASCII lower case (file extensions, format names).
-std::string Lower(std::string text);
 
 /// The file's bytes; InputError "cannot read 'path': reason" or "path: file is empty".
 std::string ReadAll(const std::string& path);

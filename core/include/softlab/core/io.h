@@ -27,6 +27,9 @@ void MakeDirectories(const std::string& path);
 /// Joins folder and file name with one '/'.
 std::string JoinPath(const std::string& folder, const std::string& name);
 
+/// ASCII lower case (file extensions, format and column names).
+std::string AsciiLower(std::string text);
+
 /// Shortest text that reads back to the same double ("%.17g" trimmed): the
 /// format of every number softlab writes, so files are byte-identical per run.
 std::string FormatNumber(double value);

@@ -24,6 +24,10 @@ const char* DimensionName(Dimension dimension);
 /// The accepted unit suffixes of a dimension, for messages: "m, cm, mm, um".
 std::string UnitList(Dimension dimension);
 
+/// The SI factor of a unit name of `dimension` ("mm" -> 1e-3). Throws
+/// InputError naming `what` and the accepted units otherwise.
+double UnitToSi(const std::string& unit, Dimension dimension, const std::string& what);
+
 /// Parses "<number>[unit]" into SI. Throws InputError naming `what` (for
 /// example "--load") and quoting the text when the number is malformed, not
 /// finite, or the unit is unknown for the dimension.
