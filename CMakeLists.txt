@@ -20,7 +20,7 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 
 # Bullet in double precision: Debian ships the float64 build beside the float one.
 find_package(Bullet REQUIRED CONFIG CONFIGS BulletConfig-float64.cmake)
@@ -47,6 +47,7 @@ add_subdirectory(core)
 add_subdirectory(meshing)
 add_subdirectory(sim)
 add_subdirectory(calib)
+add_subdirectory(evolve)
 add_subdirectory(reports)
 add_subdirectory(cli)
 

@@ -6,6 +6,9 @@ add_executable(softlab
   calibrate_command.cc
   stretch_command.cc
   sweep_command.cc
-  demo_command.cc)
-target_compile_definitions(softlab PRIVATE SOFTLAB_VERSION="${PROJECT_VERSION}")
-target_link_libraries(softlab PRIVATE softlab::core softlab::meshing softlab::sim softlab::calib softlab::reports CLI11::CLI11)
+  demo_command.cc
+  robot_flags.cc
+  evolve_command.cc
+  replay_command.cc)
+target_compile_definitions(softlab PRIVATE SOFTLAB_VERSION="${PROJECT_VERSION}" SOFTLAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(softlab PRIVATE softlab::core softlab::meshing softlab::sim softlab::calib softlab::evolve softlab::reports CLI11::CLI11)

@@ -15,5 +15,8 @@ CommandRunner AddSweepCommand(CLI::App* app);
 CommandRunner AddMeshCommand(CLI::App* app);
 CommandRunner AddCalibrateCommand(CLI::App* app);
 CommandRunner AddDemoCommand(CLI::App* app);
+CommandRunner AddEvolveCommand(CLI::App* app);
+CommandRunner AddReplayCommand(CLI::App* app);
+CommandRunner AddPeriodSweepCommand(CLI::App* app);
 
 }  // namespace softlab

@@ -1,5 +1,6 @@
 #include "list_flags.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -49,6 +50,22 @@ std::vector<SpecimenSize> ParseSpecimenList(const std::string& text, const std::
     specimens.push_back(ParseSpecimen(item, flag));
   }
   return specimens;
+}
+
+std::vector<double> ParseColonRange(const std::string& text, Dimension dimension, const std::string& flag) {
+  std::vector<double> parts;
+  std::string item;
+  std::stringstream stream(text);
+  while (std::getline(stream, item, ':')) parts.push_back(ParseQuantity(item, dimension, flag));
+  if (parts.size() == 2 && !text.empty() && text.back() != ':') return parts;
+  if (parts.size() != 3 || !(parts[2] > 0) || !(parts[1] >= parts[0])) {
+    throw InputError(flag + ": '" + text + "' is not low:high or start:stop:step with step > 0 and stop >= start");
+  }
+  std::vector<double> values;
+  const long count = std::lround(std::floor((parts[1] - parts[0]) / parts[2] + 1e-3)) + 1;
+  if (count > 100000) throw InputError(flag + ": '" + text + "' asks for " + std::to_string(count) + " values");
+  for (long i = 0; i < count; ++i) values.push_back(parts[0] + i * parts[2]);
+  return values;
 }
 
 }  // namespace softlab

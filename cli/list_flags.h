@@ -15,4 +15,9 @@ std::vector<double> ParseQuantityList(const std::string& text, Dimension dimensi
 std::vector<int> ParseIntList(const std::string& text, const std::string& flag);
 std::vector<SpecimenSize> ParseSpecimenList(const std::string& text, const std::string& flag);
 
+/// "low:high" (two quantities) or "start:stop:step" (the values from start
+/// to stop inclusive, within a rounding of step/1000), each with units of
+/// `dimension`. InputError naming the flag for any other shape.
+std::vector<double> ParseColonRange(const std::string& text, Dimension dimension, const std::string& flag);
+
 }  // namespace softlab

@@ -3,5 +3,6 @@ softlab_add_module(core
   src/units.cc
   src/io.cc
   src/parallel.cc
-  src/sha256.cc)
-target_link_libraries(softlab_core PUBLIC Threads::Threads)
+  src/sha256.cc
+  src/json.cc)
+target_link_libraries(softlab_core PUBLIC Threads::Threads nlohmann_json::nlohmann_json)

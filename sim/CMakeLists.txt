@@ -2,5 +2,8 @@ softlab_add_module(sim
   src/elasticity.cc
   src/bullet_world.cc
   src/stretch.cc
-  src/stretch_batch.cc)
+  src/stretch_batch.cc
+  src/robot.cc
+  src/robot_world.cc
+  src/gait.cc)
 target_link_libraries(softlab_sim PUBLIC softlab::core softlab::meshing Eigen3::Eigen PRIVATE softlab_bullet)

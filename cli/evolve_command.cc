@@ -1,0 +1,97 @@
+// softlab evolve: the paper's genetic algorithm on a lumped robot's gait.
+
+#include <iostream>
+
+#include "commands.h"
+#include "list_flags.h"
+#include "robot_flags.h"
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+#include "softlab/core/parallel.h"
+#include "softlab/core/units.h"
+#include "softlab/evolve/evolution.h"
+#include "softlab/evolve/gait_genome.h"
+
+namespace softlab {
+
+CommandRunner AddEvolveCommand(CLI::App* app) {
+  CLI::App* command = app->add_subcommand(
+      "evolve", "Evolve an open-loop gait with the paper's genetic algorithm (fitness: forward travel of the "
+                "centre of mass per gait period, m)");
+  struct Args {
+    RobotFlags robot;
+    GaOptions ga;
+    std::string crossover{"uniform"};
+    std::string period_range{"0.2s:2s"};
+    int threads{0};
+    std::string run_dir;
+    bool resume{false};
+    bool quiet{false};
+  };
+  auto args = std::make_shared<Args>();
+  args->robot.Register(command);
+  command->add_option("--population", args->ga.population, "genomes per generation")->capture_default_str();
+  command->add_option("--generations", args->ga.generations, "generations in all (a resumed run may ask for more)")
+      ->capture_default_str();
+  command->add_option("--elites", args->ga.elites, "hall of fame copied unchanged into the next generation")
+      ->capture_default_str();
+  command->add_option("--crossover", args->crossover, "uniform, one-point or blend")->capture_default_str();
+  command->add_option("--crossover-rate", args->ga.crossover_rate, "probability a selected pair is recombined")
+      ->capture_default_str();
+  command->add_option("--mutation-rate", args->ga.mutation_rate, "per-gene probability of a Gaussian step")
+      ->capture_default_str();
+  command->add_option("--mutation-sigma", args->ga.mutation_sigma, "step size as a fraction of the gene's range")
+      ->capture_default_str();
+  command->add_option("--period-range", args->period_range, "bounds of the gait period, low:high (s, ms)")
+      ->capture_default_str();
+  command->add_option("--seed", args->ga.seed, "random seed; the same seed gives the same run for any --threads")
+      ->capture_default_str();
+  command->add_option("--threads", args->threads, "evaluation threads, 0 = all cores")->capture_default_str();
+  command->add_option("-o,--output-dir", args->run_dir, "run folder: checkpoint.json, log.csv, hall_of_fame.json, best.json")
+      ->required();
+  command->add_flag("--resume", args->resume, "continue the run in the folder from its last checkpoint");
+  command->add_flag("--quiet", args->quiet, "no progress on stderr");
+
+  return [args]() {
+    std::string material;
+    const RobotModel model = args->robot.LoadModel(&material);
+    if (model.actuators.empty()) throw InputError("robot '" + model.name + "' has no actuators to evolve a gait for");
+    const GaitOptions scoring = args->robot.ToGaitOptions();
+    args->ga.crossover = ParseCrossover(args->crossover);
+    const std::vector<double> range = ParseColonRange(args->period_range, Dimension::kTime, "--period-range");
+    if (range.size() != 2) throw InputError("--period-range: give low:high, not '" + args->period_range + "'");
+    const std::vector<GeneSpec> specs = GaitGeneSpecs(model, range[0], range[1]);
+
+    EvolutionOptions options;
+    options.ga = args->ga;
+    options.threads = args->threads;
+    options.run_dir = args->run_dir;
+    options.resume = args->resume;
+    options.progress = !args->quiet;
+    options.problem = {{"robot", model.name},
+                       {"robot_sha256", model.source_sha256},
+                       {"material", material},
+                       {"youngs_modulus_pa", model.material.youngs_modulus_pa},
+                       {"density_kg_m3", model.material.density_kg_m3},
+                       {"period_range_s", range},
+                       {"evaluation", GaitOptionsJson(scoring)}};
+    const Evaluator evaluate = [&](const std::vector<double>& genes) {
+      const GaitResult result = EvaluateGait(model, GenesToGait(model, genes), scoring);
+      return Evaluation{result.distance_per_period_m, result.failed, result.failure};
+    };
+    const GenomeDescriber describe = [&](const std::vector<double>& genes) {
+      return GenomeJson(model, material, GenesToGait(model, genes), scoring);
+    };
+    if (!args->quiet) {
+      std::cerr << "evolve: robot '" << model.name << "', " << specs.size() << " genes, population "
+                << args->ga.population << " x " << args->ga.generations << " generations on "
+                << ResolveThreadCount(args->threads) << " threads\n";
+    }
+    const EvolutionSummary summary = RunEvolution(specs, evaluate, describe, options);
+    std::cout << "evolve: " << summary.BriefReport() << "; best.json, hall_of_fame.json, log.csv in "
+              << args->run_dir << "\n";
+    return 0;
+  };
+}
+
+}  // namespace softlab

@@ -1,0 +1,156 @@
+// softlab replay: an evolved gait as marker trajectories (trace.csv) and video;
+// softlab period-sweep: the paper's Figure 5, distance per cycle against period.
+
+#include <iostream>
+
+#include "commands.h"
+#include "list_flags.h"
+#include "robot_flags.h"
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+#include "softlab/core/units.h"
+#include "softlab/evolve/gait_genome.h"
+#include "softlab/reports/gait_video.h"
+#include "softlab/reports/plot.h"
+
+namespace softlab {
+namespace {
+
+// The genome, the model it runs on and the scoring options: those of the
+// genome file unless given on the command line.
+struct Loaded {
+  RobotModel model;
+  GenomeRecord genome;
+  GaitOptions options;
+};
+
+Loaded Load(const RobotFlags& flags, const std::string& genome_path, int entry, CLI::App* command,
+            int default_periods) {
+  Loaded loaded;
+  std::string material;
+  loaded.model = flags.LoadModel(&material);
+  loaded.genome = ReadGenomeFile(genome_path, loaded.model, entry - 1);
+  if (!loaded.genome.robot_sha256.empty() && loaded.genome.robot_sha256 != loaded.model.source_sha256) {
+    std::cerr << "softlab: warning: " << genome_path << ": the robot file changed since this gait was evolved\n";
+  }
+  GaitOptions defaults = loaded.genome.evaluation;
+  if (default_periods > 0 && command->count("--periods") == 0) defaults.periods = default_periods;
+  loaded.options = flags.ToGaitOptions(defaults);
+  return loaded;
+}
+
+void AddGenomeArguments(CLI::App* command, std::string* genome, int* entry) {
+  command->add_option("genome", *genome, "best.json, or hall_of_fame.json with --entry")->required();
+  command->add_option("--entry", *entry, "rank of the genome in a hall_of_fame.json (1 = best)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+}
+
+}  // namespace
+
+CommandRunner AddReplayCommand(CLI::App* app) {
+  CLI::App* command = app->add_subcommand(
+      "replay", "Replay an evolved gait: marker trajectories (trace.csv, m) for softlab validate, and a video");
+  struct Args {
+    RobotFlags robot;
+    std::string genome;
+    int entry{1};
+    double rate_hz{100.0};
+    std::string output;
+    std::string video;
+    double video_speed{1.0};
+  };
+  auto args = std::make_shared<Args>();
+  AddGenomeArguments(command, &args->genome, &args->entry);
+  args->robot.Register(command);
+  command->get_option("--periods")->default_str("5")->description("scored gait periods to replay");
+  command->add_option("--rate", args->rate_hz, "marker samples per second (Hz)")->capture_default_str()->check(CLI::PositiveNumber);
+  command->add_option("-o,--output", args->output, "trace.csv: time_s,<marker>_x,_y,_z,... in metres")->required();
+  command->add_option("--video", args->video, "also render the gait to this .avi (MJPG; side and top view)");
+  command->add_option("--video-speed", args->video_speed, "video playback speed (2 = twice real time)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+
+  return [args, command]() {
+    CheckWritable(args->output);
+    if (!args->video.empty()) CheckWritable(args->video);
+    const Loaded loaded = Load(args->robot, args->genome, args->entry, command, 5);
+    const GaitTrace trace = TraceGait(loaded.model, loaded.genome.gait, loaded.options, args->rate_hz);
+    if (trace.result.failed) throw SimulationError(args->genome + ": the replay blew up: " + trace.result.failure);
+    WriteFileAtomic(args->output, TraceCsv(loaded.model, trace));
+    if (!args->video.empty()) {
+      GaitVideoOptions video;
+      video.speed = args->video_speed;
+      WriteGaitVideo(loaded.model, trace, video, args->video);
+    }
+    std::cout << "replay: " << trace.time_s.size() << " samples of " << loaded.model.markers.size()
+              << " markers over " << FormatNumber(trace.result.simulated_s) << " s, "
+              << FormatNumber(trace.result.distance_per_period_m) << " m per period over "
+              << loaded.options.periods << " periods -> " << args->output
+              << (args->video.empty() ? "" : ", " + args->video) << "\n";
+    return 0;
+  };
+}
+
+CommandRunner AddPeriodSweepCommand(CLI::App* app) {
+  CLI::App* command = app->add_subcommand(
+      "period-sweep", "Figure 5: distance per gait cycle as the whole period is scaled (each actuator switching at "
+                      "the same fractions)");
+  struct Args {
+    RobotFlags robot;
+    std::string genome;
+    int entry{1};
+    std::string scales{"0.5:1.5:0.05"};
+    std::string output;
+    std::string plot;
+    int threads{0};
+  };
+  auto args = std::make_shared<Args>();
+  AddGenomeArguments(command, &args->genome, &args->entry);
+  args->robot.Register(command);
+  command->add_option("--scales", args->scales, "period scale factors, start:stop:step or a comma list")
+      ->capture_default_str();
+  command->add_option("-o,--output", args->output, "sweep.csv: scale,period_s,distance_per_cycle_m,...")->required();
+  command->add_option("--plot", args->plot, "also plot distance per cycle against period to this PNG");
+  command->add_option("--threads", args->threads, "worker threads, 0 = all cores")->capture_default_str();
+
+  return [args, command]() {
+    CheckWritable(args->output);
+    if (!args->plot.empty()) CheckWritable(args->plot);
+    const Loaded loaded = Load(args->robot, args->genome, args->entry, command, 0);
+    const std::vector<double> scales = args->scales.find(':') != std::string::npos
+                                           ? ParseColonRange(args->scales, Dimension::kDimensionless, "--scales")
+                                           : ParseQuantityList(args->scales, Dimension::kDimensionless, "--scales");
+    const std::vector<GaitResult> results =
+        SweepPeriod(loaded.model, loaded.genome.gait, loaded.options, scales, args->threads);
+    CsvTable table;
+    table.header = {"scale", "period_s", "distance_per_cycle_m", "lateral_per_cycle_m", "failed", "failure"};
+    PlotSeries series{"simulated", {}, {}, true};
+    int failed = 0;
+    for (size_t i = 0; i < scales.size(); ++i) {
+      const GaitResult& r = results[i];
+      const double period = loaded.genome.gait.period_s * scales[i];
+      failed += r.failed ? 1 : 0;
+      table.rows.push_back({FormatNumber(scales[i]), FormatNumber(period),
+                            r.failed ? "" : FormatNumber(r.distance_per_period_m),
+                            r.failed ? "" : FormatNumber(r.lateral_m / loaded.options.periods), r.failed ? "1" : "0",
+                            r.failure});
+      series.x.push_back(period);
+      series.y.push_back(r.failed ? NAN : r.distance_per_period_m * 1e3);
+    }
+    WriteFileAtomic(args->output, table.ToString());
+    if (!args->plot.empty()) {
+      Plot plot;
+      plot.title = "Distance per gait cycle against period (" + loaded.model.name + ")";
+      plot.x_label = "gait period (s)";
+      plot.y_label = "distance per cycle (mm)";
+      plot.series.push_back(series);
+      WritePlotPng(plot, args->plot);
+    }
+    std::cout << "period-sweep: " << scales.size() << " periods (" << failed << " blew up) -> " << args->output
+              << (args->plot.empty() ? "" : ", " + args->plot) << "\n";
+    return failed == static_cast<int>(scales.size()) ? 1 : 0;
+  };
+}
+
+}  // namespace softlab

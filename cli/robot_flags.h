@@ -1,0 +1,39 @@
+#pragma once
+// The flags shared by `softlab evolve`, `replay` and `period-sweep`: which
+// robot, which material, and how a gait is simulated and scored. Read as text
+// (so units can be typed), converted to SI once.
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "softlab/sim/gait.h"
+#include "softlab/sim/robot.h"
+
+namespace softlab {
+
+struct RobotFlags {
+  std::string robot{"pneumatic"};
+  std::string material;
+  std::string dt;              // the GaitOptions defaults, filled in by Register
+  int solver_iterations{0};
+  std::string settle;
+  int warmup_periods{0};
+  int periods{0};
+
+  /// Registers the flags, each with its unit and default.
+  void Register(CLI::App* command);
+  /// The robot (a name in data/robots/ or a path) with --material applied;
+  /// `material_name` receives the material's name ("" without --material).
+  RobotModel LoadModel(std::string* material_name) const;
+  /// The scoring options; values not given on the command line come from `defaults`.
+  GaitOptions ToGaitOptions(const GaitOptions& defaults = GaitOptions()) const;
+
+ private:
+  CLI::App* command_{nullptr};
+};
+
+/// Path of a robot: an existing file, else data/robots/<name>.json; InputError
+/// listing the bundled robots otherwise.
+std::string ResolveRobotPath(const std::string& name_or_path);
+
+}  // namespace softlab

@@ -1,0 +1,80 @@
+#pragma once
+// Runs the genetic algorithm generation by generation in a run folder, the
+// engine of `softlab evolve`. Evaluations run in parallel; results are stored
+// by index and the random numbers are drawn only between generations, so a
+// seed gives the same run for any thread count. After every generation the
+// folder holds (each written atomically):
+//   checkpoint.json    everything needed to continue (population, fitness, random state, log)
+//   log.csv            generation,best,mean,median,std,evaluations,failures,wall_s
+//   hall_of_fame.json  the elites of the last generation, best first
+//   best.json          the best genome
+// Resuming continues exactly where the checkpoint stopped; resuming a finished
+// run with more generations extends it exactly as if they had been asked for
+// from the start. Formats: docs/formats.md.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "softlab/core/json.h"
+#include "softlab/evolve/genetic_algorithm.h"
+
+namespace softlab {
+
+struct Evaluation {
+  double fitness{0.0};
+  bool failed{false};
+  std::string failure;
+};
+
+/// Scores one genome; must be deterministic and thread-safe, and must not throw for a
+/// failed simulation (return failed = true).
+using Evaluator = std::function<Evaluation(const std::vector<double>& genes)>;
+
+/// The JSON record of one genome (for best.json and hall_of_fame.json);
+/// RunEvolution adds fitness, rank, generation and seed.
+using GenomeDescriber = std::function<Json(const std::vector<double>& genes)>;
+
+struct EvolutionOptions {
+  GaOptions ga;
+  int threads{0};        // 0 = all cores
+  std::string run_dir;
+  bool resume{false};
+  bool progress{true};   // progress on stderr: a live line on a terminal, plain lines otherwise
+  Json problem;          // what is evolved and how it is scored; a resumed run must match it
+};
+
+struct GenerationStats {
+  int generation{0};   // 1-based
+  double best{0.0};    // over the valid individuals of the generation
+  double mean{0.0};
+  double median{0.0};
+  double std{0.0};
+  int evaluations{0};  // simulations run in this generation (elites are not re-run)
+  int failures{0};     // of those, blown up
+  double wall_s{0.0};
+};
+
+struct EvolutionSummary {
+  std::vector<GenerationStats> log;
+  std::vector<Individual> population;  // the last generation, evaluated
+  std::vector<int> hall_of_fame;       // indices into population, best first
+  long evaluations{0};
+  long failures{0};
+  int generations_run{0};              // by this call (0 when a resumed run was already complete)
+  int resumed_from{0};                 // generation of the checkpoint resumed from (0: fresh run)
+  double wall_s{0.0};
+
+  std::string BriefReport() const;
+};
+
+/// Runs (or resumes) an evolution. Throws InputError before any work when
+/// the options are invalid, the folder is not writable, a fresh run would
+/// overwrite an existing one, or a checkpoint does not match the options.
+EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
+                              const GenomeDescriber& describe, const EvolutionOptions& options);
+
+/// Statistics of one evaluated population.
+GenerationStats ComputeGenerationStats(const std::vector<Individual>& population, int generation);
+
+}  // namespace softlab

@@ -1,0 +1,116 @@
+#include "softlab/reports/gait_video.h"
+
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+
+namespace softlab {
+namespace {
+
+// World (m) to pixels for one view: horizontal world axis u, vertical v.
+struct View {
+  cv::Rect area;
+  double u0{0}, v0{0}, scale{1};  // world coordinates at the area's left/bottom, px per m
+  cv::Point ToPixel(double u, double v) const {
+    return {area.x + static_cast<int>(std::lround((u - u0) * scale)),
+            area.y + area.height - static_cast<int>(std::lround((v - v0) * scale))};
+  }
+};
+
+// The 8 corners of a body's box at a pose.
+std::vector<Eigen::Vector3d> Corners(const RobotBody& body, const BodyPose& pose) {
+  std::vector<Eigen::Vector3d> corners;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d sign((c & 1) ? 1 : -1, (c & 2) ? 1 : -1, (c & 4) ? 1 : -1);
+    corners.push_back(pose.position_m + pose.rotation * (0.5 * body.size_m.cwiseProduct(sign)));
+  }
+  return corners;
+}
+
+void DrawBodies(const RobotModel& model, const std::vector<BodyPose>& poses, const std::vector<bool>& on,
+                const View& view, int u_axis, int v_axis, cv::Mat* image) {
+  for (size_t b = 0; b < model.bodies.size(); ++b) {
+    std::vector<cv::Point> points, hull;
+    for (const Eigen::Vector3d& p : Corners(model.bodies[b], poses[b])) points.push_back(view.ToPixel(p[u_axis], p[v_axis]));
+    cv::convexHull(points, hull);
+    cv::fillConvexPoly(*image, hull, cv::Scalar(200, 170, 120), cv::LINE_AA);
+    cv::polylines(*image, hull, true, cv::Scalar(90, 70, 40), 1, cv::LINE_AA);
+  }
+  for (size_t a = 0; a < model.actuators.size(); ++a) {
+    const RobotActuator& actuator = model.actuators[a];
+    auto attach = [&](int body, const Eigen::Vector3d& rest) {
+      const BodyPose& pose = poses[body];
+      const Eigen::Vector3d local = rest - model.bodies[body].center_m;
+      const Eigen::Vector3d p = pose.position_m + pose.rotation * local;
+      return view.ToPixel(p[u_axis], p[v_axis]);
+    };
+    cv::line(*image, attach(actuator.body_a, actuator.point_a_m), attach(actuator.body_b, actuator.point_b_m),
+             on[a] ? cv::Scalar(40, 40, 230) : cv::Scalar(150, 150, 150), 3, cv::LINE_AA);
+  }
+}
+
+}  // namespace
+
+void WriteGaitVideo(const RobotModel& model, const GaitTrace& trace, const GaitVideoOptions& options,
+                    const std::string& path) {
+  if (trace.time_s.empty()) throw InputError("cannot write '" + path + "': the trace is empty");
+  CheckWritable(path);
+  // World extent over the whole trace, with a margin.
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(INFINITY), high = -low;
+  for (size_t s = 0; s < trace.bodies.size(); ++s) {
+    for (size_t b = 0; b < model.bodies.size(); ++b) {
+      for (const Eigen::Vector3d& p : Corners(model.bodies[b], trace.bodies[s][b])) {
+        low = low.cwiseMin(p);
+        high = high.cwiseMax(p);
+      }
+    }
+  }
+  low.z() = std::min(low.z(), 0.0);
+  const double margin = 0.02;
+  low -= Eigen::Vector3d::Constant(margin);
+  high += Eigen::Vector3d::Constant(margin);
+  const int width = options.width_px;
+  const double scale = (width - 40) / (high.x() - low.x());
+  const int side_h = static_cast<int>((high.z() - low.z()) * scale) + 10;
+  const int top_h = static_cast<int>((high.y() - low.y()) * scale) + 10;
+  const int height = (side_h + top_h + 60 + 1) / 2 * 2;
+  View side{cv::Rect(20, 30, width - 40, side_h), low.x(), low.z(), scale};
+  View top{cv::Rect(20, 40 + side_h, width - 40, top_h), low.x(), low.y(), scale};
+
+  const std::string temporary = path + ".tmp.avi";
+  cv::VideoWriter writer(temporary, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), options.fps, cv::Size(width, height));
+  if (!writer.isOpened()) throw InputError("cannot write '" + path + "': OpenCV could not open an MJPG writer");
+  const double duration = trace.time_s.back();
+  const int frames = std::max(1, static_cast<int>(duration / options.speed * options.fps) + 1);
+  size_t s = 0;
+  for (int f = 0; f < frames; ++f) {
+    const double t = f * options.speed / options.fps;
+    while (s + 1 < trace.time_s.size() && trace.time_s[s + 1] <= t) ++s;
+    cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::line(image, side.ToPixel(low.x(), 0), side.ToPixel(high.x(), 0), cv::Scalar(60, 60, 60), 1);
+    DrawBodies(model, trace.bodies[s], trace.actuators_on[s], side, 0, 2, &image);
+    DrawBodies(model, trace.bodies[s], trace.actuators_on[s], top, 0, 1, &image);
+    for (const Eigen::Vector3d& p : trace.markers[s]) {
+      cv::circle(image, side.ToPixel(p.x(), p.z()), 3, cv::Scalar(0, 140, 0), cv::FILLED, cv::LINE_AA);
+      cv::circle(image, top.ToPixel(p.x(), p.y()), 3, cv::Scalar(0, 140, 0), cv::FILLED, cv::LINE_AA);
+    }
+    // Scale bar of 10 mm and the time.
+    const cv::Point bar = top.ToPixel(low.x() + 0.005, low.y() + 0.004);
+    cv::line(image, bar, bar + cv::Point(static_cast<int>(0.01 * scale), 0), cv::Scalar(0, 0, 0), 2);
+    cv::putText(image, "10 mm", bar + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    char label[96];
+    std::snprintf(label, sizeof(label), "%s  t = %.2f s   side (x-z) / top (x-y)", model.name.c_str(), trace.time_s[s]);
+    cv::putText(image, label, cv::Point(20, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    writer.write(image);
+  }
+  writer.release();
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    throw InputError("cannot write '" + path + "': rename failed");
+  }
+}
+
+}  // namespace softlab

@@ -1,0 +1,66 @@
+#pragma once
+// The Bullet rigid-body world of one lumped robot, stepped by the caller:
+// what EvaluateGait and TraceGait drive, and what tests and new controllers
+// use directly. Built from an immutable RobotModel (which must outlive it);
+// owns every Bullet object of one simulation, so worlds on different threads
+// share nothing.
+//
+// Joints and actuators are constraints written in robot_world.cc (JointConstraint,
+// ActuatorConstraint): locked motions are hard rows; springs and dampers are
+// soft rows whose constraint-force mixing makes each solve an implicit
+// (backward Euler) step of the spring-damper, so stiff joints stay stable at
+// the step size and the forcing is exactly k x + c v in SI units; travel and
+// length limits are one-sided rows.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+
+#include "softlab/sim/robot.h"
+
+namespace softlab {
+
+struct RobotWorldSettings {
+  double dt_s{0.0005};        // step (s)
+  int solver_iterations{10};  // sequential-impulse iterations per step
+};
+
+class RobotWorld {
+ public:
+  RobotWorld(const RobotModel& model, const RobotWorldSettings& settings);
+  ~RobotWorld();
+  RobotWorld(const RobotWorld&) = delete;
+  RobotWorld& operator=(const RobotWorld&) = delete;
+
+  /// Switches actuator i on or off for the following steps.
+  void SetActuator(int i, bool on);
+  /// Advances one step of settings.dt_s.
+  void Step();
+
+  double time_s() const;
+  /// Mass-weighted centre of all bodies (m).
+  Eigen::Vector3d CenterOfMass() const;
+  /// World position of marker i (m).
+  Eigen::Vector3d MarkerPosition(int i) const;
+  /// Body i's centre (m) and orientation.
+  Eigen::Vector3d BodyPosition(int i) const;
+  Eigen::Quaterniond BodyRotation(int i) const;
+  /// Length of actuator i (m) and extension of joint i along its axis (m).
+  double ActuatorLength(int i) const;
+  double JointExtension(int i) const;
+  /// Rotation vector of joint i's body b relative to body a, in a's joint frame (rad).
+  Eigen::Vector3d JointRotation(int i) const;
+  /// Sets body i's linear and angular velocity (for tests: an initial kick).
+  void SetBodyVelocity(int i, const Eigen::Vector3d& linear_m_s, const Eigen::Vector3d& angular_rad_s);
+  /// "" while the state is sound, else why the run blew up: a non-finite
+  /// state, a body faster than max_speed_m_s or a joint pulled apart by more
+  /// than max_joint_error_m.
+  std::string CheckHealth(double max_speed_m_s, double max_joint_error_m) const;
+
+ private:
+  struct Impl;  // the Bullet objects
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace softlab

@@ -1,0 +1,157 @@
+#include "softlab/sim/gait.h"
+
+#include <cmath>
+
+#include "softlab/sim/robot_world.h"
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+#include "softlab/core/parallel.h"
+
+namespace softlab {
+namespace {
+
+// Runs one gait; calls sample(world) at t = 0 and every `sample_every` steps.
+template <typename Sample>
+GaitResult RunGait(const RobotModel& model, const Gait& gait, const GaitOptions& options, long sample_every,
+                   Sample sample) {
+  CheckGait(model, gait);
+  RobotWorld world(model, {options.dt_s, options.solver_iterations});
+  const long settle_steps = std::lround(options.settle_s / options.dt_s);
+  const long score_start = settle_steps + std::lround(options.warmup_periods * gait.period_s / options.dt_s);
+  const long total = std::lround(options.duration_s(gait) / options.dt_s);
+  GaitResult result;
+  Eigen::Vector3d start = world.CenterOfMass();
+  if (sample_every > 0) sample(world);
+  for (long step = 0; step < total; ++step) {
+    if (step == score_start) start = world.CenterOfMass();
+    const double gait_time = (step - settle_steps) * options.dt_s;
+    for (size_t i = 0; i < model.actuators.size(); ++i) {
+      world.SetActuator(static_cast<int>(i), step >= settle_steps && IsActuatorOn(gait, static_cast<int>(i), gait_time));
+    }
+    world.Step();
+    result.steps = step + 1;
+    // Checking every 10 steps (20 ms at the default step) catches a blow-up
+    // long before it can turn into a plausible-looking distance.
+    if ((step + 1) % 10 == 0 || step + 1 == total) {
+      const std::string problem = world.CheckHealth(options.max_speed_m_s, options.max_joint_error_m);
+      if (!problem.empty()) {
+        result.failed = true;
+        result.failure = problem;
+        break;
+      }
+    }
+    if (sample_every > 0 && (step + 1) % sample_every == 0) sample(world);
+  }
+  result.simulated_s = result.steps * options.dt_s;
+  if (!result.failed) {
+    const Eigen::Vector3d travel = world.CenterOfMass() - start;
+    result.distance_m = travel.x();
+    result.lateral_m = travel.y();
+    result.distance_per_period_m = travel.x() / options.periods;
+  }
+  return result;
+}
+
+}  // namespace
+
+bool IsActuatorOn(const Gait& gait, int actuator, double gait_time_s) {
+  if (gait_time_s < 0) return false;
+  const double on = gait.on_fraction[actuator], off = gait.off_fraction[actuator];
+  double phase = gait_time_s / gait.period_s;
+  phase -= std::floor(phase);
+  if (on <= off) return phase >= on && phase < off;
+  return phase >= on || phase < off;
+}
+
+bool GaitOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& what) {
+    *error = what;
+    return false;
+  };
+  if (!(dt_s > 0 && dt_s <= 0.05)) return fail("the step must be in (0, 50 ms], not " + FormatNumber(dt_s) + " s");
+  if (solver_iterations < 1) return fail("solver iterations must be at least 1");
+  if (!(settle_s >= 0)) return fail("the settling time must not be negative");
+  if (warmup_periods < 0) return fail("warm-up periods must not be negative");
+  if (periods < 1) return fail("at least one scored period is needed");
+  if (!(max_speed_m_s > 0) || !(max_joint_error_m > 0)) return fail("blow-up limits must be positive");
+  return true;
+}
+
+void CheckGait(const RobotModel& model, const Gait& gait) {
+  const size_t n = model.actuators.size();
+  if (gait.on_fraction.size() != n || gait.off_fraction.size() != n) {
+    throw InputError("the gait switches " + std::to_string(gait.on_fraction.size()) + " actuators but robot '" +
+                     model.name + "' has " + std::to_string(n));
+  }
+  if (!(gait.period_s > 0) || !std::isfinite(gait.period_s)) {
+    throw InputError("the gait period must be positive, not " + FormatNumber(gait.period_s) + " s");
+  }
+  for (size_t i = 0; i < n; ++i) {
+    for (double f : {gait.on_fraction[i], gait.off_fraction[i]}) {
+      if (!(f >= 0 && f < 1)) {
+        throw InputError("actuator '" + model.actuators[i].name + "': switching fractions must be in [0, 1), not " +
+                         FormatNumber(f));
+      }
+    }
+  }
+}
+
+GaitResult EvaluateGait(const RobotModel& model, const Gait& gait, const GaitOptions& options) {
+  return RunGait(model, gait, options, 0, [](const RobotWorld&) {});
+}
+
+GaitTrace TraceGait(const RobotModel& model, const Gait& gait, const GaitOptions& options, double sample_rate_hz) {
+  if (!(sample_rate_hz > 0)) throw InputError("the sample rate must be positive");
+  const long every = std::max(1L, std::lround(1 / (sample_rate_hz * options.dt_s)));
+  GaitTrace trace;
+  auto sample = [&](const RobotWorld& world) {
+    trace.time_s.push_back(world.time_s());
+    std::vector<Eigen::Vector3d> markers;
+    for (size_t i = 0; i < model.markers.size(); ++i) markers.push_back(world.MarkerPosition(static_cast<int>(i)));
+    trace.markers.push_back(markers);
+    std::vector<BodyPose> bodies;
+    for (size_t i = 0; i < model.bodies.size(); ++i) {
+      bodies.push_back({world.BodyPosition(static_cast<int>(i)), world.BodyRotation(static_cast<int>(i))});
+    }
+    trace.bodies.push_back(bodies);
+    std::vector<bool> on;
+    const double gait_time = world.time_s() - options.settle_s;
+    for (size_t i = 0; i < model.actuators.size(); ++i) on.push_back(IsActuatorOn(gait, static_cast<int>(i), gait_time));
+    trace.actuators_on.push_back(on);
+  };
+  trace.result = RunGait(model, gait, options, every, sample);
+  return trace;
+}
+
+std::string TraceCsv(const RobotModel& model, const GaitTrace& trace) {
+  CsvTable table;
+  table.header.push_back("time_s");
+  for (const RobotMarker& marker : model.markers) {
+    for (const char* axis : {"_x", "_y", "_z"}) table.header.push_back(marker.name + axis);
+  }
+  for (size_t s = 0; s < trace.time_s.size(); ++s) {
+    std::vector<std::string> row{FormatNumber(trace.time_s[s])};
+    for (const Eigen::Vector3d& p : trace.markers[s]) {
+      for (int k = 0; k < 3; ++k) row.push_back(FormatNumber(p[k]));
+    }
+    table.rows.push_back(row);
+  }
+  return table.ToString();
+}
+
+std::vector<GaitResult> SweepPeriod(const RobotModel& model, const Gait& gait, const GaitOptions& options,
+                                    const std::vector<double>& scales, int threads) {
+  CheckGait(model, gait);
+  for (double scale : scales) {
+    if (!(scale > 0)) throw InputError("period scales must be positive, not " + FormatNumber(scale));
+  }
+  std::vector<GaitResult> results(scales.size());
+  ParallelFor(static_cast<int>(scales.size()), threads, [&](int i) {
+    Gait scaled = gait;
+    scaled.period_s *= scales[i];
+    results[i] = EvaluateGait(model, scaled, options);
+  });
+  return results;
+}
+
+}  // namespace softlab
