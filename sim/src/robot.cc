@@ -1,6 +1,7 @@
 #include "softlab/sim/robot.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -259,14 +260,28 @@ RobotModel WithMaterial(const RobotModel& model, const RobotMaterial& material) 
 double CriticalDamping(double stiffness, double mass) { return 2 * std::sqrt(stiffness * mass); }
 
 std::vector<JointModeEstimate> EstimateJointModes(const RobotModel& model) {
-  // Box inertia about an axis through the joint anchor, parallel to `axis`.
-  auto inertia_about = [](const RobotBody& body, const Eigen::Vector3d& anchor, const Eigen::Vector3d& axis) {
+  // Central inertia of a box about `axis`.
+  auto central = [](const RobotBody& body, const Eigen::Vector3d& axis) {
     const Eigen::Vector3d s = body.size_m;
     const Eigen::Vector3d diag(s.y() * s.y() + s.z() * s.z(), s.x() * s.x() + s.z() * s.z(),
                                s.x() * s.x() + s.y() * s.y());
-    const double central = body.mass_kg / 12 * axis.cwiseAbs2().dot(diag);
-    const Eigen::Vector3d r = body.center_m - anchor;
-    return central + body.mass_kg * (r - r.dot(axis) * axis).squaredNorm();
+    return body.mass_kg / 12 * axis.cwiseAbs2().dot(diag);
+  };
+  // Relative rotation about `axis` of two bodies pinned at the anchor and
+  // otherwise free: with the pin's motion eliminated by momentum, the
+  // kinetic energy is 1/2 w^T M w, w = (w_a, w_b), with
+  //   M = [I_a + mu |s_a|^2, -mu s_a.s_b; -mu s_a.s_b, I_b + mu |s_b|^2],
+  // s = axis x (centre - anchor), mu the reduced mass; a spring on
+  // w_b - w_a then sees the inertia 1 / (e^T M^-1 e), e = (-1, 1).
+  auto pinned_pair = [&](const RobotBody& a, const RobotBody& b, const Eigen::Vector3d& anchor,
+                         const Eigen::Vector3d& axis) {
+    const double mu = a.mass_kg * b.mass_kg / (a.mass_kg + b.mass_kg);
+    const Eigen::Vector3d sa = axis.cross(a.center_m - anchor), sb = axis.cross(b.center_m - anchor);
+    Eigen::Matrix2d m;
+    m << central(a, axis) + mu * sa.squaredNorm(), -mu * sa.dot(sb), -mu * sa.dot(sb),
+        central(b, axis) + mu * sb.squaredNorm();
+    const Eigen::Vector2d e(-1, 1);
+    return 1 / e.dot(m.inverse() * e);
   };
   std::vector<JointModeEstimate> modes;
   for (const RobotJoint& joint : model.joints) {
@@ -285,18 +300,16 @@ std::vector<JointModeEstimate> EstimateJointModes(const RobotModel& model) {
       mode.damping_ratio = c / CriticalDamping(k, m);
       modes.push_back(mode);
     };
-    auto series = [](double x, double y) { return x * y / (x + y); };
     const JointSpring& s = joint.spring;
     if (joint.type == JointType::kPrismaticSpherical) {
-      add("axial", s.linear_n_m, s.linear_damping_n_s_m, series(a.mass_kg, b.mass_kg));
+      add("axial", s.linear_n_m, s.linear_damping_n_s_m, a.mass_kg * b.mass_kg / (a.mass_kg + b.mass_kg));
     }
     if (joint.type != JointType::kFixed) {
-      add("bend_y", s.bend_n_m_rad[0], s.bend_damping_n_m_s_rad[0],
-          series(inertia_about(a, joint.anchor_m, side), inertia_about(b, joint.anchor_m, side)));
-      add("bend_z", s.bend_n_m_rad[1], s.bend_damping_n_m_s_rad[1],
-          series(inertia_about(a, joint.anchor_m, joint.up), inertia_about(b, joint.anchor_m, joint.up)));
-      add("twist", s.twist_n_m_rad, s.twist_damping_n_m_s_rad,
-          series(inertia_about(a, joint.anchor_m, joint.axis), inertia_about(b, joint.anchor_m, joint.axis)));
+      add("twist", s.twist_n_m_rad, s.twist_damping_n_m_s_rad, pinned_pair(a, b, joint.anchor_m, joint.axis));
+    }
+    if (joint.type == JointType::kSpherical || joint.type == JointType::kPrismaticSpherical) {
+      add("bend_y", s.bend_n_m_rad[0], s.bend_damping_n_m_s_rad[0], pinned_pair(a, b, joint.anchor_m, side));
+      add("bend_z", s.bend_n_m_rad[1], s.bend_damping_n_m_s_rad[1], pinned_pair(a, b, joint.anchor_m, joint.up));
     }
   }
   return modes;

@@ -53,7 +53,7 @@ int CountLines(const std::string& text) {
 TEST(CliTest, HelpListsCommandsAndVersionPrints) {
   const Outcome help = Softlab("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* command : {"mesh", "stretch", "sweep", "demo"}) {
+  for (const char* command : {"mesh", "stretch", "sweep", "demo", "evolve", "replay", "period-sweep"}) {
     EXPECT_NE(help.out.find(command), std::string::npos) << command;
   }
   const Outcome version = Softlab("--version");
@@ -303,6 +303,76 @@ TEST(CliCalibrateTest, CreepFitAndPbdBridgeFromACurveOfKnownMaterial) {
   EXPECT_NEAR(rd["damping"].get<double>(), 2 * 0.05 / (2 * M_PI * 9.0), 1e-5);
   EXPECT_TRUE(rd["youngs_modulus_pa"].is_null());
   EXPECT_TRUE(Exists(folder + "/r.png"));
+  std::system(("rm -rf " + folder).c_str());
+}
+
+// A tiny evolution: short periods, one scored period, no warm-up.
+const char* kTinyEvolve =
+    "evolve --population 6 --elites 2 --periods 1 --warmup-periods 0 --settle 0.1s "
+    "--period-range 0.2s:0.4s --quiet --seed 3";
+
+TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
+  const std::string folder = TempFolder();
+  const std::string run = folder + "/run";
+  const Outcome evolve = Softlab(std::string(kTinyEvolve) + " --generations 2 -o " + run);
+  ASSERT_EQ(evolve.exit_code, 0) << evolve.out;
+  EXPECT_EQ(CountLines(ReadText(run + "/log.csv")), 3);
+  EXPECT_EQ(ReadText(run + "/log.csv").rfind("generation,best,mean,median,std,evaluations,failures,wall_s\n", 0), 0u);
+  const nlohmann::json best = nlohmann::json::parse(ReadText(run + "/best.json"));
+  EXPECT_EQ(best["format"], "softlab.genome/1");
+  EXPECT_EQ(best["gait"]["actuators"].size(), 4u);
+  // A second fresh run into the same folder is refused; --resume extends it.
+  const Outcome again = Softlab(std::string(kTinyEvolve) + " --generations 2 -o " + run);
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.out.find("already holds a run"), std::string::npos) << again.out;
+  const Outcome more = Softlab(std::string(kTinyEvolve) + " --generations 3 --resume -o " + run);
+  ASSERT_EQ(more.exit_code, 0) << more.out;
+  EXPECT_NE(more.out.find("resumed from generation 2"), std::string::npos) << more.out;
+  EXPECT_EQ(CountLines(ReadText(run + "/log.csv")), 4);
+
+  // Replay: 100 Hz markers over settle + 2 periods, and a video.
+  const Outcome replay = Softlab("replay " + run + "/best.json --periods 2 -o " + folder + "/trace.csv --video " +
+                                 folder + "/gait.avi");
+  ASSERT_EQ(replay.exit_code, 0) << replay.out;
+  const std::string trace = ReadText(folder + "/trace.csv");
+  EXPECT_EQ(trace.rfind("time_s,M1_x,M1_y,M1_z,M2_x", 0), 0u);
+  const double period = best["gait"]["period_s"].get<double>();
+  EXPECT_NEAR(CountLines(trace) - 1, std::floor((0.1 + 2 * period) * 100) + 1, 1.5);
+  struct stat video;
+  ASSERT_EQ(stat((folder + "/gait.avi").c_str(), &video), 0);
+  EXPECT_GT(video.st_size, 10000);
+
+  const Outcome sweep = Softlab("period-sweep " + run + "/hall_of_fame.json --entry 2 --scales 0.5:1.5:0.5 -o " +
+                                folder + "/sweep.csv --plot " + folder + "/sweep.png");
+  ASSERT_EQ(sweep.exit_code, 0) << sweep.out;
+  EXPECT_EQ(CountLines(ReadText(folder + "/sweep.csv")), 4);
+  EXPECT_TRUE(Exists(folder + "/sweep.png"));
+  std::system(("rm -rf " + folder).c_str());
+}
+
+TEST(CliTest, GaitCommandsRejectBadInputWithOneLine) {
+  const std::string folder = TempFolder();
+  const Outcome robot = Softlab("evolve --robot walrus -o " + folder + "/run");
+  EXPECT_EQ(robot.exit_code, 1);
+  EXPECT_NE(robot.out.find("no robot file or bundled robot 'walrus' (bundled: pneumatic"), std::string::npos)
+      << robot.out;
+  EXPECT_FALSE(Exists(folder + "/run/checkpoint.json"));
+  // A genome with the wrong number of actuators.
+  {
+    std::ofstream genome(folder + "/short.json");
+    genome << R"({"format": "softlab.genome/1", "robot": "pneumatic",
+                  "gait": {"period_s": 1.0, "actuators": [{"name": "chamber1", "on": 0.1, "off": 0.5}]}})";
+  }
+  const Outcome replay = Softlab("replay " + folder + "/short.json -o " + folder + "/trace.csv");
+  EXPECT_EQ(replay.exit_code, 1);
+  EXPECT_NE(replay.out.find("short.json: /gait/actuators: switches 1 actuators; robot 'pneumatic' has 4"),
+            std::string::npos)
+      << replay.out;
+  EXPECT_EQ(CountLines(replay.out), 1) << replay.out;
+  EXPECT_FALSE(Exists(folder + "/trace.csv"));
+  const Outcome range = Softlab("evolve --period-range 2s:1s -o " + folder + "/run2");
+  EXPECT_EQ(range.exit_code, 1);
+  EXPECT_NE(range.out.find("the period range must be 0 < min < max"), std::string::npos) << range.out;
   std::system(("rm -rf " + folder).c_str());
 }
 

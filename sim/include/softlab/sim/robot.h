@@ -147,8 +147,9 @@ JointSpring SectionSpring(const JointSection& section, const RobotMaterial& mate
 double CriticalDamping(double stiffness, double mass);
 
 /// One line per joint degree of freedom with its stiffness, damping,
-/// effective inertia (the two bodies about the joint, in series), natural
-/// frequency and damping ratio: the check a user makes before trusting a gait.
+/// effective inertia, natural frequency and damping ratio, for the two joined
+/// bodies as a free pair (the rest of the robot and the ground neglected):
+/// the check a user makes of a robot file before trusting a gait.
 struct JointModeEstimate {
   std::string joint;
   std::string dof;           // "axial", "bend_y", "bend_z", "twist"

@@ -1,0 +1,257 @@
+// The genetic algorithm: its operators, determinism across thread counts,
+// resume and extension equal to an uninterrupted run, and its run folder.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "common/temp_folder.h"
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+#include "softlab/evolve/evolution.h"
+#include "softlab/evolve/gait_genome.h"
+#include "softlab/evolve/genetic_algorithm.h"
+#include "softlab/evolve/random.h"
+
+namespace softlab {
+namespace {
+
+using softlab::testing::MakeTempFolder;
+using softlab::testing::ReadText;
+
+TEST(RandomTest, SameSeedSameStreamAndStateRoundTrips) {
+  Random a(7), b(7), c(8);
+  EXPECT_EQ(a.Next(), b.Next());
+  EXPECT_NE(a.Next(), c.Next());
+  Random d(1);
+  for (int i = 0; i < 5; ++i) d.Next();
+  Random e(99);
+  e.LoadState(d.SaveState());
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(d.Next(), e.Next());
+  EXPECT_THROW(e.LoadState({"0", "1", "2", "3"}), InputError);
+}
+
+TEST(RandomTest, DistributionsHaveTheirMoments) {
+  Random random(3);
+  const int n = 200000;
+  double sum = 0, squares = 0, uniform = 0;
+  int counts[5] = {};
+  for (int i = 0; i < n; ++i) {
+    const double x = random.Normal();
+    sum += x;
+    squares += x * x;
+    uniform += random.Uniform();
+    ++counts[random.UniformInt(5)];
+  }
+  // Standard errors: 1/sqrt(n) = 0.0022 for the mean; 5 of them as tolerance.
+  EXPECT_NEAR(sum / n, 0.0, 0.011);
+  EXPECT_NEAR(squares / n, 1.0, 0.016);
+  EXPECT_NEAR(uniform / n, 0.5, 0.0033);
+  for (int count : counts) EXPECT_NEAR(count, n / 5.0, 5 * std::sqrt(n * 0.2 * 0.8));
+}
+
+TEST(GeneticAlgorithmTest, GenesWrapOrReflectIntoRange) {
+  const GeneSpec phase{"on", 0.0, 1.0, true};
+  const GeneSpec period{"period_s", 0.2, 2.0, false};
+  EXPECT_DOUBLE_EQ(ConstrainGene(phase, 1.25), 0.25);
+  EXPECT_DOUBLE_EQ(ConstrainGene(phase, -0.25), 0.75);
+  EXPECT_DOUBLE_EQ(ConstrainGene(period, 2.3), 1.7);
+  EXPECT_DOUBLE_EQ(ConstrainGene(period, 0.1), 0.3);
+  EXPECT_DOUBLE_EQ(ConstrainGene(period, 1.0), 1.0);
+}
+
+std::vector<Individual> Population(const std::vector<double>& fitness) {
+  std::vector<Individual> population;
+  for (size_t i = 0; i < fitness.size(); ++i) {
+    Individual individual;
+    individual.genes = {0.1 * static_cast<double>(i)};
+    individual.fitness = fitness[i];
+    individual.evaluated = true;
+    population.push_back(individual);
+  }
+  return population;
+}
+
+TEST(GeneticAlgorithmTest, RouletteHandlesNegativeFitnessAndFailures) {
+  std::vector<Individual> population = Population({-0.03, -0.01, 0.02, -0.05});
+  population[1].failed = true;
+  const std::vector<double> weights = RouletteWeights(population);
+  EXPECT_EQ(weights[1], 0.0);  // failed: never selected
+  for (double w : weights) EXPECT_GE(w, 0.0);
+  EXPECT_GT(weights[3], 0.0);  // the worst valid one keeps a small chance
+  EXPECT_GT(weights[2], weights[0]);
+  EXPECT_GT(weights[0], weights[3]);
+  // Spins follow the weights.
+  Random random(5);
+  std::vector<int> hits(4, 0);
+  for (int i = 0; i < 100000; ++i) ++hits[SpinRoulette(weights, &random)];
+  EXPECT_EQ(hits[1], 0);
+  const double total = weights[0] + weights[2] + weights[3];
+  EXPECT_NEAR(hits[2] / 100000.0, weights[2] / total, 0.01);
+}
+
+TEST(GeneticAlgorithmTest, ElitesAreTheBestDistinctGenomesCopiedUnchanged) {
+  std::vector<Individual> population = Population({0.1, 0.5, 0.3, 0.5, 0.2, -1.0});
+  population[3].genes = population[1].genes;  // a duplicate of the best
+  population[5].failed = true;
+  const std::vector<GeneSpec> specs{{"x", 0.0, 1.0, false}};
+  GaOptions options;
+  options.population = 6;
+  options.elites = 3;
+  Random random(1);
+  const std::vector<Individual> next = Breed(population, specs, options, &random);
+  ASSERT_EQ(next.size(), 6u);
+  EXPECT_EQ(next[0].genes, population[1].genes);
+  EXPECT_EQ(next[1].genes, population[2].genes);
+  EXPECT_EQ(next[2].genes, population[4].genes);
+  EXPECT_TRUE(next[0].evaluated);
+  EXPECT_EQ(next[0].fitness, 0.5);
+  for (size_t i = 3; i < next.size(); ++i) {
+    EXPECT_FALSE(next[i].evaluated);
+    EXPECT_GE(next[i].genes[0], 0.0);
+    EXPECT_LE(next[i].genes[0], 1.0);
+  }
+}
+
+// A smooth test problem with its optimum at (0.3, 0.7, 0.5), negative elsewhere.
+Evaluation Sphere(const std::vector<double>& x) {
+  double d = 0;
+  const double target[3] = {0.3, 0.7, 0.5};
+  for (int i = 0; i < 3; ++i) d += (x[i] - target[i]) * (x[i] - target[i]);
+  // Genomes in one corner "blow up", to exercise failure handling.
+  if (x[0] > 0.95 && x[1] > 0.95) return {0.0, true, "blew up"};
+  return {0.01 - d, false, ""};
+}
+
+const std::vector<GeneSpec> kSpecs{{"a", 0.0, 1.0, false}, {"b", 0.0, 1.0, false}, {"c", 0.0, 1.0, true}};
+
+Json Describe(const std::vector<double>& genes) { return {{"format", "test.genome/1"}, {"genes", genes}}; }
+
+EvolutionOptions Options(const std::string& folder, int generations, int threads) {
+  EvolutionOptions options;
+  options.ga.population = 24;
+  options.ga.elites = 4;
+  options.ga.generations = generations;
+  options.ga.seed = 11;
+  options.threads = threads;
+  options.run_dir = folder;
+  options.progress = false;
+  options.problem = {{"test", "sphere"}};
+  return options;
+}
+
+// log.csv without the wall-time column.
+std::string LogWithoutWallTime(const std::string& folder) {
+  const std::string log = ReadText(JoinPath(folder, "log.csv"));
+  std::string result, line;
+  std::stringstream lines(log);
+  while (std::getline(lines, line)) result += line.substr(0, line.rfind(',')) + "\n";
+  return result;
+}
+
+TEST(EvolutionTest, SameSeedSameRunWhateverTheThreadCount) {
+  const std::string one = MakeTempFolder("evolve_one"), two = MakeTempFolder("evolve_two");
+  const EvolutionSummary a = RunEvolution(kSpecs, Sphere, Describe, Options(one, 6, 1));
+  const EvolutionSummary b = RunEvolution(kSpecs, Sphere, Describe, Options(two, 6, 2));
+  EXPECT_EQ(ReadText(JoinPath(one, "hall_of_fame.json")), ReadText(JoinPath(two, "hall_of_fame.json")));
+  EXPECT_EQ(LogWithoutWallTime(one), LogWithoutWallTime(two));
+  EXPECT_EQ(a.evaluations, 24 + 5 * 20);  // elites are not evaluated again
+  // The GA improves on its random start.
+  EXPECT_GT(a.log.back().best, a.log.front().best);
+  EXPECT_GT(a.log.back().best, 0.0);
+}
+
+TEST(EvolutionTest, ResumeEqualsAnUninterruptedRunAndExtendsAFinishedOne) {
+  const std::string whole = MakeTempFolder("evolve_whole"), parts = MakeTempFolder("evolve_parts");
+  RunEvolution(kSpecs, Sphere, Describe, Options(whole, 8, 2));
+  RunEvolution(kSpecs, Sphere, Describe, Options(parts, 3, 2));
+  EvolutionOptions resume = Options(parts, 5, 1);
+  resume.resume = true;
+  const EvolutionSummary middle = RunEvolution(kSpecs, Sphere, Describe, resume);
+  EXPECT_EQ(middle.resumed_from, 3);
+  EXPECT_EQ(middle.generations_run, 2);
+  resume.ga.generations = 8;  // extend the finished 5-generation run
+  RunEvolution(kSpecs, Sphere, Describe, resume);
+  EXPECT_EQ(ReadText(JoinPath(whole, "hall_of_fame.json")), ReadText(JoinPath(parts, "hall_of_fame.json")));
+  EXPECT_EQ(ReadText(JoinPath(whole, "best.json")), ReadText(JoinPath(parts, "best.json")));
+  EXPECT_EQ(LogWithoutWallTime(whole), LogWithoutWallTime(parts));
+  // Resuming a finished run changes nothing.
+  const EvolutionSummary again = RunEvolution(kSpecs, Sphere, Describe, resume);
+  EXPECT_EQ(again.generations_run, 0);
+  EXPECT_EQ(ReadText(JoinPath(whole, "best.json")), ReadText(JoinPath(parts, "best.json")));
+}
+
+TEST(EvolutionTest, FailedEvaluationsAreCountedAndNeverElite) {
+  const std::string folder = MakeTempFolder("evolve_failures");
+  const Evaluator half_fail = [](const std::vector<double>& x) {
+    if (x[0] > 0.5) return Evaluation{1e9, true, "blew up"};
+    return Sphere(x);
+  };
+  const EvolutionSummary summary = RunEvolution(kSpecs, half_fail, Describe, Options(folder, 3, 2));
+  EXPECT_GT(summary.failures, 0);
+  EXPECT_GT(summary.log[0].failures, 0);
+  for (int i : summary.hall_of_fame) {
+    EXPECT_FALSE(summary.population[i].failed);
+    EXPECT_LE(summary.population[i].genes[0], 0.5);
+  }
+  EXPECT_LT(summary.log.back().best, 1.0);  // the failures' huge "fitness" was never scored
+}
+
+TEST(EvolutionTest, RunFoldersAreNeverOverwrittenOrMixedUp) {
+  const std::string folder = MakeTempFolder("evolve_guard");
+  RunEvolution(kSpecs, Sphere, Describe, Options(folder, 2, 2));
+  try {
+    RunEvolution(kSpecs, Sphere, Describe, Options(folder, 2, 2));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("already holds a run"), std::string::npos);
+  }
+  EvolutionOptions other = Options(folder, 4, 2);
+  other.resume = true;
+  other.ga.elites = 5;
+  try {
+    RunEvolution(kSpecs, Sphere, Describe, other);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/options/elites: the run used 4, this call asks for 5"), std::string::npos)
+        << e.what();
+  }
+  other = Options(folder, 4, 2);
+  other.resume = true;
+  other.problem = {{"test", "another"}};
+  EXPECT_THROW(RunEvolution(kSpecs, Sphere, Describe, other), InputError);
+  EvolutionOptions missing = Options(MakeTempFolder("evolve_empty"), 2, 2);
+  missing.resume = true;
+  EXPECT_THROW(RunEvolution(kSpecs, Sphere, Describe, missing), InputError);
+}
+
+TEST(GaitGenomeTest, GenomesOfTheWrongLengthAreRejected) {
+  const RobotModel model = ReadRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/pneumatic.json");
+  const std::vector<GeneSpec> specs = GaitGeneSpecs(model, 0.2, 2.0);
+  ASSERT_EQ(specs.size(), 9u);
+  try {
+    GenesToGait(model, {1.0, 0.1, 0.2});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "a gait genome of robot 'pneumatic' has 9 genes, not 3");
+  }
+  // A genome file that switches too few actuators.
+  const std::string folder = MakeTempFolder("genome");
+  Json genome = GenomeJson(model, "", GenesToGait(model, {1, 0, 0.5, 0.25, 0.75, 0.5, 0, 0.75, 0.25}), GaitOptions());
+  const std::string good = JoinPath(folder, "good.json");
+  WriteFileAtomic(good, genome.dump());
+  EXPECT_EQ(ReadGenomeFile(good, model).gait.off_fraction[3], 0.25);
+  genome["gait"]["actuators"].erase(3);
+  const std::string bad = JoinPath(folder, "bad.json");
+  WriteFileAtomic(bad, genome.dump());
+  try {
+    ReadGenomeFile(bad, model);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), bad + ": /gait/actuators: switches 3 actuators; robot 'pneumatic' has 4");
+  }
+}
+
+}  // namespace
+}  // namespace softlab
