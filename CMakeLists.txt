@@ -48,6 +48,7 @@ add_subdirectory(meshing)
 add_subdirectory(sim)
 add_subdirectory(calib)
 add_subdirectory(evolve)
+add_subdirectory(validate)
 add_subdirectory(reports)
 add_subdirectory(cli)
 

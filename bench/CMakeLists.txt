@@ -14,3 +14,7 @@ add_executable(calibrate_bench calibrate_bench.cc)
 target_link_libraries(calibrate_bench PRIVATE softlab::calib softlab::sim)
 target_include_directories(calibrate_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(calibrate_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(evolve_bench evolve_bench.cc)
+target_link_libraries(evolve_bench PRIVATE softlab::evolve softlab::sim)
+target_compile_definitions(evolve_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

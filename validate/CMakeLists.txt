@@ -1,0 +1,3 @@
+softlab_add_module(validate
+  src/c3d.cc)
+target_link_libraries(softlab_validate PUBLIC softlab::core Eigen3::Eigen)
