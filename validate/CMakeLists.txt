@@ -1,3 +1,4 @@
 softlab_add_module(validate
-  src/c3d.cc)
+  src/c3d.cc
+  src/mocap_csv.cc)
 target_link_libraries(softlab_validate PUBLIC softlab::core Eigen3::Eigen)
