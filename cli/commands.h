@@ -18,5 +18,6 @@ CommandRunner AddDemoCommand(CLI::App* app);
 CommandRunner AddEvolveCommand(CLI::App* app);
 CommandRunner AddReplayCommand(CLI::App* app);
 CommandRunner AddPeriodSweepCommand(CLI::App* app);
+CommandRunner AddMocapCommand(CLI::App* app);
 
 }  // namespace softlab

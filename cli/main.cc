@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::map<const CLI::App*, softlab::CommandRunner> runners;
   for (auto add : {softlab::AddMeshCommand, softlab::AddCalibrateCommand, softlab::AddStretchCommand, softlab::AddSweepCommand,
-                   softlab::AddEvolveCommand, softlab::AddReplayCommand, softlab::AddPeriodSweepCommand,
+                   softlab::AddEvolveCommand, softlab::AddReplayCommand, softlab::AddPeriodSweepCommand, softlab::AddMocapCommand,
                    softlab::AddDemoCommand}) {
     const size_t before = app.get_subcommands({}).size();
     softlab::CommandRunner runner = add(&app);

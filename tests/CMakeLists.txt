@@ -34,3 +34,4 @@ softlab_test(calib_simulation_fit_test calib/simulation_fit_test.cc softlab::cal
 softlab_test(calib_ringdown_fit_test calib/ringdown_fit_test.cc softlab::calib)
 softlab_test(validate_c3d_test validate/c3d_test.cc softlab::validate)
 softlab_test(validate_mocap_csv_test validate/mocap_csv_test.cc softlab::validate)
+softlab_test(validate_compare_test validate/compare_test.cc softlab::validate)

@@ -1,4 +1,5 @@
 softlab_add_module(validate
   src/c3d.cc
-  src/mocap_csv.cc)
+  src/mocap_csv.cc
+  src/compare.cc)
 target_link_libraries(softlab_validate PUBLIC softlab::core Eigen3::Eigen)
