@@ -19,5 +19,6 @@ CommandRunner AddEvolveCommand(CLI::App* app);
 CommandRunner AddReplayCommand(CLI::App* app);
 CommandRunner AddPeriodSweepCommand(CLI::App* app);
 CommandRunner AddMocapCommand(CLI::App* app);
+CommandRunner AddValidateCommand(CLI::App* app);
 
 }  // namespace softlab

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   std::map<const CLI::App*, softlab::CommandRunner> runners;
   for (auto add : {softlab::AddMeshCommand, softlab::AddCalibrateCommand, softlab::AddStretchCommand, softlab::AddSweepCommand,
                    softlab::AddEvolveCommand, softlab::AddReplayCommand, softlab::AddPeriodSweepCommand, softlab::AddMocapCommand,
+                   softlab::AddValidateCommand,
                    softlab::AddDemoCommand}) {
     const size_t before = app.get_subcommands({}).size();
     softlab::CommandRunner runner = add(&app);

@@ -307,4 +307,34 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
   return c;
 }
 
+Json ComparisonJson(const Comparison& c, const CompareOptions& options) {
+  auto number = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  Json markers = Json::array();
+  for (const MarkerComparison& m : c.markers) {
+    markers.push_back({{"measured", m.measured}, {"simulated", m.simulated}, {"rmse_m", number(m.rmse_m)},
+                       {"max_error_m", number(m.max_error_m)}, {"r_x", number(m.r_x)}, {"r_y", number(m.r_y)},
+                       {"gaps", m.gaps}});
+  }
+  Json rotation = Json::array();
+  for (int i = 0; i < 3; ++i) rotation.push_back({c.rotation(i, 0), c.rotation(i, 1), c.rotation(i, 2)});
+  return {{"format", "softlab.metrics/1"},
+          {"time_lag_s", c.time_lag_s},
+          {"lag_phase", number(c.lag_phase)},
+          {"period_s", options.period_s > 0 ? Json(options.period_s) : Json(nullptr)},
+          {"rmse_m", number(c.rmse_m)},
+          {"max_error_m", number(c.max_error_m)},
+          {"measured_distance_m", number(c.measured_distance_m)},
+          {"simulated_distance_m", number(c.simulated_distance_m)},
+          {"distance_ratio", number(c.distance_ratio)},
+          {"measured_distance_per_cycle_m", number(c.measured_per_cycle_m)},
+          {"simulated_distance_per_cycle_m", number(c.simulated_per_cycle_m)},
+          {"window_s", c.window_s},
+          {"samples", c.samples},
+          {"gaps", c.gaps},
+          {"registration", options.register_first ? "first" : "whole"},
+          {"rotation", rotation},
+          {"translation_m", {c.translation.x(), c.translation.y(), c.translation.z()}},
+          {"markers", markers}};
+}
+
 }  // namespace softlab

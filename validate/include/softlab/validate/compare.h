@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "softlab/core/json.h"
 #include "softlab/validate/mocap.h"
 
 namespace softlab {
@@ -67,5 +68,9 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
 /// 1991 without scale; a proper rotation). a, b: #points x 3.
 void RigidRegistration(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
                        Eigen::Matrix3d* rotation, Eigen::Vector3d* translation);
+
+/// metrics.json ("format": "softlab.metrics/1"): every scalar of the
+/// comparison, per-marker metrics and the transform; NaN as null.
+Json ComparisonJson(const Comparison& comparison, const CompareOptions& options);
 
 }  // namespace softlab
