@@ -53,7 +53,7 @@ int CountLines(const std::string& text) {
 TEST(CliTest, HelpListsCommandsAndVersionPrints) {
   const Outcome help = Softlab("--help");
   EXPECT_EQ(help.exit_code, 0);
-  for (const char* command : {"mesh", "stretch", "sweep", "demo", "evolve", "replay", "period-sweep"}) {
+  for (const char* command : {"mesh", "stretch", "sweep", "demo", "evolve", "replay", "period-sweep", "mocap", "validate"}) {
     EXPECT_NE(help.out.find(command), std::string::npos) << command;
   }
   const Outcome version = Softlab("--version");
@@ -373,6 +373,61 @@ TEST(CliTest, GaitCommandsRejectBadInputWithOneLine) {
   const Outcome range = Softlab("evolve --period-range 2s:1s -o " + folder + "/run2");
   EXPECT_EQ(range.exit_code, 1);
   EXPECT_NE(range.out.find("the period range must be 0 < min < max"), std::string::npos) << range.out;
+  std::system(("rm -rf " + folder).c_str());
+}
+
+TEST(CliTest, MocapAndValidateOnAReplayedTrace) {
+  const std::string folder = TempFolder();
+  ASSERT_EQ(Softlab(std::string(kTinyEvolve) + " --generations 1 -o " + folder + "/run").exit_code, 0);
+  const Outcome replay = Softlab("replay " + folder + "/run/best.json --periods 3 -o " + folder + "/trace.csv");
+  ASSERT_EQ(replay.exit_code, 0) << replay.out;
+  const Outcome info = Softlab("mocap info " + folder + "/trace.csv --json");
+  ASSERT_EQ(info.exit_code, 0) << info.out;
+  const nlohmann::json json = nlohmann::json::parse(info.out);
+  EXPECT_EQ(json["markers"].size(), 6u);
+  EXPECT_NEAR(json["rate_hz"].get<double>(), 100.0, 1e-6);
+  const Outcome exported = Softlab("mocap export " + folder + "/trace.csv -o " + folder + "/export.csv");
+  ASSERT_EQ(exported.exit_code, 0) << exported.out;
+  EXPECT_EQ(ReadText(folder + "/export.csv").rfind("frame,time_s,M1_x,M1_y,M1_z", 0), 0u);
+
+  // The trace against itself: no lag, no error, ratio 1.
+  const Outcome same = Softlab("validate --measured " + folder + "/trace.csv --simulated " + folder +
+                               "/trace.csv --period 0.3s -o " + folder + "/val");
+  ASSERT_EQ(same.exit_code, 0) << same.out;
+  const nlohmann::json metrics = nlohmann::json::parse(ReadText(folder + "/val/metrics.json"));
+  EXPECT_EQ(metrics["format"], "softlab.metrics/1");
+  EXPECT_NEAR(metrics["time_lag_s"].get<double>(), 0.0, 1e-12);
+  EXPECT_LT(metrics["rmse_m"].get<double>(), 1e-9);
+  EXPECT_TRUE(Exists(folder + "/val/x_t.png"));
+  EXPECT_NE(ReadText(folder + "/val/report.html").find("data:image/png;base64,"), std::string::npos);
+
+  // A trials table of two.
+  {
+    std::ofstream trials(folder + "/trials.csv");
+    trials << "measured,simulated,label,period_s\ntrace.csv,trace.csv,first,0.3\ntrace.csv,trace.csv,second,0.25\n";
+  }
+  const Outcome table = Softlab("validate --trials " + folder + "/trials.csv -o " + folder + "/trials");
+  ASSERT_EQ(table.exit_code, 0) << table.out;
+  EXPECT_EQ(CountLines(ReadText(folder + "/trials/trials.csv")), 3);
+  const nlohmann::json summary = nlohmann::json::parse(ReadText(folder + "/trials/summary.json"));
+  EXPECT_NEAR(summary["distance_ratio"]["mean"].get<double>(), 1.0, 1e-9);
+
+  // Bad input: a map naming a missing marker, a trials file without its logs.
+  {
+    std::ofstream map(folder + "/map.json");
+    map << R"({"elbow": "M1", "M2": "M2", "M3": "M3"})";
+  }
+  const Outcome mapped = Softlab("validate --measured " + folder + "/trace.csv --simulated " + folder +
+                                 "/trace.csv --map " + folder + "/map.json -o " + folder + "/val2");
+  EXPECT_EQ(mapped.exit_code, 1);
+  EXPECT_NE(mapped.out.find("marker map: the measured log has no marker 'elbow'"), std::string::npos) << mapped.out;
+  {
+    std::ofstream trials(folder + "/missing.csv");
+    trials << "measured,simulated\nnothere.c3d,trace.csv\n";
+  }
+  const Outcome missing = Softlab("validate --trials " + folder + "/missing.csv -o " + folder + "/val3");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.out.find("nothere.c3d"), std::string::npos) << missing.out;
   std::system(("rm -rf " + folder).c_str());
 }
 

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "softlab/core/error.h"
@@ -80,6 +81,50 @@ TEST(CompareTest, RecoversLagTransformAndNoise) {
     EXPECT_EQ("Robot:" + m.simulated, m.measured);
     EXPECT_GT(m.r_x, 0.99);
   }
+}
+
+// The measured log as a Nexus CSV export (millimetres, gaps empty).
+std::string NexusText(const MocapData& data) {
+  std::string text = "Trajectories\r\n100\r\n,,";
+  for (const std::string& label : data.labels) text += label + ",,,";
+  text += "\r\nFrame,Sub Frame";
+  for (int m = 0; m < data.num_markers(); ++m) text += ",X,Y,Z";
+  text += "\r\n,";
+  for (int m = 0; m < data.num_markers(); ++m) text += ",mm,mm,mm";
+  text += "\r\n";
+  char cell[64];
+  for (int f = 0; f < data.num_frames(); ++f) {
+    text += std::to_string(f + 1) + ",0";
+    for (int m = 0; m < data.num_markers(); ++m) {
+      for (int k = 0; k < 3; ++k) {
+        if (data.gap(f, m)) {
+          text += ",";
+        } else {
+          std::snprintf(cell, sizeof(cell), ",%.4f", data.at(f, m)[k] * 1e3);
+          text += cell;
+        }
+      }
+    }
+    text += "\r\n";
+  }
+  return text;
+}
+
+TEST(CompareTest, C3dAndNexusCopiesOfOneLogGiveTheSameMetrics) {
+  Eigen::Matrix3d rotation;
+  const MocapData measured = Measured(1.0, &rotation);
+  const MocapData from_c3d = ParseC3d(C3dBytes(measured, {C3dProcessor::kDec, true, "mm"}), "log.c3d");
+  const MocapData from_csv = ParseNexusCsv(NexusText(measured), "log.csv");
+  CompareOptions options;
+  options.period_s = 1.2;
+  const Comparison a = CompareTrajectories(from_c3d, Simulated(1.0), options);
+  const Comparison b = CompareTrajectories(from_csv, Simulated(1.0), options);
+  EXPECT_NEAR(a.time_lag_s, kTrueLag, 0.01);
+  // float32 millimetres against 4-decimal text: equal to well under a micrometre.
+  EXPECT_NEAR(a.time_lag_s, b.time_lag_s, 1e-6);
+  EXPECT_NEAR(a.rmse_m, b.rmse_m, 1e-7);
+  EXPECT_NEAR(a.distance_ratio, b.distance_ratio, 1e-6);
+  EXPECT_EQ(a.gaps, b.gaps);
 }
 
 TEST(CompareTest, DistanceRatioIsTheTravelScale) {
