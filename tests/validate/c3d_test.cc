@@ -106,6 +106,16 @@ TEST(C3dTest, WrittenFilesReadBackInEveryProcessorAndDataFormat) {
   }
 }
 
+TEST(C3dTest, AnalogOnlyFilesWithoutPointsAreAccepted) {
+  MocapData analog;
+  analog.rate_hz = 1000;
+  analog.frames_without_points = 25;
+  const MocapData read = ParseC3d(C3dBytes(analog, {}), "analog.c3d");
+  EXPECT_EQ(read.num_markers(), 0);
+  EXPECT_EQ(read.num_frames(), 25);
+  EXPECT_DOUBLE_EQ(read.rate_hz, 1000.0);
+}
+
 std::string ErrorOf(const std::string& bytes) {
   try {
     ParseC3d(bytes, "bad.c3d");

@@ -199,6 +199,7 @@ class C3dReader {
     for (int i = 0; i < points; ++i) factor[i] = UnitFactor(data.units[i]);
 
     const double magnitude = std::fabs(scale);
+    if (points == 0) data.frames_without_points = static_cast<int>(frames);
     data.positions.assign(static_cast<size_t>(frames) * points, Eigen::Vector3d::Constant(NAN));
     data.residuals_m.assign(static_cast<size_t>(frames) * points, NAN);
     for (long f = 0; f < frames; ++f) {

@@ -27,8 +27,12 @@ struct MocapData {
   int analog_channels{0};                 // C3D: analog channels (read, not kept)
   double analog_rate_hz{0.0};
 
+  int frames_without_points{0};           // frame count of a file with no points (analog only)
+
   int num_markers() const { return static_cast<int>(labels.size()); }
-  int num_frames() const { return labels.empty() ? 0 : static_cast<int>(positions.size() / labels.size()); }
+  int num_frames() const {
+    return labels.empty() ? frames_without_points : static_cast<int>(positions.size() / labels.size());
+  }
   const Eigen::Vector3d& at(int frame, int marker) const { return positions[frame * labels.size() + marker]; }
   Eigen::Vector3d& at(int frame, int marker) { return positions[frame * labels.size() + marker]; }
   bool gap(int frame, int marker) const { return !std::isfinite(at(frame, marker).x()); }
