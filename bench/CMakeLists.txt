@@ -18,3 +18,8 @@ target_compile_definitions(calibrate_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT
 add_executable(evolve_bench evolve_bench.cc)
 target_link_libraries(evolve_bench PRIVATE softlab::evolve softlab::sim)
 target_compile_definitions(evolve_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(mocap_bench mocap_bench.cc)
+target_link_libraries(mocap_bench PRIVATE softlab::validate)
+target_include_directories(mocap_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(mocap_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

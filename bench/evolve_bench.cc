@@ -44,7 +44,7 @@ void StepStudy(const RobotModel& model) {
   for (double dt : {0.25e-3, 0.5e-3, 1e-3, 2e-3}) {
     // Held actuation: all chambers on from 0.2 s; drift of the centre over the last 2 s.
     RobotWorld world(model, {dt, 10});
-    Eigen::Vector3d start;
+    Eigen::Vector3d start = Eigen::Vector3d::Zero();
     const double t0 = Now();
     const int steps = static_cast<int>(std::lround(3.0 / dt));
     for (int s = 0; s < steps; ++s) {
