@@ -28,7 +28,7 @@ CommandRunner AddMocapCommand(CLI::App* app) {
   export_->add_option("log", args->input, "LOG.c3d or LOG.csv")->required();
   export_->add_option("-o,--output", args->output, "OUT.csv")->required();
 
-  return [args, info, export_]() {
+  return [args, export_]() {
     if (export_->parsed()) CheckWritable(args->output);
     const MocapData data = ReadMocapFile(args->input);
     if (export_->parsed()) {
@@ -37,7 +37,6 @@ CommandRunner AddMocapCommand(CLI::App* app) {
                 << args->output << "\n";
       return 0;
     }
-    (void)info;
     nlohmann::ordered_json markers = nlohmann::ordered_json::array();
     for (int m = 0; m < data.num_markers(); ++m) {
       markers.push_back({{"label", data.labels[m]},

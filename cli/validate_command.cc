@@ -1,7 +1,9 @@
 // softlab validate: a motion-capture log against a simulated trace (or a table
 // of trials): metrics.json, the paper's Figures 3-5 as PNG, report.html.
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <iostream>
 #include <sstream>
 
@@ -204,7 +206,11 @@ CommandRunner AddValidateCommand(CLI::App* app) {
                         " trials: mean " + Fixed(sum / ratios.size()) + ", range " + Fixed(low) + " to " + Fixed(high) +
                         " (the paper: mean 0.35, range 0.11 to 0.74 over 50 tests).");
     }
-    if (measured_per_cycle.x.size() > 1) {
+    // Figure 5 when the trials differ in period.
+    const bool periods_differ =
+        std::adjacent_find(measured_per_cycle.x.begin(), measured_per_cycle.x.end(), std::not_equal_to<double>()) !=
+        measured_per_cycle.x.end();
+    if (periods_differ) {
       Plot plot;
       plot.title = "Distance per cycle against gait period (Figure 5 after the paper)";
       plot.x_label = "gait period (s)";
