@@ -90,10 +90,7 @@ void Search(const RobotModel& model) {
   std::printf("3. GA against random search, same evaluations (population 40 x 10 generations)\n");
   std::printf("   seed  ga_best_mm  random_best_mm  evaluations\n");
   const std::vector<GeneSpec> specs = GaitGeneSpecs(model, 0.2, 2.0);
-  const Evaluator evaluate = [&](const std::vector<double>& genes) {
-    const GaitResult r = EvaluateGait(model, GenesToGait(model, genes), GaitOptions());
-    return Evaluation{r.distance_per_period_m, r.failed, r.failure};
-  };
+  const Evaluator evaluate = GaitEvaluator(model, GaitOptions());
   const GenomeDescriber describe = [](const std::vector<double>& genes) { return Json{{"genes", genes}}; };
   int ga_wins = 0;
   for (int seed = 1; seed <= 5; ++seed) {

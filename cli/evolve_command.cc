@@ -75,10 +75,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
                        {"density_kg_m3", model.material.density_kg_m3},
                        {"period_range_s", range},
                        {"evaluation", GaitOptionsJson(scoring)}};
-    const Evaluator evaluate = [&](const std::vector<double>& genes) {
-      const GaitResult result = EvaluateGait(model, GenesToGait(model, genes), scoring);
-      return Evaluation{result.distance_per_period_m, result.failed, result.failure};
-    };
+    const Evaluator evaluate = GaitEvaluator(model, scoring);
     const GenomeDescriber describe = [&](const std::vector<double>& genes) {
       return GenomeJson(model, material, GenesToGait(model, genes), scoring);
     };

@@ -82,6 +82,13 @@ std::vector<double> GaitToGenes(const Gait& gait) {
   return genes;
 }
 
+Evaluator GaitEvaluator(const RobotModel& model, const GaitOptions& options) {
+  return [&model, options](const std::vector<double>& genes) {
+    const GaitResult result = EvaluateGait(model, GenesToGait(model, genes), options);
+    return Evaluation{result.distance_per_period_m, result.failed, result.failure};
+  };
+}
+
 Json GaitOptionsJson(const GaitOptions& o) {
   return {{"dt_s", o.dt_s},
           {"solver_iterations", o.solver_iterations},

@@ -186,13 +186,13 @@ class C3dReader {
                            ", the file has " + std::to_string(data_start > size_ ? 0 : size_ - data_start));
     }
 
-    data.labels = Strings(d, "POINT", "LABELS", points);
-    data.descriptions = Strings(d, "POINT", "DESCRIPTIONS", points);
+    data.labels = Strings("POINT", "LABELS", points);
+    data.descriptions = Strings("POINT", "DESCRIPTIONS", points);
     for (int i = 0; i < points; ++i) {
       if (data.labels[i].empty()) data.labels[i] = "point" + std::to_string(i + 1);
     }
     // POINT:UNITS: one for all, one per marker, or missing (metres).
-    std::vector<std::string> units = Strings(d, "POINT", "UNITS", 0);
+    std::vector<std::string> units = Strings("POINT", "UNITS", 0);
     data.units.assign(points, units.empty() || units[0].empty() ? "m" : units[0]);
     if (static_cast<int>(units.size()) == points && points > 1) data.units = units;
     std::vector<double> factor(points);
@@ -319,7 +319,7 @@ class C3dReader {
   // A character parameter [length, count] (also LABELS2, LABELS3, ... for
   // more than 255 entries), trailing blanks removed; `count` entries
   // (padded with "") when count > 0.
-  std::vector<std::string> Strings(const Decoder&, const std::string& group, const std::string& name, int count) const {
+  std::vector<std::string> Strings(const std::string& group, const std::string& name, int count) const {
     std::vector<std::string> values;
     for (int part = 1;; ++part) {
       const std::string key = group + ":" + (part == 1 ? name : name + std::to_string(part));

@@ -78,6 +78,24 @@ bool IsBlank(const std::vector<std::string>& cells) {
   return true;
 }
 
+// The point in cells[column .. column + 2]; NaN (a gap) when any of them is
+// empty or missing; a cell that is not a number goes to fail(cell).
+template <typename Fail>
+Eigen::Vector3d ParsePoint(const std::vector<std::string>& cells, size_t column, Fail fail) {
+  Eigen::Vector3d p;
+  bool gap = false;
+  for (int k = 0; k < 3; ++k) {
+    const size_t c = column + k;
+    const std::string cell = c < cells.size() ? cells[c] : "";
+    if (cell.empty()) {
+      gap = true;
+    } else if (!ParseNumber(cell, &p[k])) {
+      fail(cell);
+    }
+  }
+  return gap ? Eigen::Vector3d::Constant(NAN) : p;
+}
+
 }  // namespace
 
 MocapData ParseNexusCsv(const std::string& text, const std::string& origin) {
@@ -139,19 +157,11 @@ MocapData ParseNexusCsv(const std::string& text, const std::string& origin) {
     if (first) data.first_frame = static_cast<int>(frame);
     first = false;
     for (size_t m = 0; m < columns.size(); ++m) {
-      Eigen::Vector3d p;
-      bool gap = false;
-      for (int k = 0; k < 3; ++k) {
-        const size_t c = columns[m] + k;
-        const std::string cell = c < cells.size() ? cells[c] : "";
-        if (cell.empty()) {
-          gap = true;
-        } else if (!ParseNumber(cell, &p[k])) {
-          throw InputError(Located(origin, line_of(at), "cell '" + cell + "' of marker '" + data.labels[m] + "' is not a number"));
-        }
-      }
-      data.positions.push_back(gap ? Eigen::Vector3d::Constant(NAN) : Eigen::Vector3d(p * factor[m]));
-      data.residuals_m.push_back(gap ? NAN : 0.0);
+      const Eigen::Vector3d p = ParsePoint(cells, columns[m], [&](const std::string& cell) {
+        throw InputError(Located(origin, line_of(at), "cell '" + cell + "' of marker '" + data.labels[m] + "' is not a number"));
+      });
+      data.positions.push_back(p * factor[m]);
+      data.residuals_m.push_back(std::isfinite(p.x()) ? 0.0 : NAN);
     }
   }
   return data;
@@ -188,17 +198,11 @@ MocapData ParseTraceCsv(const std::string& text, const std::string& origin) {
     if (!ParseNumber(cells[0], &t)) throw InputError(Located(origin, static_cast<int>(i) + 1, "time '" + cells[0] + "' is not a number"));
     times.push_back(t);
     for (size_t c = 1; c < cells.size(); c += 3) {
-      Eigen::Vector3d p;
-      bool gap = false;
-      for (int k = 0; k < 3; ++k) {
-        if (cells[c + k].empty()) {
-          gap = true;
-        } else if (!ParseNumber(cells[c + k], &p[k])) {
-          throw InputError(Located(origin, static_cast<int>(i) + 1, "cell '" + cells[c + k] + "' is not a number"));
-        }
-      }
-      data.positions.push_back(gap ? Eigen::Vector3d::Constant(NAN) : p);
-      data.residuals_m.push_back(gap ? NAN : 0.0);
+      const Eigen::Vector3d p = ParsePoint(cells, c, [&](const std::string& cell) {
+        throw InputError(Located(origin, static_cast<int>(i) + 1, "cell '" + cell + "' is not a number"));
+      });
+      data.positions.push_back(p);
+      data.residuals_m.push_back(std::isfinite(p.x()) ? 0.0 : NAN);
     }
   }
   if (times.size() < 2) throw InputError(Located(origin, 2, "a trace needs at least two samples"));

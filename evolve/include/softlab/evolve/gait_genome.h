@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "softlab/core/json.h"
+#include "softlab/evolve/evolution.h"
 #include "softlab/evolve/genetic_algorithm.h"
 #include "softlab/sim/gait.h"
 #include "softlab/sim/robot.h"
@@ -21,6 +22,10 @@ std::vector<GeneSpec> GaitGeneSpecs(const RobotModel& model, double min_period_s
 /// InputError unless genes has 1 + 2 #actuators entries.
 Gait GenesToGait(const RobotModel& model, const std::vector<double>& genes);
 std::vector<double> GaitToGenes(const Gait& gait);
+
+/// The GA's fitness of a gait genome: distance per period under `options`.
+/// Holds `model` by reference: it must outlive the evaluator.
+Evaluator GaitEvaluator(const RobotModel& model, const GaitOptions& options);
 
 /// The options a fitness was computed with, as stored in genome files and checkpoints.
 Json GaitOptionsJson(const GaitOptions& options);
