@@ -2,5 +2,6 @@ softlab_add_module(evolve
   src/random.cc
   src/genetic_algorithm.cc
   src/evolution.cc
-  src/gait_genome.cc)
+  src/gait_genome.cc
+  src/spiking_network.cc)
 target_link_libraries(softlab_evolve PUBLIC softlab::core softlab::sim)
