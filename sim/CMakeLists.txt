@@ -5,5 +5,7 @@ softlab_add_module(sim
   src/stretch_batch.cc
   src/robot.cc
   src/robot_world.cc
-  src/gait.cc)
+  src/gait.cc
+  src/soft_robot.cc
+  src/soft_world.cc)
 target_link_libraries(softlab_sim PUBLIC softlab::core softlab::meshing Eigen3::Eigen PRIVATE softlab_bullet)

@@ -44,6 +44,18 @@ btSoftBody* NewSoftBody(btSoftBodyWorldInfo* info, const TetMesh& mesh,
   return body;
 }
 
+// First inverted tet (non-positive volume), or -1.
+int FindInvertedTet(const btSoftBody& body) {
+  for (int t = 0; t < body.m_tetras.size(); ++t) {
+    const btSoftBody::Tetra& tet = body.m_tetras[t];
+    const btVector3 a = tet.m_n[1]->m_x - tet.m_n[0]->m_x;
+    const btVector3 b = tet.m_n[2]->m_x - tet.m_n[0]->m_x;
+    const btVector3 c = tet.m_n[3]->m_x - tet.m_n[0]->m_x;
+    if (!(a.dot(b.cross(c)) > 0)) return t;
+  }
+  return -1;
+}
+
 DeformableWorld::DeformableWorld(double gravity_m_s2) : gravity_(0, 0, -gravity_m_s2) {
   constraint_solver_.setDeformableSolver(&solver_);
   world_ = std::make_unique<btDeformableMultiBodyDynamicsWorld>(
@@ -58,6 +70,11 @@ DeformableWorld::~DeformableWorld() {
     world_->removeSoftBody(body.get());
   }
   world_.reset();
+}
+
+void DeformableWorld::AddForce(btSoftBody* body, std::unique_ptr<btDeformableLagrangianForce> force) {
+  world_->addForce(body, force.get());
+  forces_.push_back(std::move(force));
 }
 
 void DeformableWorld::Configure(const FemSolverSettings& settings) {

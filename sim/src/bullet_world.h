@@ -41,6 +41,9 @@ btSoftBody* NewSoftBody(btSoftBodyWorldInfo* info, const TetMesh& mesh,
                         const std::vector<double>& node_mass_kg, const std::vector<int>& fixed,
                         bool with_tetras, bool with_links);
 
+/// The first tet of `body` with non-positive volume, or -1.
+int FindInvertedTet(const btSoftBody& body);
+
 /// Bullet's FEM deformable world (btDeformableMultiBodyDynamicsWorld).
 class DeformableWorld {
  public:
@@ -58,6 +61,8 @@ class DeformableWorld {
   /// + lambda tr(eps_dot) I) with the small-strain Lame parameters.
   void AddNeoHookean(btSoftBody* body, double youngs_modulus_pa, double poisson_ratio,
                      double damping_s);
+  /// Adds a force (owned by the world) acting on `body`.
+  void AddForce(btSoftBody* body, std::unique_ptr<btDeformableLagrangianForce> force);
   /// One step of dt seconds.
   void Step(double dt_s);
 

@@ -123,20 +123,27 @@ GaitTrace TraceGait(const RobotModel& model, const Gait& gait, const GaitOptions
   return trace;
 }
 
-std::string TraceCsv(const RobotModel& model, const GaitTrace& trace) {
+std::string MarkerTraceCsv(const std::vector<std::string>& names, const std::vector<double>& time_s,
+                           const std::vector<std::vector<Eigen::Vector3d>>& markers) {
   CsvTable table;
   table.header.push_back("time_s");
-  for (const RobotMarker& marker : model.markers) {
-    for (const char* axis : {"_x", "_y", "_z"}) table.header.push_back(marker.name + axis);
+  for (const std::string& name : names) {
+    for (const char* axis : {"_x", "_y", "_z"}) table.header.push_back(name + axis);
   }
-  for (size_t s = 0; s < trace.time_s.size(); ++s) {
-    std::vector<std::string> row{FormatNumber(trace.time_s[s])};
-    for (const Eigen::Vector3d& p : trace.markers[s]) {
+  for (size_t s = 0; s < time_s.size(); ++s) {
+    std::vector<std::string> row{FormatNumber(time_s[s])};
+    for (const Eigen::Vector3d& p : markers[s]) {
       for (int k = 0; k < 3; ++k) row.push_back(FormatNumber(p[k]));
     }
     table.rows.push_back(row);
   }
   return table.ToString();
+}
+
+std::string TraceCsv(const RobotModel& model, const GaitTrace& trace) {
+  std::vector<std::string> names;
+  for (const RobotMarker& marker : model.markers) names.push_back(marker.name);
+  return MarkerTraceCsv(names, trace.time_s, trace.markers);
 }
 
 std::vector<GaitResult> SweepPeriod(const RobotModel& model, const Gait& gait, const GaitOptions& options,

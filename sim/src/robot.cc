@@ -75,16 +75,20 @@ JointSection ParseSection(const JsonField& field) {
   return section;
 }
 
-RobotMaterial ParseMaterial(const JsonField& field) {
+}  // namespace
+
+RobotMaterial ParseRobotMaterial(const JsonField& field, double default_damping_s) {
   RobotMaterial material;
   material.name = field.StringOr("name", "");
   material.density_kg_m3 = field["density_kg_m3"].PositiveNumber();
   material.youngs_modulus_pa = field["youngs_modulus_pa"].PositiveNumber();
   material.poisson_ratio = field["poisson_ratio"].Number();
   if (!(material.poisson_ratio > -1 && material.poisson_ratio < 0.5)) field["poisson_ratio"].Fail("must be in (-1, 0.5)");
-  material.damping_s = field.Has("damping_s") ? field["damping_s"].NonNegativeNumber() : 0.0;
+  material.damping_s = field.Has("damping_s") ? field["damping_s"].NonNegativeNumber() : default_damping_s;
   return material;
 }
+
+namespace {
 
 void FillMass(const RobotMaterial& material, RobotBody* body) {
   if (body->mass_from_density) body->mass_kg = material.density_kg_m3 * body->size_m.prod();
@@ -333,7 +337,7 @@ RobotModel ParseRobotJson(const std::string& text, const std::string& origin) {
     model.ground.contact_damping_n_s_m =
         ground.Has("contact_damping_n_s_m") ? ground["contact_damping_n_s_m"].NonNegativeNumber() : 0.0;
   }
-  model.material = ParseMaterial(root["material"]);
+  model.material = ParseRobotMaterial(root["material"], 0.0);
 
   const JsonField segments = root["segments"];
   if (segments.size() == 0) segments.Fail("a robot needs at least one segment");

@@ -228,18 +228,6 @@ std::vector<double> NodeHeights(const btSoftBody& body, const SheetModel& sheet,
   return z;
 }
 
-// First inverted tet (non-positive volume), or -1.
-int FindInvertedTet(const btSoftBody& body) {
-  for (int t = 0; t < body.m_tetras.size(); ++t) {
-    const btSoftBody::Tetra& tet = body.m_tetras[t];
-    const btVector3 a = tet.m_n[1]->m_x - tet.m_n[0]->m_x;
-    const btVector3 b = tet.m_n[2]->m_x - tet.m_n[0]->m_x;
-    const btVector3 c = tet.m_n[3]->m_x - tet.m_n[0]->m_x;
-    if (!(a.dot(b.cross(c)) > 0)) return t;
-  }
-  return -1;
-}
-
 // The time loop shared by both models: step, measure, check, stop when settled.
 template <typename StepFn>
 StretchResult RunTimeLoop(const StretchOptions& o, const SheetModel& sheet, btSoftBody* body,

@@ -354,7 +354,7 @@ TEST(CliTest, GaitCommandsRejectBadInputWithOneLine) {
   const std::string folder = TempFolder();
   const Outcome robot = Softlab("evolve --robot walrus -o " + folder + "/run");
   EXPECT_EQ(robot.exit_code, 1);
-  EXPECT_NE(robot.out.find("no robot file or bundled robot 'walrus' (bundled: pneumatic"), std::string::npos)
+  EXPECT_NE(robot.out.find("no robot file or bundled robot 'walrus' (bundled: caterpillar, pneumatic"), std::string::npos)
       << robot.out;
   EXPECT_FALSE(Exists(folder + "/run/checkpoint.json"));
   // A genome with the wrong number of actuators.

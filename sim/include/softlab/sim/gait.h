@@ -78,6 +78,11 @@ GaitTrace TraceGait(const RobotModel& model, const Gait& gait, const GaitOptions
 /// header time_s,<marker>_x,<marker>_y,<marker>_z,... (s and m), one row per sample.
 std::string TraceCsv(const RobotModel& model, const GaitTrace& trace);
 
+/// The same file for any robot: `names` (#markers) and, per sample, the time
+/// (s) and the markers' positions (#samples x #markers, m).
+std::string MarkerTraceCsv(const std::vector<std::string>& names, const std::vector<double>& time_s,
+                           const std::vector<std::vector<Eigen::Vector3d>>& markers);
+
 /// The paper's Figure 5: the gait with its whole period scaled by each of
 /// `scales` (every actuator switching at the same fractions), one result per
 /// scale, run on `threads` threads (0 = all cores), identical for any count.

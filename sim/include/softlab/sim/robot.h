@@ -12,6 +12,8 @@
 
 namespace softlab {
 
+class JsonField;  // softlab/core/json.h
+
 /// The bulk material the joints' stiffness and the bodies' masses come from.
 struct RobotMaterial {
   std::string name;
@@ -20,6 +22,11 @@ struct RobotMaterial {
   double poisson_ratio{0.45};
   double damping_s{0.005};  // stiffness-proportional (Kelvin-Voigt) time: c = damping_s * k
 };
+
+/// The "material" block of a robot file: name (optional), density_kg_m3,
+/// youngs_modulus_pa, poisson_ratio in (-1, 0.5), damping_s (optional, >= 0;
+/// absent: `default_damping_s`). InputError naming the field otherwise.
+RobotMaterial ParseRobotMaterial(const JsonField& field, double default_damping_s);
 
 struct RobotBody {
   std::string name;

@@ -1,0 +1,128 @@
+#pragma once
+// The fully soft robot of the paper's Section 3.2: a tetrahedral body of one
+// silicone, moved by shape-memory-alloy muscle wires anchored in it. A
+// SoftRobotModel is immutable data read from a "softlab.soft_robot/1" JSON
+// file (schema in docs/robots.md) that names a tet mesh (from `softlab mesh`)
+// and, as boxes, the mesh regions each muscle is anchored in. The bundled
+// caterpillar is built by MakeCaterpillar. SI units; z up, forward +x, the
+// ground is the plane z = 0.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "softlab/core/json.h"
+#include "softlab/meshing/surface_io.h"
+#include "softlab/meshing/tet_mesh.h"
+#include "softlab/sim/robot.h"
+
+namespace softlab {
+
+/// The silicone, and the position-based model's calibrated stand-in for it.
+struct SoftMaterial {
+  RobotMaterial bulk;              // name, density, E, nu, damping time
+  // simulators.pbd of material.json: link stiffness, velocity damping, solver
+  // iterations and the step they were calibrated at.
+  bool has_pbd{false};
+  double pbd_stiffness{0.0};       // kLST in (0, 1]
+  double pbd_damping{0.0};         // kDP in [0, 1]
+  int pbd_iterations{0};
+  double pbd_dt_s{0.0};
+};
+
+/// A shape-memory-alloy wire (after Flexinol-type NiTi wire) between two
+/// anchor node groups. Its heat h in [0, 1] follows the command with
+/// first-order lags: dh/dt = (1 - h) / heating_s while on, -h / cooling_s
+/// while off (integrated exactly per step). Heated, its rest length shortens
+/// to L0 (1 - strain h). How it acts depends on the body (docs/robots.md):
+///   pbd: links from every node of one anchor to every node of the other,
+///        solved with the body's links at the material's pbd stiffness, rest
+///        lengths set each step; links are two-sided, so a wire pushed
+///        shorter than its rest length pushes back, and a position-based
+///        body has no forces, so no force limit applies.
+///   fem: a pull of max_force_n h along the line between the anchors'
+///        centroids while the wire is longer than its rest length, spread
+///        over the anchor nodes by mass; it never pushes.
+struct SmaParameters {
+  double strain{0.04};         // recoverable contraction (fraction of L0)
+  double max_force_n{1.0};     // fem: pull of the fully heated wire (N)
+  double heating_s{0.1};       // heating time constant (s)
+  double cooling_s{0.4};       // cooling time constant (s)
+
+  bool IsValid(std::string* error) const;
+};
+
+struct SoftMuscle {
+  std::string name;
+  std::string group;          // muscles of one group span the same gap and feed each other's controller
+  std::vector<int> nodes_a;   // anchor node groups (indices into the mesh), non-empty
+  std::vector<int> nodes_b;
+  double rest_length_m{0.0};  // distance between the groups' mass-weighted centroids at rest
+};
+
+struct SoftMarker {
+  std::string name;
+  int node{-1};  // the mesh node nearest the marker's point
+};
+
+struct SoftRobotModel {
+  std::string name;
+  std::string source_path;
+  std::string source_sha256;          // of the robot file
+  std::string mesh_path;              // as resolved
+  std::string mesh_sha256;
+  TetMesh mesh;                       // at rest, resting on z = 0
+  Eigen::MatrixX3i surface;           // #F by 3 boundary triangles (for drawing)
+  std::vector<double> node_mass_kg;   // #V lumped: rho V / 4 per tet
+  SoftMaterial material;
+  SmaParameters sma;
+  double friction{0.8};               // Coulomb coefficient with the ground
+  std::vector<SoftMuscle> muscles;
+  std::vector<std::vector<int>> groups;  // muscle indices per group, in file order
+  std::vector<SoftMarker> markers;
+  std::vector<int> leading_edge;      // nodes whose mean x is the robot's front
+  Json controller;                    // the "controller" block, read by evolve/
+
+  double total_mass_kg() const;
+  int num_nodes() const { return static_cast<int>(mesh.V.rows()); }
+};
+
+/// Reads a soft-robot file and its mesh (path relative to the file). Throws
+/// InputError "path: /pointer: what" on a malformed file, a mesh that cannot
+/// be read, an anchor or edge region holding no mesh node, or a group whose
+/// muscles share an anchor node.
+SoftRobotModel ReadSoftRobotFile(const std::string& path);
+
+/// True if the JSON file at `path` declares "softlab.soft_robot/1".
+bool IsSoftRobotFile(const std::string& path);
+
+/// The model with another material (lumped masses follow its density).
+SoftRobotModel WithSoftMaterial(const SoftRobotModel& model, const SoftMaterial& material);
+
+/// The parametric caterpillar: `segments` boxes in a row along +x, joined by
+/// narrower necks across the gaps, resting on z = 0 with its tail at x = 0.
+struct CaterpillarShape {
+  int segments{5};
+  double segment_length_m{0.020};
+  double gap_m{0.010};
+  double height_m{0.016};
+  double width_m{0.020};
+  double neck_height_m{0.006};   // neck cross-section, centred on the segments'
+  double neck_width_m{0.008};
+  double anchor_depth_m{0.004};  // muscle anchor boxes: this deep into each segment face,
+  double anchor_size_m{0.005};   // ... this tall and wide, in the face's corners
+
+  bool IsValid(std::string* error) const;
+};
+
+/// The closed, outward surface of the caterpillar (a union of boxes,
+/// triangulated on one grid), in metres.
+SurfaceMesh MakeCaterpillarSurface(const CaterpillarShape& shape);
+
+/// The robot file for the caterpillar's mesh at `mesh_file`: four muscles per
+/// gap (top-left, top-right, bottom-left, bottom-right, group "gap<k>"), a
+/// marker on top of each segment and one at the leading edge, the default
+/// material, wire and controller.
+Json CaterpillarRobotJson(const CaterpillarShape& shape, const std::string& mesh_file);
+
+}  // namespace softlab

@@ -1,0 +1,325 @@
+#include "softlab/sim/soft_world.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "bullet_world.h"
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+
+namespace softlab {
+
+const char* SoftBodyKindName(SoftBodyKind kind) { return kind == SoftBodyKind::kPbd ? "pbd" : "fem"; }
+
+SoftBodyKind ParseSoftBodyKind(const std::string& name) {
+  if (name == "pbd") return SoftBodyKind::kPbd;
+  if (name == "fem") return SoftBodyKind::kFem;
+  throw InputError("unknown soft-body model '" + name + "' (expected pbd or fem)");
+}
+
+bool SoftSimOptions::IsValid(std::string* error) const {
+  std::ostringstream why;
+  if (!(dt_s >= 0) || !std::isfinite(dt_s)) {
+    why << "the step must be positive, or 0 for the default (got " << dt_s << " s)";
+  } else if (pbd_iterations < 0) {
+    why << "pbd iterations must be positive, or 0 for the material's (got " << pbd_iterations << ")";
+  } else if (!(fem_tolerance > 0 && fem_tolerance < 1) || fem_iterations < 1) {
+    why << "FEM tolerance must be in (0, 1) and iterations positive (got " << fem_tolerance << ", "
+        << fem_iterations << ")";
+  } else if (!(max_speed_m_s > 0)) {
+    why << "blow-up speed must be positive (got " << max_speed_m_s << " m/s)";
+  }
+  if (error != nullptr) *error = why.str();
+  return why.str().empty();
+}
+
+double SoftStep(const SoftRobotModel& model, const SoftSimOptions& options) {
+  if (options.dt_s > 0) return options.dt_s;
+  if (options.body == SoftBodyKind::kFem) return 1e-3;
+  return model.material.has_pbd ? model.material.pbd_dt_s : 0.0;
+}
+
+namespace {
+
+// The muscles' pulls as a per-node force, for the FEM solver: explicit (no
+// force differential), set before each step.
+class NodeForce : public btDeformableLagrangianForce {
+ public:
+  explicit NodeForce(int num_nodes) : force_(num_nodes, btVector3(0, 0, 0)) {}
+  std::vector<btVector3>& force() { return force_; }
+
+  void addScaledForces(btScalar scale, TVStack& force) override { addScaledExplicitForce(scale, force); }
+  void addScaledExplicitForce(btScalar scale, TVStack& force) override {
+    for (int b = 0; b < m_softBodies.size(); ++b) {
+      const btSoftBody* body = m_softBodies[b];
+      for (int n = 0; n < body->m_nodes.size(); ++n) force[body->m_nodes[n].index] += scale * force_[n];
+    }
+  }
+  void addScaledDampingForce(btScalar, TVStack&) override {}
+  void addScaledElasticForceDifferential(btScalar, const TVStack&, TVStack&) override {}
+  void addScaledDampingForceDifferential(btScalar, const TVStack&, TVStack&) override {}
+  void buildDampingForceDifferentialDiagonal(btScalar, TVStack&) override {}
+  // Not gravity and not picking: Bullet treats this type as a plain force.
+  btDeformableLagrangianForceType getForceType() override { return BT_MASSSPRING_FORCE; }
+
+ private:
+  std::vector<btVector3> force_;
+};
+
+Eigen::Vector3d ToEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+btVector3 ToBullet(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+
+}  // namespace
+
+struct SoftRobotWorld::Impl {
+  const SoftRobotModel& model;
+  SoftSimOptions options;
+  double dt_s{0.0};
+  long steps{0};
+  std::unique_ptr<PositionBasedWorld> pbd;
+  std::unique_ptr<DeformableWorld> fem;
+  NodeForce* fem_force{nullptr};
+  btSoftBody* body{nullptr};
+  std::vector<bool> on;
+  std::vector<double> heat;
+  std::vector<double> tension;
+  std::vector<btVector3> before;            // #V, positions at the start of the step
+
+  // The ground z = 0, after each step, by projection with Coulomb friction:
+  // a node below it is lifted onto it by its depth d; its sideways motion
+  // over the step is undone if shorter than mu d (sticking), else shortened
+  // by mu d (sliding); its velocity becomes the corrected step over dt.
+  void ContactGround() {
+    const double mu = model.friction;
+    for (int n = 0; n < body->m_nodes.size(); ++n) {
+      btSoftBody::Node& node = body->m_nodes[n];
+      if (!(node.m_x.z() < 0)) continue;
+      const double depth = -node.m_x.z();
+      btVector3 x(node.m_x.x(), node.m_x.y(), 0.0);
+      const btVector3 slide(x.x() - before[n].x(), x.y() - before[n].y(), 0.0);
+      const double length = slide.length();
+      if (length <= mu * depth) {
+        x.setX(before[n].x());
+        x.setY(before[n].y());
+      } else {
+        x -= slide * (mu * depth / length);
+      }
+      node.m_x = x;
+      node.m_q = x;
+      node.m_v = (x - before[n]) / dt_s;
+      node.m_vn = node.m_v;  // Bullet's FEM step starts from m_vn
+    }
+  }
+
+  Impl(const SoftRobotModel& m, const SoftSimOptions& o) : model(m), options(o) {}
+
+  // Mass-weighted centroid of a node group; its mass in *mass.
+  Eigen::Vector3d Centroid(const std::vector<int>& nodes, double* mass) const {
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    *mass = 0.0;
+    for (int n : nodes) {
+      x += model.node_mass_kg[n] * ToEigen(body->m_nodes[n].m_x);
+      *mass += model.node_mass_kg[n];
+    }
+    return x / *mass;
+  }
+
+  // Heat lags, then on the FEM body each hot wire's pull: max_force_n x h
+  // while the wire is longer than its rest length, spread over its anchors
+  // by mass (a force with no stiffness of its own: the implicit body carries
+  // the stiffness, and nothing stiff is integrated explicitly).
+  void HeatAndPull() {
+    const SmaParameters& p = model.sma;
+    for (size_t i = 0; i < model.muscles.size(); ++i) {
+      const double tau = on[i] ? p.heating_s : p.cooling_s;
+      const double target = on[i] ? 1.0 : 0.0;
+      heat[i] = tau > 0 ? target + (heat[i] - target) * std::exp(-dt_s / tau) : target;
+    }
+    if (fem_force == nullptr) return;
+    for (btVector3& f : fem_force->force()) f.setZero();
+    for (size_t i = 0; i < model.muscles.size(); ++i) {
+      const SoftMuscle& muscle = model.muscles[i];
+      double ma = 0, mb = 0;
+      const Eigen::Vector3d xa = Centroid(muscle.nodes_a, &ma), xb = Centroid(muscle.nodes_b, &mb);
+      const double length = (xb - xa).norm();
+      const Eigen::Vector3d u = (xb - xa) / length;
+      const double rest = muscle.rest_length_m * (1.0 - p.strain * heat[i]);
+      const double t = length > rest ? p.max_force_n * heat[i] : 0.0;
+      tension[i] = t;
+      for (int n : muscle.nodes_a) fem_force->force()[n] += ToBullet(t * (model.node_mass_kg[n] / ma) * u);
+      for (int n : muscle.nodes_b) fem_force->force()[n] -= ToBullet(t * (model.node_mass_kg[n] / mb) * u);
+    }
+  }
+
+  // The position-based body's wires: links between every node of one anchor
+  // group and every node of the other, solved with the body's own links;
+  // heat shortens their rest lengths by strain x h.
+  std::vector<std::vector<int>> wire_links;  // per muscle, indices into body->m_links
+  std::vector<std::vector<double>> wire_rest;  // their rest lengths when cold (m)
+
+  void AddWireLinks() {
+    btSoftBody::Material* wire = body->appendMaterial();
+    wire->m_kLST = model.material.pbd_stiffness;
+    wire->m_kAST = 1.0;
+    wire->m_kVST = 1.0;
+    for (const SoftMuscle& muscle : model.muscles) {
+      wire_links.emplace_back();
+      wire_rest.emplace_back();
+      for (int a : muscle.nodes_a) {
+        for (int b : muscle.nodes_b) {
+          body->appendLink(a, b, wire, false);
+          wire_links.back().push_back(body->m_links.size() - 1);
+          wire_rest.back().push_back(body->m_links[body->m_links.size() - 1].m_rl);
+        }
+      }
+    }
+  }
+
+  // Links are two-sided: a wire shorter than its rest length pushes back
+  // here (a one-sided rule, keeping the shorter length, ratchets the body
+  // shut within seconds: measured).
+  void SetWireRestLengths() {
+    for (size_t i = 0; i < wire_links.size(); ++i) {
+      const double scale = 1.0 - model.sma.strain * heat[i];
+      for (size_t l = 0; l < wire_links[i].size(); ++l) {
+        btSoftBody::Link& link = body->m_links[wire_links[i][l]];
+        link.m_rl = wire_rest[i][l] * scale;
+        link.m_c1 = link.m_rl * link.m_rl;  // Bullet's cached squared rest length
+      }
+    }
+  }
+};
+
+SoftRobotWorld::SoftRobotWorld(const SoftRobotModel& model, const SoftSimOptions& options)
+    : impl_(std::make_unique<Impl>(model, options)) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("soft robot: " + error);
+  const SoftMaterial& m = model.material;
+  if (options.body == SoftBodyKind::kPbd && !m.has_pbd) {
+    throw InputError("soft robot '" + model.name + "': material '" + m.bulk.name +
+                     "' has no pbd block (simulators.pbd); calibrate it with --sim pbd, or use --model fem");
+  }
+  Impl& w = *impl_;
+  w.dt_s = SoftStep(model, options);
+  const int n = model.num_nodes();
+  w.on.assign(model.muscles.size(), false);
+  w.heat.assign(model.muscles.size(), 0.0);
+  // The position-based body has no forces to report.
+  w.tension.assign(model.muscles.size(), options.body == SoftBodyKind::kPbd ? NAN : 0.0);
+  w.before.assign(n, btVector3(0, 0, 0));
+  const double gravity = 9.80665;
+  if (options.body == SoftBodyKind::kPbd) {
+    w.pbd = std::make_unique<PositionBasedWorld>(gravity);
+    const int iterations = options.pbd_iterations > 0 ? options.pbd_iterations : m.pbd_iterations;
+    w.body = w.pbd->AddBody(model.mesh, model.node_mass_kg, {}, m.pbd_stiffness, m.pbd_damping, iterations);
+    w.AddWireLinks();
+  } else {
+    w.fem = std::make_unique<DeformableWorld>(gravity);
+    FemSolverSettings settings;
+    settings.relative_tolerance = options.fem_tolerance;
+    settings.max_iterations = options.fem_iterations;
+    w.fem->Configure(settings);
+    w.body = w.fem->AddBody(model.mesh, model.node_mass_kg, {});
+    // Undamped but for backward Euler's own numerical damping: Bullet's
+    // Neo-Hookean damping term together with the projected ground contact
+    // diverges within 0.3 s at damping_s = 5 ms (measured on the caterpillar).
+    w.fem->AddNeoHookean(w.body, m.bulk.youngs_modulus_pa, m.bulk.poisson_ratio, 0.0);
+    auto force = std::make_unique<NodeForce>(n);
+    w.fem_force = force.get();
+    w.fem->AddForce(w.body, std::move(force));
+  }
+}
+
+SoftRobotWorld::~SoftRobotWorld() = default;
+
+void SoftRobotWorld::SetMuscle(int m, bool on) { impl_->on.at(m) = on; }
+
+void SoftRobotWorld::Step() {
+  Impl& w = *impl_;
+  w.HeatAndPull();
+  for (int n = 0; n < w.body->m_nodes.size(); ++n) w.before[n] = w.body->m_nodes[n].m_x;
+  if (w.pbd) {
+    w.SetWireRestLengths();
+    w.pbd->Step(w.dt_s);
+  } else {
+    w.fem->Step(w.dt_s);
+  }
+  w.ContactGround();
+  ++w.steps;
+}
+
+double SoftRobotWorld::time_s() const { return impl_->steps * impl_->dt_s; }
+double SoftRobotWorld::dt_s() const { return impl_->dt_s; }
+long SoftRobotWorld::steps() const { return impl_->steps; }
+int SoftRobotWorld::num_nodes() const { return impl_->model.num_nodes(); }
+
+double SoftRobotWorld::MuscleLength(int m) const {
+  const SoftMuscle& muscle = impl_->model.muscles.at(m);
+  double ma = 0, mb = 0;
+  return (impl_->Centroid(muscle.nodes_b, &mb) - impl_->Centroid(muscle.nodes_a, &ma)).norm();
+}
+
+double SoftRobotWorld::MuscleHeat(int m) const { return impl_->heat.at(m); }
+double SoftRobotWorld::MuscleTension(int m) const { return impl_->tension.at(m); }
+bool SoftRobotWorld::MuscleOn(int m) const { return impl_->on.at(m); }
+
+Eigen::MatrixX3d SoftRobotWorld::NodePositions() const {
+  Eigen::MatrixX3d x(num_nodes(), 3);
+  for (int n = 0; n < num_nodes(); ++n) x.row(n) = ToEigen(impl_->body->m_nodes[n].m_x).transpose();
+  return x;
+}
+
+Eigen::Vector3d SoftRobotWorld::CenterOfMass() const {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double mass = 0.0;
+  for (int n = 0; n < num_nodes(); ++n) {
+    sum += impl_->model.node_mass_kg[n] * ToEigen(impl_->body->m_nodes[n].m_x);
+    mass += impl_->model.node_mass_kg[n];
+  }
+  return sum / mass;
+}
+
+double SoftRobotWorld::LeadingEdgeX() const {
+  double sum = 0.0;
+  for (int n : impl_->model.leading_edge) sum += impl_->body->m_nodes[n].m_x.x();
+  return sum / static_cast<double>(impl_->model.leading_edge.size());
+}
+
+Eigen::Vector3d SoftRobotWorld::MarkerPosition(int k) const {
+  return ToEigen(impl_->body->m_nodes[impl_->model.markers.at(k).node].m_x);
+}
+
+std::string SoftRobotWorld::CheckHealth() const {
+  const btSoftBody& body = *impl_->body;
+  std::ostringstream why;
+  for (int n = 0; n < body.m_nodes.size() && why.str().empty(); ++n) {
+    const btVector3& x = body.m_nodes[n].m_x;
+    const btVector3& v = body.m_nodes[n].m_v;
+    if (!std::isfinite(x.x()) || !std::isfinite(x.y()) || !std::isfinite(x.z())) {
+      why << "node " << n << " has a non-finite position";
+    } else if (!(v.length() <= impl_->options.max_speed_m_s)) {
+      why << "node " << n << " moves at " << v.length() << " m/s (limit " << impl_->options.max_speed_m_s << ")";
+    } else if (x.z() < -0.005) {
+      why << "node " << n << " is " << -x.z() * 1e3 << " mm into the ground";
+    }
+  }
+  if (why.str().empty() && impl_->fem) {
+    const int inverted = FindInvertedTet(body);
+    if (inverted >= 0) why << "element " << inverted << " inverted";
+  }
+  if (why.str().empty()) return "";
+  return why.str() + " at t = " + FormatNumber(time_s()) + " s";
+}
+
+void SoftSamples::Add(const SoftRobotModel& model, const SoftRobotWorld& world) {
+  time_s.push_back(world.time_s());
+  std::vector<Eigen::Vector3d> points;
+  for (size_t k = 0; k < model.markers.size(); ++k) points.push_back(world.MarkerPosition(static_cast<int>(k)));
+  markers.push_back(points);
+  nodes.push_back(world.NodePositions());
+  std::vector<double> h;
+  for (size_t m = 0; m < model.muscles.size(); ++m) h.push_back(world.MuscleHeat(static_cast<int>(m)));
+  heat.push_back(h);
+}
+
+}  // namespace softlab

@@ -1,0 +1,222 @@
+// The soft caterpillar: its parametric surface, its robot file, and the SMA
+// muscles in both Bullet bodies, against the model's own equations and the
+// behaviour the issue names (one muscle bends the body its way; no
+// actuation, no travel).
+
+#include "softlab/sim/soft_robot.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <functional>
+#include <fstream>
+#include <map>
+
+#include "common/temp_folder.h"
+#include "softlab/core/io.h"
+#include "softlab/sim/soft_world.h"
+
+namespace softlab {
+namespace {
+
+const std::string kRobot = std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json";
+
+const SoftRobotModel& Caterpillar() {
+  static const SoftRobotModel model = ReadSoftRobotFile(kRobot);
+  return model;
+}
+
+int MuscleIndex(const SoftRobotModel& model, const std::string& name) {
+  for (size_t m = 0; m < model.muscles.size(); ++m) {
+    if (model.muscles[m].name == name) return static_cast<int>(m);
+  }
+  ADD_FAILURE() << "no muscle " << name;
+  return 0;
+}
+
+TEST(CaterpillarShapeTest, SurfaceIsClosedOutwardAndHasTheBoxesVolume) {
+  const CaterpillarShape s;
+  const SurfaceMesh surface = MakeCaterpillarSurface(s);
+  // Every directed edge appears once and its reverse once: closed, manifold, consistently oriented.
+  std::map<std::pair<int, int>, int> edges;
+  double volume = 0.0;
+  for (int f = 0; f < surface.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) ++edges[{surface.F(f, k), surface.F(f, (k + 1) % 3)}];
+    const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)),
+                          c = surface.V.row(surface.F(f, 2));
+    volume += a.dot(b.cross(c)) / 6.0;
+  }
+  for (const auto& [edge, count] : edges) {
+    EXPECT_EQ(count, 1);
+    EXPECT_EQ(edges.count({edge.second, edge.first}), 1u);
+  }
+  const double expected = s.segments * s.segment_length_m * s.height_m * s.width_m +
+                          (s.segments - 1) * s.gap_m * s.neck_height_m * s.neck_width_m;
+  EXPECT_NEAR(volume, expected, 1e-12 * expected);  // positive: outward
+}
+
+TEST(CaterpillarShapeTest, RejectsANeckWiderThanTheBody) {
+  CaterpillarShape s;
+  s.neck_width_m = 0.03;
+  try {
+    MakeCaterpillarSurface(s);
+    FAIL() << "accepted a neck wider than the body";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("neck must be positive and smaller"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SoftRobotFileTest, BundledCaterpillarHasSixteenMusclesInFourGroupsOfFour) {
+  const SoftRobotModel& model = Caterpillar();
+  ASSERT_EQ(model.muscles.size(), 16u);
+  ASSERT_EQ(model.groups.size(), 4u);
+  for (const std::vector<int>& group : model.groups) EXPECT_EQ(group.size(), 4u);
+  EXPECT_EQ(model.markers.size(), 6u);  // one per segment and the leading edge
+  EXPECT_NEAR(model.mesh.V.col(2).minCoeff(), 0.0, 1e-15);
+  // Mass: density x the body's volume (the mesh fills the surface to within 1%).
+  const CaterpillarShape s;
+  const double volume = s.segments * s.segment_length_m * s.height_m * s.width_m +
+                        (s.segments - 1) * s.gap_m * s.neck_height_m * s.neck_width_m;
+  EXPECT_NEAR(model.total_mass_kg(), model.material.bulk.density_kg_m3 * volume,
+              0.01 * model.material.bulk.density_kg_m3 * volume);
+}
+
+// A copy of the bundled robot file with `edit` applied, beside its mesh.
+std::string EditedRobot(const std::string& tag, const std::function<void(Json*)>& edit) {
+  const std::string folder = testing::MakeTempFolder(tag);
+  Json json = ParseJsonText(ReadFileBytes(kRobot), kRobot);
+  json["mesh"] = Caterpillar().mesh_path;
+  edit(&json);
+  const std::string path = folder + "/robot.json";
+  WriteFileAtomic(path, json.dump(2));
+  return path;
+}
+
+TEST(SoftRobotFileTest, AnAnchorRegionWithoutNodesIsAnError) {
+  const std::string path = EditedRobot("anchor", [](Json* json) {
+    (*json)["muscles"][3]["b"]["min_m"] = {0.5, 0.5, 0.5};
+    (*json)["muscles"][3]["b"]["max_m"] = {0.6, 0.6, 0.6};
+  });
+  try {
+    ReadSoftRobotFile(path);
+    FAIL() << "accepted an empty anchor";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": /muscles/3/b: no mesh node inside the box [500, 500, 500] to "
+                                                "[600, 600, 600] mm"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(SoftRobotFileTest, AMissingMeshNamesTheFile) {
+  const std::string path = EditedRobot("mesh", [](Json* json) { (*json)["mesh"] = "nowhere.vtk"; });
+  try {
+    ReadSoftRobotFile(path);
+    FAIL() << "accepted a missing mesh";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": /mesh: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nowhere.vtk"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SoftWorldTest, PositionBasedBodyNeedsThePbdBlock) {
+  SoftRobotModel model = Caterpillar();
+  model.material.has_pbd = false;
+  model.material.bulk.name = "plain";
+  try {
+    SoftRobotWorld world(model, SoftSimOptions());
+    FAIL() << "ran pbd without a pbd block";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("material 'plain' has no pbd block"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SoftWorldTest, HeatFollowsTheFirstOrderLagExactly) {
+  SoftRobotWorld world(Caterpillar(), SoftSimOptions());
+  const SmaParameters& p = Caterpillar().sma;
+  world.SetMuscle(0, true);
+  for (int s = 0; s < 20; ++s) world.Step();
+  EXPECT_NEAR(world.MuscleHeat(0), 1.0 - std::exp(-world.time_s() / p.heating_s), 1e-12);
+  EXPECT_EQ(world.MuscleHeat(1), 0.0);
+  const double hot = world.MuscleHeat(0);
+  world.SetMuscle(0, false);
+  for (int s = 0; s < 20; ++s) world.Step();
+  EXPECT_NEAR(world.MuscleHeat(0), hot * std::exp(-20 * world.dt_s() / p.cooling_s), 1e-12);
+}
+
+struct Bend {
+  double own_shortening;       // fractional shortening of the muscle heated
+  double opposite_shortening;  // of the muscle on the other side of the same gap
+  double head_y_m;             // head marker's sideways motion (+y is left)
+};
+
+// Settles 0.2 s, then heats one muscle for `seconds`. On frictionless
+// ground, so the body is free to bend (on the bundled 0.8 the front half's
+// friction, 0.16 N, outweighs what bending it takes).
+Bend HeatOne(const SoftSimOptions& options, const std::string& heated, const std::string& opposite, double seconds) {
+  SoftRobotModel model = Caterpillar();
+  model.friction = 0.0;
+  SoftRobotWorld world(model, options);
+  const int m = MuscleIndex(model, heated), o = MuscleIndex(model, opposite);
+  int head = 0;
+  for (size_t k = 0; k < model.markers.size(); ++k) {
+    if (model.markers[k].name == "HEAD") head = static_cast<int>(k);
+  }
+  const long settle = std::lround(0.2 / world.dt_s()), steps = std::lround(seconds / world.dt_s());
+  for (long s = 0; s < settle; ++s) world.Step();
+  const double own0 = world.MuscleLength(m), opposite0 = world.MuscleLength(o);
+  const double head0 = world.MarkerPosition(head).y();
+  world.SetMuscle(m, true);
+  for (long s = 0; s < steps; ++s) world.Step();
+  EXPECT_EQ(world.CheckHealth(), "");
+  return {1 - world.MuscleLength(m) / own0, 1 - world.MuscleLength(o) / opposite0,
+          world.MarkerPosition(head).y() - head0};
+}
+
+TEST(SoftWorldTest, OneMuscleShortensItsGapAndBendsTheBodyItsWay) {
+  const double strain = Caterpillar().sma.strain;
+  const Bend left = HeatOne(SoftSimOptions(), "gap2_top_left", "gap2_top_right", 1.0);
+  // The position-based wire reaches its free strain (links at rest length).
+  EXPECT_NEAR(left.own_shortening, strain, 0.1 * strain);
+  EXPECT_GT(left.own_shortening, left.opposite_shortening + 0.5 * strain);
+  EXPECT_GT(left.head_y_m, 1e-4);
+  const Bend right = HeatOne(SoftSimOptions(), "gap2_top_right", "gap2_top_left", 1.0);
+  EXPECT_GT(right.own_shortening, right.opposite_shortening + 0.5 * strain);
+  EXPECT_LT(right.head_y_m, -1e-4);
+}
+
+TEST(SoftWorldTest, FemBodyBendsTheSameWay) {
+  SoftSimOptions fem;
+  fem.body = SoftBodyKind::kFem;
+  const Bend left = HeatOne(fem, "gap2_top_left", "gap2_top_right", 0.2);
+  EXPECT_GT(left.own_shortening, left.opposite_shortening);
+  EXPECT_GT(left.head_y_m, 5e-4);
+}
+
+TEST(SoftWorldTest, NoActuationMeansNoTravel) {
+  const SoftRobotModel& model = Caterpillar();
+  SoftRobotWorld world(model, SoftSimOptions());
+  for (int s = 0; s < 40; ++s) world.Step();  // settle 0.2 s
+  const double edge0 = world.LeadingEdgeX();
+  const Eigen::Vector3d com0 = world.CenterOfMass();
+  for (int s = 0; s < 600; ++s) world.Step();
+  EXPECT_EQ(world.CheckHealth(), "");
+  EXPECT_LT(std::abs(world.LeadingEdgeX() - edge0), 1e-4);
+  EXPECT_LT((world.CenterOfMass() - com0).head<2>().norm(), 1e-4);
+}
+
+TEST(SoftWorldTest, SameCommandsGiveBitIdenticalRuns) {
+  auto run = [] {
+    SoftRobotWorld world(Caterpillar(), SoftSimOptions());
+    for (int s = 0; s < 200; ++s) {
+      world.SetMuscle(s / 20 % 16, (s / 10) % 2 == 0);
+      world.Step();
+    }
+    return world.NodePositions();
+  };
+  EXPECT_EQ(run(), run());
+}
+
+}  // namespace
+}  // namespace softlab
