@@ -23,3 +23,7 @@ add_executable(mocap_bench mocap_bench.cc)
 target_link_libraries(mocap_bench PRIVATE softlab::validate)
 target_include_directories(mocap_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(mocap_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(caterpillar_bench caterpillar_bench.cc)
+target_link_libraries(caterpillar_bench PRIVATE softlab::evolve softlab::sim softlab::meshing)
+target_compile_definitions(caterpillar_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

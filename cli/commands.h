@@ -20,5 +20,6 @@ CommandRunner AddReplayCommand(CLI::App* app);
 CommandRunner AddPeriodSweepCommand(CLI::App* app);
 CommandRunner AddMocapCommand(CLI::App* app);
 CommandRunner AddValidateCommand(CLI::App* app);
+CommandRunner AddCaterpillarCommand(CLI::App* app);
 
 }  // namespace softlab

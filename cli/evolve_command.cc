@@ -11,13 +11,15 @@
 #include "softlab/core/units.h"
 #include "softlab/evolve/evolution.h"
 #include "softlab/evolve/gait_genome.h"
+#include "softlab/evolve/soft_gait.h"
 
 namespace softlab {
 
 CommandRunner AddEvolveCommand(CLI::App* app) {
   CLI::App* command = app->add_subcommand(
-      "evolve", "Evolve an open-loop gait with the paper's genetic algorithm (fitness: forward travel of the "
-                "centre of mass per gait period, m)");
+      "evolve", "Evolve a gait with the paper's genetic algorithm: an open-loop gait of a lumped robot (fitness: "
+                "forward travel of the centre of mass per gait period, m) or the spiking controllers of a soft robot "
+                "(fitness: forward travel of the leading edge over --steps, m)");
   struct Args {
     RobotFlags robot;
     GaOptions ga;
@@ -27,6 +29,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     std::string run_dir;
     bool resume{false};
     bool quiet{false};
+    bool evolve_thresholds{false};
   };
   auto args = std::make_shared<Args>();
   args->robot.Register(command);
@@ -51,23 +54,60 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       ->required();
   command->add_flag("--resume", args->resume, "continue the run in the folder from its last checkpoint");
   command->add_flag("--quiet", args->quiet, "no progress on stderr");
+  command->add_flag("--evolve-thresholds", args->evolve_thresholds,
+                    "soft robots: the genome also holds every spiking node's offset and limit");
 
-  return [args]() {
-    std::string material;
-    const RobotModel model = args->robot.LoadModel(&material);
-    if (model.actuators.empty()) throw InputError("robot '" + model.name + "' has no actuators to evolve a gait for");
-    const GaitOptions scoring = args->robot.ToGaitOptions();
-    args->ga.crossover = ParseCrossover(args->crossover);
-    const std::vector<double> range = ParseColonRange(args->period_range, Dimension::kTime, "--period-range");
-    if (range.size() != 2) throw InputError("--period-range: give low:high, not '" + args->period_range + "'");
-    const std::vector<GeneSpec> specs = GaitGeneSpecs(model, range[0], range[1]);
-
+  return [args, command]() {
     EvolutionOptions options;
+    args->ga.crossover = ParseCrossover(args->crossover);
     options.ga = args->ga;
     options.threads = args->threads;
     options.run_dir = args->run_dir;
     options.resume = args->resume;
     options.progress = !args->quiet;
+    auto run = [&](const std::string& robot, const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
+                   const GenomeDescriber& describe) {
+      if (!args->quiet) {
+        std::cerr << "evolve: robot '" << robot << "', " << specs.size() << " genes, population "
+                  << args->ga.population << " x " << args->ga.generations << " generations on "
+                  << ResolveThreadCount(args->threads) << " threads\n";
+      }
+      const EvolutionSummary summary = RunEvolution(specs, evaluate, describe, options);
+      std::cout << "evolve: " << summary.BriefReport() << "; best.json, hall_of_fame.json, log.csv in "
+                << args->run_dir << "\n";
+      return 0;
+    };
+
+    std::string material;
+    if (args->robot.IsSoft()) {
+      if (command->count("--period-range") > 0) throw InputError("--period-range applies to open-loop gaits of lumped robots");
+      const SoftRobotModel model = args->robot.LoadSoftModel(&material);
+      SnnOptions snn = ModelSnnOptions(model);
+      if (args->evolve_thresholds) snn.evolve_thresholds = true;
+      const SoftGaitOptions scoring = args->robot.ToSoftGaitOptions();
+      options.problem = {{"robot", model.name},
+                         {"robot_sha256", model.source_sha256},
+                         {"mesh_sha256", model.mesh_sha256},
+                         {"material", material},
+                         {"youngs_modulus_pa", model.material.bulk.youngs_modulus_pa},
+                         {"density_kg_m3", model.material.bulk.density_kg_m3},
+                         {"controller", SnnOptionsJson(snn)},
+                         {"evaluation", SoftGaitOptionsJson(scoring)}};
+      const GenomeDescriber describe = [&](const std::vector<double>& genes) {
+        return SoftGenomeJson(model, material, snn, scoring, genes);
+      };
+      // Builds one world before the run: a missing pbd block fails here, not in every evaluation.
+      SoftRobotWorld check(model, scoring.sim);
+      return run(model.name, SnnGeneSpecs(model, snn), SoftGaitEvaluator(model, snn, scoring), describe);
+    }
+    if (args->evolve_thresholds) throw InputError("--evolve-thresholds applies to the spiking controllers of soft robots");
+    const RobotModel model = args->robot.LoadModel(&material);
+    if (model.actuators.empty()) throw InputError("robot '" + model.name + "' has no actuators to evolve a gait for");
+    const GaitOptions scoring = args->robot.ToGaitOptions();
+    const std::vector<double> range = ParseColonRange(args->period_range, Dimension::kTime, "--period-range");
+    if (range.size() != 2) throw InputError("--period-range: give low:high, not '" + args->period_range + "'");
+    const std::vector<GeneSpec> specs = GaitGeneSpecs(model, range[0], range[1]);
+
     options.problem = {{"robot", model.name},
                        {"robot_sha256", model.source_sha256},
                        {"material", material},
@@ -79,15 +119,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     const GenomeDescriber describe = [&](const std::vector<double>& genes) {
       return GenomeJson(model, material, GenesToGait(model, genes), scoring);
     };
-    if (!args->quiet) {
-      std::cerr << "evolve: robot '" << model.name << "', " << specs.size() << " genes, population "
-                << args->ga.population << " x " << args->ga.generations << " generations on "
-                << ResolveThreadCount(args->threads) << " threads\n";
-    }
-    const EvolutionSummary summary = RunEvolution(specs, evaluate, describe, options);
-    std::cout << "evolve: " << summary.BriefReport() << "; best.json, hall_of_fame.json, log.csv in "
-              << args->run_dir << "\n";
-    return 0;
+    return run(model.name, specs, evaluate, describe);
   };
 }
 

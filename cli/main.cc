@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("softlab ") + SOFTLAB_VERSION);
   app.require_subcommand(1);
   std::map<const CLI::App*, softlab::CommandRunner> runners;
-  for (auto add : {softlab::AddMeshCommand, softlab::AddCalibrateCommand, softlab::AddStretchCommand, softlab::AddSweepCommand,
+  for (auto add : {softlab::AddCaterpillarCommand, softlab::AddMeshCommand, softlab::AddCalibrateCommand, softlab::AddStretchCommand, softlab::AddSweepCommand,
                    softlab::AddEvolveCommand, softlab::AddReplayCommand, softlab::AddPeriodSweepCommand, softlab::AddMocapCommand,
                    softlab::AddValidateCommand,
                    softlab::AddDemoCommand}) {

@@ -1,4 +1,5 @@
-// softlab replay: an evolved gait as marker trajectories (trace.csv) and video;
+// softlab replay: an evolved gait (lumped or soft robot) as marker trajectories
+// (trace.csv) and video;
 // softlab period-sweep: the paper's Figure 5, distance per cycle against period.
 
 #include <iostream>
@@ -10,6 +11,7 @@
 #include "softlab/core/io.h"
 #include "softlab/core/units.h"
 #include "softlab/evolve/gait_genome.h"
+#include "softlab/evolve/soft_gait.h"
 #include "softlab/reports/gait_video.h"
 #include "softlab/reports/plot.h"
 
@@ -74,15 +76,33 @@ CommandRunner AddReplayCommand(CLI::App* app) {
   return [args, command]() {
     CheckWritable(args->output);
     if (!args->video.empty()) CheckWritable(args->video);
+    GaitVideoOptions video;
+    video.speed = args->video_speed;
+    if (args->robot.IsSoft()) {
+      std::string material;
+      const SoftRobotModel model = args->robot.LoadSoftModel(&material);
+      const SoftGenomeRecord genome = ReadSoftGenomeFile(args->genome, model, args->entry - 1);
+      if (!genome.robot_sha256.empty() && genome.robot_sha256 != model.source_sha256) {
+        std::cerr << "softlab: warning: " << args->genome << ": the robot file changed since this controller was evolved\n";
+      }
+      const SoftGaitOptions options = args->robot.ToSoftGaitOptions(genome.evaluation);
+      const SoftGaitTrace trace = TraceSoftGait(model, genome.controller, genome.genes, options, args->rate_hz);
+      if (trace.result.failed) throw SimulationError(args->genome + ": the replay blew up: " + trace.result.failure);
+      std::vector<std::string> names;
+      for (const SoftMarker& marker : model.markers) names.push_back(marker.name);
+      WriteFileAtomic(args->output, MarkerTraceCsv(names, trace.samples.time_s, trace.samples.markers));
+      if (!args->video.empty()) WriteSoftGaitVideo(model, trace.samples, video, args->video);
+      std::cout << "replay: " << trace.samples.time_s.size() << " samples of " << model.markers.size()
+                << " markers over " << FormatNumber(trace.result.simulated_s) << " s, leading edge travelled "
+                << FormatNumber(trace.result.travel_m) << " m in " << options.steps << " steps -> " << args->output
+                << (args->video.empty() ? "" : ", " + args->video) << "\n";
+      return 0;
+    }
     const Loaded loaded = Load(args->robot, args->genome, args->entry, command, 5);
     const GaitTrace trace = TraceGait(loaded.model, loaded.genome.gait, loaded.options, args->rate_hz);
     if (trace.result.failed) throw SimulationError(args->genome + ": the replay blew up: " + trace.result.failure);
     WriteFileAtomic(args->output, TraceCsv(loaded.model, trace));
-    if (!args->video.empty()) {
-      GaitVideoOptions video;
-      video.speed = args->video_speed;
-      WriteGaitVideo(loaded.model, trace, video, args->video);
-    }
+    if (!args->video.empty()) WriteGaitVideo(loaded.model, trace, video, args->video);
     std::cout << "replay: " << trace.time_s.size() << " samples of " << loaded.model.markers.size()
               << " markers over " << FormatNumber(trace.result.simulated_s) << " s, "
               << FormatNumber(trace.result.distance_per_period_m) << " m per period over "
@@ -117,6 +137,10 @@ CommandRunner AddPeriodSweepCommand(CLI::App* app) {
   return [args, command]() {
     CheckWritable(args->output);
     if (!args->plot.empty()) CheckWritable(args->plot);
+    if (args->robot.IsSoft()) {
+      throw InputError("period-sweep scales the period of an open-loop gait; the soft robot '" + args->robot.robot +
+                       "' is driven by spiking controllers, which have none");
+    }
     const Loaded loaded = Load(args->robot, args->genome, args->entry, command, 0);
     const std::vector<double> scales = args->scales.find(':') != std::string::npos
                                            ? ParseColonRange(args->scales, Dimension::kDimensionless, "--scales")

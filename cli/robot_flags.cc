@@ -26,12 +26,14 @@ void RobotFlags::Register(CLI::App* c) {
   settle = FormatNumber(defaults.settle_s) + "s";
   warmup_periods = defaults.warmup_periods;
   periods = defaults.periods;
-  c->add_option("--robot", robot, "robot: a name in data/robots/ (pneumatic) or a robot JSON file")
+  c->add_option("--robot", robot,
+                "robot: a name in data/robots/ (pneumatic, caterpillar) or a robot JSON file (lumped or soft)")
       ->capture_default_str();
   c->add_option("--material", material,
                 "material.json from softlab calibrate: body masses from its density and joint springs "
                 "from its E, nu and damping (default: the robot file's own material)");
-  c->add_option("--dt", dt, "simulation step (s, ms)")->capture_default_str();
+  c->add_option("--dt", dt, "simulation step (s, ms); soft robots: default the material's pbd step (pbd) or 1 ms (fem)")
+      ->capture_default_str();
   c->add_option("--solver-iterations", solver_iterations, "constraint-solver iterations per step")
       ->capture_default_str();
   c->add_option("--settle", settle, "time at rest on the ground before the gait starts (s, ms)")
@@ -39,6 +41,68 @@ void RobotFlags::Register(CLI::App* c) {
   c->add_option("--warmup-periods", warmup_periods, "gait periods run before scoring starts")
       ->capture_default_str();
   c->add_option("--periods", periods, "scored gait periods (fitness = travel / periods)")->capture_default_str();
+  const SoftGaitOptions soft;
+  steps = soft.steps;
+  c->add_option("--model", body_model, "soft robots: pbd (position-based, the material's pbd block) or fem")
+      ->capture_default_str();
+  c->add_option("--steps", steps, "soft robots: scored steps (fitness = leading-edge travel over them)")
+      ->capture_default_str();
+  c->add_option("--pbd-iterations", pbd_iterations, "soft robots: position-solver iterations, 0 = the material's")
+      ->capture_default_str();
+}
+
+bool RobotFlags::IsSoft() const { return IsSoftRobotFile(ResolveRobotPath(robot)); }
+
+namespace {
+
+// The bulk properties of a material file over `base`; a material without
+// fitted damping keeps the robot file's damping time.
+RobotMaterial BulkMaterial(const Material& m, RobotMaterial base) {
+  base.name = m.name;
+  base.density_kg_m3 = m.density_kg_m3;
+  base.youngs_modulus_pa = m.youngs_modulus_pa;
+  base.poisson_ratio = m.poisson_ratio;
+  if (std::isfinite(m.damping_s)) base.damping_s = m.damping_s;
+  return base;
+}
+
+}  // namespace
+
+SoftRobotModel RobotFlags::LoadSoftModel(std::string* material_name) const {
+  SoftRobotModel model = ReadSoftRobotFile(ResolveRobotPath(robot));
+  material_name->clear();
+  if (material.empty()) return model;
+  const Material m = ReadMaterialFile(material);
+  SoftMaterial soft;
+  soft.bulk = BulkMaterial(m, model.material.bulk);
+  // The position-based body runs only with the material's own calibration.
+  soft.has_pbd = m.has_pbd;
+  soft.pbd_stiffness = m.pbd_stiffness;
+  soft.pbd_damping = m.pbd_damping_coefficient;
+  soft.pbd_iterations = m.pbd_iterations;
+  soft.pbd_dt_s = m.pbd_dt_s;
+  if (!soft.has_pbd && ParseSoftBodyKind(body_model) == SoftBodyKind::kPbd) {
+    throw InputError(material + ": no simulators.pbd block, which --model pbd needs (calibrate with --sim pbd, "
+                     "or use --model fem)");
+  }
+  *material_name = m.name.empty() ? material : m.name;
+  return WithSoftMaterial(model, soft);
+}
+
+SoftGaitOptions RobotFlags::ToSoftGaitOptions(const SoftGaitOptions& defaults) const {
+  SoftGaitOptions o = defaults;
+  auto given = [this](const char* flag) { return command_ && command_->count(flag) > 0; };
+  if (given("--model")) o.sim.body = ParseSoftBodyKind(body_model);
+  if (given("--dt")) o.sim.dt_s = ParseQuantity(dt, Dimension::kTime, "--dt");
+  if (given("--pbd-iterations")) o.sim.pbd_iterations = pbd_iterations;
+  if (given("--settle")) o.settle_s = ParseQuantity(settle, Dimension::kTime, "--settle");
+  if (given("--steps")) o.steps = steps;
+  for (const char* lumped : {"--solver-iterations", "--warmup-periods", "--periods"}) {
+    if (given(lumped)) throw InputError(std::string(lumped) + " applies to lumped robots, not the soft robot '" + robot + "'");
+  }
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError(error);
+  return o;
 }
 
 std::string ResolveRobotPath(const std::string& name_or_path) {
@@ -66,14 +130,7 @@ RobotModel RobotFlags::LoadModel(std::string* material_name) const {
   material_name->clear();
   if (!material.empty()) {
     const Material m = ReadMaterialFile(material);
-    RobotMaterial robot_material = model.material;
-    robot_material.name = m.name;
-    robot_material.density_kg_m3 = m.density_kg_m3;
-    robot_material.youngs_modulus_pa = m.youngs_modulus_pa;
-    robot_material.poisson_ratio = m.poisson_ratio;
-    // A material without fitted damping keeps the robot file's damping time.
-    if (std::isfinite(m.damping_s)) robot_material.damping_s = m.damping_s;
-    model = WithMaterial(model, robot_material);
+    model = WithMaterial(model, BulkMaterial(m, model.material));
     *material_name = m.name.empty() ? material : m.name;
   }
   return model;
@@ -87,6 +144,9 @@ GaitOptions RobotFlags::ToGaitOptions(const GaitOptions& defaults) const {
   if (given("--settle")) o.settle_s = ParseQuantity(settle, Dimension::kTime, "--settle");
   if (given("--warmup-periods")) o.warmup_periods = warmup_periods;
   if (given("--periods")) o.periods = periods;
+  for (const char* soft : {"--model", "--steps", "--pbd-iterations"}) {
+    if (given(soft)) throw InputError(std::string(soft) + " applies to soft robots, not the lumped robot '" + robot + "'");
+  }
   std::string error;
   if (!o.IsValid(&error)) throw InputError(error);
   return o;

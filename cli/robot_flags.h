@@ -6,8 +6,10 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "softlab/evolve/soft_gait.h"
 #include "softlab/sim/gait.h"
 #include "softlab/sim/robot.h"
+#include "softlab/sim/soft_robot.h"
 
 namespace softlab {
 
@@ -19,6 +21,10 @@ struct RobotFlags {
   std::string settle;
   int warmup_periods{0};
   int periods{0};
+  // Soft robots:
+  std::string body_model{"pbd"};
+  int steps{0};
+  int pbd_iterations{0};
 
   /// Registers the flags, each with its unit and default.
   void Register(CLI::App* command);
@@ -27,6 +33,14 @@ struct RobotFlags {
   RobotModel LoadModel(std::string* material_name) const;
   /// The scoring options; values not given on the command line come from `defaults`.
   GaitOptions ToGaitOptions(const GaitOptions& defaults = GaitOptions()) const;
+
+  /// True if --robot names a soft robot ("softlab.soft_robot/1").
+  bool IsSoft() const;
+  /// The soft robot with --material applied (its pbd block replaces the file's).
+  SoftRobotModel LoadSoftModel(std::string* material_name) const;
+  /// The soft robot's simulation and scoring options; values not given on
+  /// the command line come from `defaults`.
+  SoftGaitOptions ToSoftGaitOptions(const SoftGaitOptions& defaults = SoftGaitOptions()) const;
 
  private:
   CLI::App* command_{nullptr};

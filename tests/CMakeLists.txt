@@ -23,6 +23,7 @@ softlab_test(sim_robot_test sim/robot_test.cc softlab::sim nlohmann_json::nlohma
 softlab_test(sim_soft_robot_test sim/soft_robot_test.cc softlab::sim)
 softlab_test(evolve_test evolve/evolution_test.cc softlab::evolve)
 softlab_test(evolve_spiking_network_test evolve/spiking_network_test.cc softlab::evolve)
+softlab_test(evolve_soft_gait_test evolve/soft_gait_test.cc softlab::evolve)
 softlab_test(reports_plot_test reports/plot_test.cc softlab::reports opencv_core opencv_imgcodecs)
 softlab_test(reports_stretch_files_test reports/stretch_files_test.cc softlab::reports nlohmann_json::nlohmann_json)
 softlab_test(cli_test cli/cli_test.cc softlab::meshing nlohmann_json::nlohmann_json)

@@ -161,6 +161,22 @@ class Progress {
 
 }  // namespace
 
+void VisitGenomeEntry(const std::string& path, int entry, const std::function<void(const JsonField&)>& parse) {
+  const Json json = ParseJsonText(ReadFileBytes(path), path);
+  const JsonField root(json, path);
+  if (root.Has("format") && root.json()["format"] == "softlab.hall_of_fame/1") {
+    const JsonField entries = root["entries"];
+    if (entry < 0 || entry >= static_cast<int>(entries.size())) {
+      entries.Fail("has " + std::to_string(entries.size()) + " genomes; entry " + std::to_string(entry + 1) +
+                   " asked for");
+    }
+    parse(entries.At(entry));
+    return;
+  }
+  if (entry != 0) root.Fail("a genome file holds one genome");
+  parse(root);
+}
+
 GenerationStats ComputeGenerationStats(const std::vector<Individual>& population, int generation) {
   GenerationStats s;
   s.generation = generation;

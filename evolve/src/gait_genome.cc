@@ -129,18 +129,9 @@ Json GenomeJson(const RobotModel& model, const std::string& material, const Gait
 }
 
 GenomeRecord ReadGenomeFile(const std::string& path, const RobotModel& model, int entry) {
-  const Json json = ParseJsonText(ReadFileBytes(path), path);
-  const JsonField root(json, path);
-  if (root.Has("format") && root.json()["format"] == "softlab.hall_of_fame/1") {
-    const JsonField entries = root["entries"];
-    if (entry < 0 || entry >= static_cast<int>(entries.size())) {
-      entries.Fail("has " + std::to_string(entries.size()) + " genomes; entry " + std::to_string(entry + 1) +
-                   " asked for");
-    }
-    return ParseGenome(entries.At(entry), model);
-  }
-  if (entry != 0) root.Fail("a genome file holds one genome");
-  return ParseGenome(root, model);
+  GenomeRecord genome;
+  VisitGenomeEntry(path, entry, [&](const JsonField& record) { genome = ParseGenome(record, model); });
+  return genome;
 }
 
 int CountGenomes(const std::string& path) {

@@ -401,4 +401,19 @@ SurfaceMesh ReadSurface(const std::string& path, SurfaceFormat format, double me
   throw InputError(path + ": no surface format");
 }
 
+std::string ObjText(const SurfaceMesh& surface, double metres_per_unit, const std::string& comment) {
+  std::ostringstream out;
+  out.precision(17);
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
+  for (int v = 0; v < surface.V.rows(); ++v) {
+    out << "v " << surface.V(v, 0) / metres_per_unit << " " << surface.V(v, 1) / metres_per_unit << " "
+        << surface.V(v, 2) / metres_per_unit << "\n";
+  }
+  for (int f = 0; f < surface.F.rows(); ++f) {
+    out << "f " << surface.F(f, 0) + 1 << " " << surface.F(f, 1) + 1 << " " << surface.F(f, 2) + 1 << "\n";
+  }
+  return out.str();
+}
+
 }  // namespace softlab

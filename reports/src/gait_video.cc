@@ -1,6 +1,8 @@
 #include "softlab/reports/gait_video.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -52,22 +54,14 @@ void DrawBodies(const RobotModel& model, const std::vector<BodyPose>& poses, con
   }
 }
 
-}  // namespace
-
-void WriteGaitVideo(const RobotModel& model, const GaitTrace& trace, const GaitVideoOptions& options,
-                    const std::string& path) {
-  if (trace.time_s.empty()) throw InputError("cannot write '" + path + "': the trace is empty");
+// The frame loop of every replay video: the world box [low, high] laid out as
+// a side view (x-z) above a top view (x-y), the ground line, a 10 mm bar and
+// the time; `draw(sample, side, top, image)` draws the robot of one sample.
+void RenderVideo(const std::string& title, const std::vector<double>& time_s, Eigen::Vector3d low,
+                 Eigen::Vector3d high, const GaitVideoOptions& options, const std::string& path,
+                 const std::function<void(size_t, const View&, const View&, cv::Mat*)>& draw) {
+  if (time_s.empty()) throw InputError("cannot write '" + path + "': the trace is empty");
   CheckWritable(path);
-  // World extent over the whole trace, with a margin.
-  Eigen::Vector3d low = Eigen::Vector3d::Constant(INFINITY), high = -low;
-  for (size_t s = 0; s < trace.bodies.size(); ++s) {
-    for (size_t b = 0; b < model.bodies.size(); ++b) {
-      for (const Eigen::Vector3d& p : Corners(model.bodies[b], trace.bodies[s][b])) {
-        low = low.cwiseMin(p);
-        high = high.cwiseMax(p);
-      }
-    }
-  }
   low.z() = std::min(low.z(), 0.0);
   const double margin = 0.02;
   low -= Eigen::Vector3d::Constant(margin);
@@ -77,32 +71,26 @@ void WriteGaitVideo(const RobotModel& model, const GaitTrace& trace, const GaitV
   const int side_h = static_cast<int>((high.z() - low.z()) * scale) + 10;
   const int top_h = static_cast<int>((high.y() - low.y()) * scale) + 10;
   const int height = (side_h + top_h + 60 + 1) / 2 * 2;
-  View side{cv::Rect(20, 30, width - 40, side_h), low.x(), low.z(), scale};
-  View top{cv::Rect(20, 40 + side_h, width - 40, top_h), low.x(), low.y(), scale};
+  const View side{cv::Rect(20, 30, width - 40, side_h), low.x(), low.z(), scale};
+  const View top{cv::Rect(20, 40 + side_h, width - 40, top_h), low.x(), low.y(), scale};
 
   const std::string temporary = path + ".tmp.avi";
   cv::VideoWriter writer(temporary, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), options.fps, cv::Size(width, height));
   if (!writer.isOpened()) throw InputError("cannot write '" + path + "': OpenCV could not open an MJPG writer");
-  const double duration = trace.time_s.back();
+  const double duration = time_s.back();
   const int frames = std::max(1, static_cast<int>(duration / options.speed * options.fps) + 1);
   size_t s = 0;
   for (int f = 0; f < frames; ++f) {
     const double t = f * options.speed / options.fps;
-    while (s + 1 < trace.time_s.size() && trace.time_s[s + 1] <= t) ++s;
+    while (s + 1 < time_s.size() && time_s[s + 1] <= t) ++s;
     cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
     cv::line(image, side.ToPixel(low.x(), 0), side.ToPixel(high.x(), 0), cv::Scalar(60, 60, 60), 1);
-    DrawBodies(model, trace.bodies[s], trace.actuators_on[s], side, 0, 2, &image);
-    DrawBodies(model, trace.bodies[s], trace.actuators_on[s], top, 0, 1, &image);
-    for (const Eigen::Vector3d& p : trace.markers[s]) {
-      cv::circle(image, side.ToPixel(p.x(), p.z()), 3, cv::Scalar(0, 140, 0), cv::FILLED, cv::LINE_AA);
-      cv::circle(image, top.ToPixel(p.x(), p.y()), 3, cv::Scalar(0, 140, 0), cv::FILLED, cv::LINE_AA);
-    }
-    // Scale bar of 10 mm and the time.
+    draw(s, side, top, &image);
     const cv::Point bar = top.ToPixel(low.x() + 0.005, low.y() + 0.004);
     cv::line(image, bar, bar + cv::Point(static_cast<int>(0.01 * scale), 0), cv::Scalar(0, 0, 0), 2);
     cv::putText(image, "10 mm", bar + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    char label[96];
-    std::snprintf(label, sizeof(label), "%s  t = %.2f s   side (x-z) / top (x-y)", model.name.c_str(), trace.time_s[s]);
+    char label[128];
+    std::snprintf(label, sizeof(label), "%s  t = %.2f s   side (x-z) / top (x-y)", title.c_str(), time_s[s]);
     cv::putText(image, label, cv::Point(20, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     writer.write(image);
   }
@@ -111,6 +99,95 @@ void WriteGaitVideo(const RobotModel& model, const GaitTrace& trace, const GaitV
     std::remove(temporary.c_str());
     throw InputError("cannot write '" + path + "': rename failed");
   }
+}
+
+void DrawMarkers(const std::vector<Eigen::Vector3d>& markers, const View& side, const View& top, cv::Mat* image) {
+  for (const Eigen::Vector3d& p : markers) {
+    cv::circle(*image, side.ToPixel(p.x(), p.z()), 3, cv::Scalar(0, 140, 0), cv::FILLED, cv::LINE_AA);
+    cv::circle(*image, top.ToPixel(p.x(), p.y()), 3, cv::Scalar(0, 140, 0), cv::FILLED, cv::LINE_AA);
+  }
+}
+
+// A soft body's surface seen along `depth_axis` (the viewer at +infinity for
+// the top view, at -y for the side view): triangles facing the viewer, far
+// ones first, shaded by how squarely they face it.
+void DrawSurface(const Eigen::MatrixX3d& x, const Eigen::MatrixX3i& faces, const View& view, int u_axis, int v_axis,
+                 int depth_axis, double toward, cv::Mat* image) {
+  std::vector<std::pair<double, int>> order;
+  std::vector<double> facing(faces.rows());
+  for (int f = 0; f < faces.rows(); ++f) {
+    const Eigen::Vector3d a = x.row(faces(f, 0)), b = x.row(faces(f, 1)), c = x.row(faces(f, 2));
+    const Eigen::Vector3d normal = (b - a).cross(c - a);
+    const double n = normal.norm();
+    facing[f] = n > 0 ? toward * normal[depth_axis] / n : 0.0;
+    if (facing[f] <= 0) continue;
+    order.emplace_back(toward * (a[depth_axis] + b[depth_axis] + c[depth_axis]), f);
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [depth, f] : order) {
+    cv::Point corners[3];
+    for (int k = 0; k < 3; ++k) corners[k] = view.ToPixel(x(faces(f, k), u_axis), x(faces(f, k), v_axis));
+    const double shade = 0.55 + 0.45 * facing[f];
+    cv::fillConvexPoly(*image, corners, 3, cv::Scalar(120 * shade + 60, 170 * shade + 40, 200 * shade + 40), cv::LINE_AA);
+  }
+}
+
+// Mass-weighted centroid of a node group at positions x (#V by 3).
+Eigen::Vector3d Centroid(const SoftRobotModel& model, const Eigen::MatrixX3d& x, const std::vector<int>& nodes) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double mass = 0.0;
+  for (int n : nodes) {
+    sum += model.node_mass_kg[n] * x.row(n).transpose();
+    mass += model.node_mass_kg[n];
+  }
+  return sum / mass;
+}
+
+}  // namespace
+
+void WriteGaitVideo(const RobotModel& model, const GaitTrace& trace, const GaitVideoOptions& options,
+                    const std::string& path) {
+  // World extent over the whole trace.
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(INFINITY), high = -low;
+  for (size_t s = 0; s < trace.bodies.size(); ++s) {
+    for (size_t b = 0; b < model.bodies.size(); ++b) {
+      for (const Eigen::Vector3d& p : Corners(model.bodies[b], trace.bodies[s][b])) {
+        low = low.cwiseMin(p);
+        high = high.cwiseMax(p);
+      }
+    }
+  }
+  RenderVideo(model.name, trace.time_s, low, high, options, path,
+              [&](size_t s, const View& side, const View& top, cv::Mat* image) {
+                DrawBodies(model, trace.bodies[s], trace.actuators_on[s], side, 0, 2, image);
+                DrawBodies(model, trace.bodies[s], trace.actuators_on[s], top, 0, 1, image);
+                DrawMarkers(trace.markers[s], side, top, image);
+              });
+}
+
+void WriteSoftGaitVideo(const SoftRobotModel& model, const SoftSamples& samples, const GaitVideoOptions& options,
+                        const std::string& path) {
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(INFINITY), high = -low;
+  for (const Eigen::MatrixX3d& x : samples.nodes) {
+    low = low.cwiseMin(x.colwise().minCoeff().transpose());
+    high = high.cwiseMax(x.colwise().maxCoeff().transpose());
+  }
+  RenderVideo(model.name, samples.time_s, low, high, options, path,
+              [&](size_t s, const View& side, const View& top, cv::Mat* image) {
+                const Eigen::MatrixX3d& x = samples.nodes[s];
+                DrawSurface(x, model.surface, side, 0, 2, 1, -1.0, image);
+                DrawSurface(x, model.surface, top, 0, 1, 2, 1.0, image);
+                // Muscles between their anchors' centroids, grey when cold, red when hot.
+                for (size_t m = 0; m < model.muscles.size(); ++m) {
+                  const Eigen::Vector3d a = Centroid(model, x, model.muscles[m].nodes_a);
+                  const Eigen::Vector3d b = Centroid(model, x, model.muscles[m].nodes_b);
+                  const double h = samples.heat[s][m];
+                  const cv::Scalar colour(150 * (1 - h) + 30 * h, 150 * (1 - h) + 30 * h, 150 * (1 - h) + 230 * h);
+                  cv::line(*image, side.ToPixel(a.x(), a.z()), side.ToPixel(b.x(), b.z()), colour, 2, cv::LINE_AA);
+                  cv::line(*image, top.ToPixel(a.x(), a.y()), top.ToPixel(b.x(), b.y()), colour, 2, cv::LINE_AA);
+                }
+                DrawMarkers(samples.markers[s], side, top, image);
+              });
 }
 
 }  // namespace softlab

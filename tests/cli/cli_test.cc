@@ -376,6 +376,76 @@ TEST(CliTest, GaitCommandsRejectBadInputWithOneLine) {
   std::system(("rm -rf " + folder).c_str());
 }
 
+// The soft caterpillar end to end at a tiny scale: shape, mesh, evolve, replay.
+TEST(CliSoftRobotTest, CaterpillarShapeMeshEvolveAndReplay) {
+  const std::string folder = TempFolder();
+  const Outcome shape = Softlab("caterpillar-shape -o " + folder + "/cat.obj --robot-file " + folder +
+                                "/cat.json --mesh-file cat.vtk --segments 3");
+  ASSERT_EQ(shape.exit_code, 0) << shape.out;
+  EXPECT_NE(shape.out.find("8 muscles"), std::string::npos) << shape.out;
+  const Outcome mesh = Softlab("mesh " + folder + "/cat.obj --units mm --size 8mm -o " + folder + "/cat.vtk");
+  ASSERT_EQ(mesh.exit_code, 0) << mesh.out;
+  const std::string tiny = "evolve --robot " + folder + "/cat.json --population 4 --generations 1 --elites 1 "
+                           "--steps 60 --settle 0.05s --quiet --seed 5 -o ";
+  const Outcome evolve = Softlab(tiny + folder + "/run");
+  ASSERT_EQ(evolve.exit_code, 0) << evolve.out;
+  const nlohmann::json best = nlohmann::json::parse(ReadText(folder + "/run/best.json"));
+  EXPECT_EQ(best["format"], "softlab.snn_genome/1");
+  EXPECT_EQ(best["genes"].size(), 8u * 15u);
+  const Outcome replay = Softlab("replay " + folder + "/run/best.json --robot " + folder + "/cat.json -o " + folder +
+                                 "/trace.csv --video " + folder + "/cat.avi");
+  ASSERT_EQ(replay.exit_code, 0) << replay.out;
+  const std::string trace = ReadText(folder + "/trace.csv");
+  EXPECT_EQ(trace.rfind("time_s,S1_x,S1_y,S1_z,S2_x", 0), 0u);
+  EXPECT_NE(trace.substr(0, trace.find('\n')).find("HEAD_z"), std::string::npos);
+  // 100 Hz over the 0.05 s settle and 60 steps of the pbd block's 5 ms.
+  EXPECT_NEAR(CountLines(trace) - 1, (0.05 + 60 * 0.005) * 100 + 1, 1.5);
+  EXPECT_TRUE(Exists(folder + "/cat.avi"));
+  std::system(("rm -rf " + folder).c_str());
+}
+
+TEST(CliSoftRobotTest, SoftRobotCommandsRejectBadInputWithOneLine) {
+  const std::string folder = TempFolder();
+  // A material without the position-based block, asked for the pbd body.
+  nlohmann::json material =
+      nlohmann::json::parse(ReadText(std::string(SOFTLAB_SOURCE_DIR) + "/data/materials/dragon_skin_10_medium.json"));
+  material["simulators"].erase("pbd");
+  {
+    std::ofstream out(folder + "/plain.json");
+    out << material.dump(2);
+  }
+  const Outcome pbd = Softlab("evolve --robot caterpillar --material " + folder + "/plain.json -o " + folder + "/run");
+  EXPECT_EQ(pbd.exit_code, 1);
+  EXPECT_NE(pbd.out.find("plain.json: no simulators.pbd block, which --model pbd needs"), std::string::npos)
+      << pbd.out;
+  EXPECT_EQ(CountLines(pbd.out), 1) << pbd.out;
+  EXPECT_FALSE(Exists(folder + "/run"));
+  // Lumped-robot flags on a soft robot, and the reverse.
+  const Outcome periods = Softlab("evolve --robot caterpillar --periods 3 -o " + folder + "/run");
+  EXPECT_NE(periods.out.find("--periods applies to lumped robots, not the soft robot 'caterpillar'"),
+            std::string::npos)
+      << periods.out;
+  const Outcome steps = Softlab("evolve --robot pneumatic --steps 10 -o " + folder + "/run");
+  EXPECT_NE(steps.out.find("--steps applies to soft robots, not the lumped robot 'pneumatic'"), std::string::npos)
+      << steps.out;
+  // A controller genome of the wrong length.
+  {
+    std::ofstream genome(folder + "/short.json");
+    genome << R"({"format": "softlab.snn_genome/1", "robot": "caterpillar", "controller": {},
+                  "evaluation": {"model": "pbd", "steps": 10}, "genes": [0.1, 0.2]})";
+  }
+  const Outcome replay = Softlab("replay " + folder + "/short.json --robot caterpillar -o " + folder + "/trace.csv");
+  EXPECT_EQ(replay.exit_code, 1);
+  EXPECT_NE(replay.out.find("short.json: /genes: has 2 genes; robot 'caterpillar' with this controller needs 240"),
+            std::string::npos)
+      << replay.out;
+  EXPECT_FALSE(Exists(folder + "/trace.csv"));
+  const Outcome sweep = Softlab("period-sweep " + folder + "/short.json --robot caterpillar -o " + folder + "/s.csv");
+  EXPECT_EQ(sweep.exit_code, 1);
+  EXPECT_NE(sweep.out.find("is driven by spiking controllers"), std::string::npos) << sweep.out;
+  std::system(("rm -rf " + folder).c_str());
+}
+
 TEST(CliTest, MocapAndValidateOnAReplayedTrace) {
   const std::string folder = TempFolder();
   ASSERT_EQ(Softlab(std::string(kTinyEvolve) + " --generations 1 -o " + folder + "/run").exit_code, 0);

@@ -74,6 +74,11 @@ struct EvolutionSummary {
 EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
                               const GenomeDescriber& describe, const EvolutionOptions& options);
 
+/// Calls `parse` on the genome record of best.json, or of entry `entry`
+/// (0-based) of hall_of_fame.json; InputError "path: /entries: ..." when
+/// the entry does not exist.
+void VisitGenomeEntry(const std::string& path, int entry, const std::function<void(const JsonField&)>& parse);
+
 /// Statistics of one evaluated population.
 GenerationStats ComputeGenerationStats(const std::vector<Individual>& population, int generation);
 

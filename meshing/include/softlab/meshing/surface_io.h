@@ -31,4 +31,9 @@ SurfaceFormat SurfaceFormatOfPath(const std::string& path);
 SurfaceMesh ReadSurface(const std::string& path, SurfaceFormat format = SurfaceFormat::kAuto,
                         double metres_per_unit = 1.0);
 
+/// Wavefront OBJ text of `surface`: a `# comment` line per line of
+/// `comment`, then `v` lines with coordinates V / metres_per_unit (full
+/// precision) and 1-based `f` lines.
+std::string ObjText(const SurfaceMesh& surface, double metres_per_unit, const std::string& comment);
+
 }  // namespace softlab

@@ -1,12 +1,14 @@
 #pragma once
 // A video of a replayed gait, drawn with OpenCV: side view (x-z) above top
 // view (x-y), bodies as their boxes, actuators red while on, markers as dots,
-// a millimetre scale bar and the time. Written by `softlab replay --video`.
+// a millimetre scale bar and the time; soft robots as their shaded surface.
+// Written by `softlab replay --video`.
 
 #include <string>
 
 #include "softlab/sim/gait.h"
 #include "softlab/sim/robot.h"
+#include "softlab/sim/soft_world.h"
 
 namespace softlab {
 
@@ -20,5 +22,11 @@ struct GaitVideoOptions {
 /// atomically. InputError on an unwritable path or an empty trace.
 void WriteGaitVideo(const RobotModel& model, const GaitTrace& trace, const GaitVideoOptions& options,
                     const std::string& path);
+
+/// The same video for a soft robot: its surface shaded (side view from -y,
+/// top view from above), each muscle a line from grey (cold) to red (hot),
+/// markers as dots. InputError on an unwritable path or no samples.
+void WriteSoftGaitVideo(const SoftRobotModel& model, const SoftSamples& samples, const GaitVideoOptions& options,
+                        const std::string& path);
 
 }  // namespace softlab

@@ -1,0 +1,144 @@
+// The soft caterpillar (data/robots/caterpillar.json):
+//   1. size of the bundled mesh and of a finer one meshed here (CGAL, 4 mm);
+//   2. simulation steps per second of the position-based body at the
+//      material's 64 solver iterations and at fewer, and of the FEM body;
+//   3. evaluations (3000 steps) per second on 1 and 2 threads, and the
+//      projected wall time of a paper-scale evolution (200 x 150, 10 elites);
+//   4. resolution: a short evolution on the bundled mesh, its final
+//      population re-scored on the finer mesh, and the rank correlation.
+// Run: build/bench/caterpillar_bench
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "softlab/core/io.h"
+#include "softlab/core/parallel.h"
+#include "softlab/evolve/evolution.h"
+#include "softlab/evolve/random.h"
+#include "softlab/evolve/soft_gait.h"
+#include "softlab/meshing/tet_io.h"
+#include "softlab/meshing/tet_mesher.h"
+
+namespace {
+
+using namespace softlab;
+
+double Now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// Ranks (0 = lowest) of `values`, ties broken by index.
+std::vector<double> Ranks(const std::vector<double>& values) {
+  std::vector<int> order(values.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return values[a] < values[b]; });
+  std::vector<double> rank(values.size());
+  for (size_t r = 0; r < order.size(); ++r) rank[order[r]] = static_cast<double>(r);
+  return rank;
+}
+
+double Spearman(const std::vector<double>& a, const std::vector<double>& b) {
+  const std::vector<double> ra = Ranks(a), rb = Ranks(b);
+  const double n = static_cast<double>(a.size());
+  double d2 = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) d2 += (ra[i] - rb[i]) * (ra[i] - rb[i]);
+  return 1.0 - 6.0 * d2 / (n * (n * n - 1.0));
+}
+
+double StepsPerSecond(const SoftRobotModel& model, const SoftSimOptions& options, int steps) {
+  SoftRobotWorld world(model, options);
+  const double start = Now();
+  for (int s = 0; s < steps; ++s) {
+    world.SetMuscle(s / 50 % static_cast<int>(model.muscles.size()), (s / 25) % 2 == 0);
+    world.Step();
+  }
+  return steps / (Now() - start);
+}
+
+}  // namespace
+
+int main() {
+  const std::string robot = std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json";
+  const SoftRobotModel coarse = ReadSoftRobotFile(robot);
+
+  // 1. A finer mesh of the same surface, and a robot file that uses it.
+  const std::string folder = "/tmp/softlab_caterpillar_bench";
+  MakeDirectories(folder);
+  MeshingOptions meshing;
+  meshing.size_m = 0.004;
+  WriteTetMesh(MeshSurface(MakeCaterpillarSurface(CaterpillarShape()), meshing), folder + "/fine.vtk");
+  Json fine_json = ParseJsonText(ReadFileBytes(robot), robot);
+  fine_json["mesh"] = folder + "/fine.vtk";
+  WriteFileAtomic(folder + "/fine.json", fine_json.dump(2));
+  const SoftRobotModel fine = ReadSoftRobotFile(folder + "/fine.json");
+  for (const SoftRobotModel* m : {&coarse, &fine}) {
+    std::printf("mesh %s: %d nodes, %ld tets, %.1f g\n", m == &coarse ? "bundled (8 mm)" : "fine (4 mm)",
+                m->num_nodes(), static_cast<long>(m->mesh.T.rows()), m->total_mass_kg() * 1e3);
+  }
+
+  // 2. Steps per second.
+  std::printf("\nsteps per second (1 thread):\n");
+  for (int iterations : {64, 16, 4}) {
+    SoftSimOptions o;
+    o.pbd_iterations = iterations;
+    std::printf("  pbd, %2d iterations, dt %.0f ms: %8.0f (bundled)  %8.0f (fine)\n", iterations,
+                SoftStep(coarse, o) * 1e3, StepsPerSecond(coarse, o, 600), StepsPerSecond(fine, o, 600));
+  }
+  SoftSimOptions fem;
+  fem.body = SoftBodyKind::kFem;
+  std::printf("  fem, dt %.0f ms: %8.1f (bundled)\n", SoftStep(coarse, fem) * 1e3, StepsPerSecond(coarse, fem, 100));
+
+  // 3. Evaluations per second: the same 8 random genomes on 1 and 2 threads.
+  const SnnOptions snn = ModelSnnOptions(coarse);
+  const std::vector<GeneSpec> specs = SnnGeneSpecs(coarse, snn);
+  const SoftGaitOptions scoring;
+  Random random(7);
+  std::vector<std::vector<double>> genomes(8);
+  for (auto& genes : genomes) genes = RandomGenome(specs, &random);
+  double rate[3] = {0, 0, 0};
+  std::vector<double> fitness[3];
+  for (int threads : {1, 2}) {
+    fitness[threads].assign(genomes.size(), 0.0);
+    const double start = Now();
+    ParallelFor(static_cast<int>(genomes.size()), threads, [&](int i) {
+      fitness[threads][i] = EvaluateSoftGait(coarse, snn, genomes[i], scoring).travel_m;
+    });
+    rate[threads] = genomes.size() / (Now() - start);
+  }
+  const long paper = 200 + 149L * (200 - 10);
+  std::printf("\nevaluations (%d steps) per second: %.3f on 1 thread, %.3f on 2 (efficiency %.0f%%, results %s)\n",
+              scoring.steps, rate[1], rate[2], 100 * rate[2] / (2 * rate[1]),
+              fitness[1] == fitness[2] ? "identical" : "DIFFERENT");
+  std::printf("paper-scale evolution (%ld evaluations) projected: %.1f h on 2 threads (goal: under 2 h)\n", paper,
+              paper / rate[2] / 3600);
+
+  // 4. Resolution: a short evolution on the bundled mesh, its final
+  // population scored again on the fine mesh.
+  EvolutionOptions evolution;
+  evolution.ga.population = 10;
+  evolution.ga.generations = 3;
+  evolution.ga.elites = 2;
+  evolution.ga.seed = 3;
+  evolution.threads = 2;
+  evolution.progress = false;
+  evolution.run_dir = folder + "/run";
+  std::system(("rm -rf " + evolution.run_dir).c_str());
+  evolution.problem = {{"robot", coarse.name}};
+  const EvolutionSummary summary = RunEvolution(
+      specs, SoftGaitEvaluator(coarse, snn, scoring),
+      [&](const std::vector<double>& genes) { return SoftGenomeJson(coarse, "", snn, scoring, genes); }, evolution);
+  std::vector<double> on_coarse, on_fine(summary.population.size());
+  for (const Individual& individual : summary.population) on_coarse.push_back(individual.fitness);
+  ParallelFor(static_cast<int>(summary.population.size()), 2, [&](int i) {
+    on_fine[i] = EvaluateSoftGait(fine, snn, summary.population[i].genes, scoring).travel_m;
+  });
+  std::printf("\nfinal population of a 10 x 3 evolution on the bundled mesh (travel, mm):\n  bundled:");
+  for (double f : on_coarse) std::printf(" %6.2f", f * 1e3);
+  std::printf("\n  fine:   ");
+  for (double f : on_fine) std::printf(" %6.2f", f * 1e3);
+  std::printf("\n  Spearman rank correlation: %.2f\n", Spearman(on_coarse, on_fine));
+  return 0;
+}

@@ -1,0 +1,113 @@
+#pragma once
+// Closed-loop gaits of a soft robot: one spiking network per muscle (the
+// paper's caterpillar, Section 3.2), fed the lengths of the muscles of its
+// group, switching its muscle through a duty-cycle window. The genome is all
+// networks' weights in muscle order. Fitness: forward (+x) travel of the
+// leading edge over a fixed number of steps. Genome files are
+// "softlab.snn_genome/1" (docs/formats.md). Used by `softlab evolve` and
+// `softlab replay` for soft robots, and by bench/.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "softlab/core/json.h"
+#include "softlab/evolve/evolution.h"
+#include "softlab/evolve/spiking_network.h"
+#include "softlab/sim/soft_world.h"
+
+namespace softlab {
+
+struct SoftGaitOptions {
+  SoftSimOptions sim;
+  int steps{3000};        // scored steps with the controller running
+  double settle_s{0.25};  // at rest under gravity before scoring (s), muscles cold
+
+  bool IsValid(std::string* error) const;
+};
+
+Json SoftGaitOptionsJson(const SoftGaitOptions& options);
+SoftGaitOptions ParseSoftGaitOptions(const JsonField& field);
+
+/// The controller options of `model`: its file's "controller" block.
+SnnOptions ModelSnnOptions(const SoftRobotModel& model);
+
+/// Genes: GenesPerNetwork(options) per muscle, named "<muscle>.w<h>_<i>"
+/// (input i to hidden h), "<muscle>.v<h>" (hidden h to output) and, when
+/// thresholds evolve, "<muscle>.offset<h>"/"<muscle>.limit<h>" (h = hidden
+/// count for the output). InputError unless every group has options.inputs muscles.
+std::vector<GeneSpec> SnnGeneSpecs(const SoftRobotModel& model, const SnnOptions& options);
+
+/// A network input: the muscle's length scaled so that 1 is its rest length
+/// and 0 its fully contracted length, (L - L0 (1 - strain)) / (L0 strain).
+double ScaledMuscleLength(const SoftRobotModel& model, int muscle, double length_m);
+
+/// All muscles' networks and duty-cycle windows.
+class SoftController {
+ public:
+  /// InputError when genes has the wrong length or a group the wrong size.
+  SoftController(const SoftRobotModel& model, const SnnOptions& options, const std::vector<double>& genes);
+  /// Reads the muscle lengths of `world`, steps every network, switches the muscles.
+  void Step(SoftRobotWorld* world);
+  /// Fraction of the steps so far each muscle was on.
+  std::vector<double> OnFraction() const;
+
+ private:
+  const SoftRobotModel& model_;
+  std::vector<MuscleNetwork> networks_;
+  std::vector<DutyCycle> duty_;
+  std::vector<std::vector<int>> inputs_;  // per muscle: itself, then the others of its group
+  std::vector<long> on_steps_;
+  long steps_{0};
+};
+
+struct SoftGaitResult {
+  double travel_m{0.0};             // leading-edge x travel over the scored steps: the fitness
+  double com_travel_m{0.0};         // centre-of-mass x travel over the same steps
+  double lateral_m{0.0};            // centre-of-mass |y| drift
+  std::vector<double> on_fraction;  // per muscle
+  double simulated_s{0.0};
+  bool failed{false};
+  std::string failure;
+  double wall_s{0.0};
+};
+
+struct SoftGaitTrace {
+  SoftSamples samples;
+  SoftGaitResult result;
+};
+
+/// Settles, then runs the controller for options.steps steps. A blow-up
+/// returns failed = true with what and when; it never throws for one.
+SoftGaitResult EvaluateSoftGait(const SoftRobotModel& model, const SnnOptions& snn,
+                                const std::vector<double>& genes, const SoftGaitOptions& options);
+
+/// The same run, sampled at `sample_rate_hz` (from the start of settling).
+SoftGaitTrace TraceSoftGait(const SoftRobotModel& model, const SnnOptions& snn, const std::vector<double>& genes,
+                            const SoftGaitOptions& options, double sample_rate_hz);
+
+/// The GA's fitness: travel_m. Holds `model` by reference.
+Evaluator SoftGaitEvaluator(const SoftRobotModel& model, const SnnOptions& snn, const SoftGaitOptions& options);
+
+/// A genome record without fitness: format, robot, hashes, material, controller, evaluation, genes.
+Json SoftGenomeJson(const SoftRobotModel& model, const std::string& material, const SnnOptions& snn,
+                    const SoftGaitOptions& options, const std::vector<double>& genes);
+
+struct SoftGenomeRecord {
+  std::string robot;
+  std::string robot_sha256;
+  std::string material;
+  SnnOptions controller;
+  SoftGaitOptions evaluation;
+  std::vector<double> genes;
+  double fitness{0.0};
+  int generation{0};
+  int rank{0};
+};
+
+/// Reads best.json or entry `entry` (0-based) of hall_of_fame.json of a soft
+/// robot; InputError "path: /pointer: what" when malformed, for another
+/// robot, or with the wrong number of genes.
+SoftGenomeRecord ReadSoftGenomeFile(const std::string& path, const SoftRobotModel& model, int entry = 0);
+
+}  // namespace softlab

@@ -1,0 +1,267 @@
+#include "softlab/evolve/soft_gait.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+
+namespace softlab {
+
+bool SoftGaitOptions::IsValid(std::string* error) const {
+  if (!sim.IsValid(error)) return false;
+  std::ostringstream why;
+  if (steps < 1 || steps > 10000000) {
+    why << "scored steps must be 1 to 1e7 (got " << steps << ")";
+  } else if (!(settle_s >= 0) || !std::isfinite(settle_s)) {
+    why << "settling time must be zero or positive (got " << settle_s << " s)";
+  }
+  if (error != nullptr) *error = why.str();
+  return why.str().empty();
+}
+
+Json SoftGaitOptionsJson(const SoftGaitOptions& o) {
+  return {{"model", SoftBodyKindName(o.sim.body)},
+          {"dt_s", o.sim.dt_s},
+          {"pbd_iterations", o.sim.pbd_iterations},
+          {"fem_tolerance", o.sim.fem_tolerance},
+          {"fem_iterations", o.sim.fem_iterations},
+          {"max_speed_m_s", o.sim.max_speed_m_s},
+          {"steps", o.steps},
+          {"settle_s", o.settle_s}};
+}
+
+SoftGaitOptions ParseSoftGaitOptions(const JsonField& field) {
+  SoftGaitOptions o;
+  try {
+    o.sim.body = ParseSoftBodyKind(field.StringOr("model", "pbd"));
+  } catch (const InputError& e) {
+    field["model"].Fail(e.what());
+  }
+  o.sim.dt_s = field.NumberOr("dt_s", o.sim.dt_s);
+  if (field.Has("pbd_iterations")) o.sim.pbd_iterations = field["pbd_iterations"].Integer();
+  o.sim.fem_tolerance = field.NumberOr("fem_tolerance", o.sim.fem_tolerance);
+  if (field.Has("fem_iterations")) o.sim.fem_iterations = field["fem_iterations"].Integer();
+  o.sim.max_speed_m_s = field.NumberOr("max_speed_m_s", o.sim.max_speed_m_s);
+  if (field.Has("steps")) o.steps = field["steps"].Integer();
+  o.settle_s = field.NumberOr("settle_s", o.settle_s);
+  std::string error;
+  if (!o.IsValid(&error)) field.Fail(error);
+  return o;
+}
+
+SnnOptions ModelSnnOptions(const SoftRobotModel& model) {
+  return ParseSnnOptions(JsonField(model.controller, model.source_path, "/controller"));
+}
+
+namespace {
+
+void CheckGroups(const SoftRobotModel& model, const SnnOptions& options) {
+  for (const std::vector<int>& group : model.groups) {
+    if (static_cast<int>(group.size()) != options.inputs) {
+      throw InputError(model.source_path + ": muscle group '" + model.muscles[group[0]].group + "' has " +
+                       std::to_string(group.size()) + " muscles; each network takes " +
+                       std::to_string(options.inputs) + " inputs, one per muscle of its group");
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<GeneSpec> SnnGeneSpecs(const SoftRobotModel& model, const SnnOptions& o) {
+  CheckGroups(model, o);
+  std::vector<GeneSpec> specs;
+  for (const SoftMuscle& muscle : model.muscles) {
+    for (int h = 0; h < o.hidden; ++h) {
+      for (int i = 0; i < o.inputs; ++i) {
+        specs.push_back({muscle.name + ".w" + std::to_string(h) + "_" + std::to_string(i), -o.weight_range,
+                         o.weight_range, false});
+      }
+    }
+    for (int h = 0; h < o.hidden; ++h) {
+      specs.push_back({muscle.name + ".v" + std::to_string(h), -o.weight_range, o.weight_range, false});
+    }
+    if (o.evolve_thresholds) {
+      for (int h = 0; h <= o.hidden; ++h) {
+        specs.push_back({muscle.name + ".offset" + std::to_string(h), -o.offset_range, o.offset_range, false});
+        specs.push_back({muscle.name + ".limit" + std::to_string(h), o.min_limit, o.max_limit, false});
+      }
+    }
+  }
+  return specs;
+}
+
+double ScaledMuscleLength(const SoftRobotModel& model, int muscle, double length_m) {
+  const double rest = model.muscles[muscle].rest_length_m;
+  const double strain = model.sma.strain;
+  return (length_m - rest * (1.0 - strain)) / (rest * strain);
+}
+
+SoftController::SoftController(const SoftRobotModel& model, const SnnOptions& options,
+                               const std::vector<double>& genes)
+    : model_(model) {
+  CheckGroups(model, options);
+  const size_t per = GenesPerNetwork(options);
+  if (genes.size() != per * model.muscles.size()) {
+    throw InputError("a controller genome of robot '" + model.name + "' has " +
+                     std::to_string(per * model.muscles.size()) + " genes (" + std::to_string(per) + " for each of " +
+                     std::to_string(model.muscles.size()) + " muscles), not " + std::to_string(genes.size()));
+  }
+  inputs_.resize(model.muscles.size());
+  for (const std::vector<int>& group : model.groups) {
+    for (int m : group) {
+      inputs_[m].push_back(m);
+      for (int other : group) {
+        if (other != m) inputs_[m].push_back(other);
+      }
+    }
+  }
+  for (size_t m = 0; m < model.muscles.size(); ++m) {
+    networks_.emplace_back(options, genes.data() + m * per);
+    duty_.emplace_back(options.window_steps, options.duty_threshold);
+  }
+  on_steps_.assign(model.muscles.size(), 0);
+}
+
+void SoftController::Step(SoftRobotWorld* world) {
+  const int count = static_cast<int>(networks_.size());
+  std::vector<double> scaled(count);
+  for (int m = 0; m < count; ++m) scaled[m] = ScaledMuscleLength(model_, m, world->MuscleLength(m));
+  std::vector<double> in;
+  for (int m = 0; m < count; ++m) {
+    in.clear();
+    for (int source : inputs_[m]) in.push_back(scaled[source]);
+    const bool on = duty_[m].Push(networks_[m].Step(in.data()));
+    world->SetMuscle(m, on);
+    on_steps_[m] += on ? 1 : 0;
+  }
+  ++steps_;
+}
+
+std::vector<double> SoftController::OnFraction() const {
+  std::vector<double> fraction;
+  for (long on : on_steps_) fraction.push_back(steps_ > 0 ? static_cast<double>(on) / steps_ : 0.0);
+  return fraction;
+}
+
+namespace {
+
+// The run behind EvaluateSoftGait and TraceSoftGait; `sample(world)` is
+// called at t = 0 and after every step.
+template <typename Sample>
+SoftGaitResult RunSoftGait(const SoftRobotModel& model, const SnnOptions& snn, const std::vector<double>& genes,
+                           const SoftGaitOptions& options, Sample sample) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError(error);
+  const auto start = std::chrono::steady_clock::now();
+  SoftController controller(model, snn, genes);
+  SoftRobotWorld world(model, options.sim);
+  SoftGaitResult result;
+  auto finish = [&](const std::string& failure) {
+    result.failed = !failure.empty();
+    result.failure = failure;
+    result.simulated_s = world.time_s();
+    result.on_fraction = controller.OnFraction();
+    result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+  };
+  sample(world);
+  // Settle with the muscles cold.
+  const long settle_steps = std::lround(options.settle_s / world.dt_s());
+  for (long s = 0; s < settle_steps; ++s) {
+    world.Step();
+    sample(world);
+    const std::string health = world.CheckHealth();
+    if (!health.empty()) return finish("while settling: " + health);
+  }
+  const double edge0 = world.LeadingEdgeX();
+  const Eigen::Vector3d com0 = world.CenterOfMass();
+  for (int s = 0; s < options.steps; ++s) {
+    controller.Step(&world);
+    world.Step();
+    sample(world);
+    const std::string health = world.CheckHealth();
+    if (!health.empty()) return finish(health);
+  }
+  result.travel_m = world.LeadingEdgeX() - edge0;
+  const Eigen::Vector3d com = world.CenterOfMass();
+  result.com_travel_m = com.x() - com0.x();
+  result.lateral_m = std::abs(com.y() - com0.y());
+  return finish("");
+}
+
+}  // namespace
+
+SoftGaitResult EvaluateSoftGait(const SoftRobotModel& model, const SnnOptions& snn, const std::vector<double>& genes,
+                                const SoftGaitOptions& options) {
+  return RunSoftGait(model, snn, genes, options, [](const SoftRobotWorld&) {});
+}
+
+SoftGaitTrace TraceSoftGait(const SoftRobotModel& model, const SnnOptions& snn, const std::vector<double>& genes,
+                            const SoftGaitOptions& options, double sample_rate_hz) {
+  if (!(sample_rate_hz > 0)) throw InputError("the sample rate must be positive, not " + FormatNumber(sample_rate_hz));
+  SoftGaitTrace trace;
+  double next_sample_s = 0.0;
+  trace.result = RunSoftGait(model, snn, genes, options, [&](const SoftRobotWorld& world) {
+    if (world.time_s() + 1e-9 < next_sample_s) return;
+    trace.samples.Add(model, world);
+    next_sample_s = trace.samples.time_s.size() / sample_rate_hz;
+  });
+  return trace;
+}
+
+Evaluator SoftGaitEvaluator(const SoftRobotModel& model, const SnnOptions& snn, const SoftGaitOptions& options) {
+  return [&model, snn, options](const std::vector<double>& genes) {
+    const SoftGaitResult r = EvaluateSoftGait(model, snn, genes, options);
+    Evaluation e;
+    e.fitness = r.travel_m;
+    e.failed = r.failed;
+    e.failure = r.failure;
+    return e;
+  };
+}
+
+Json SoftGenomeJson(const SoftRobotModel& model, const std::string& material, const SnnOptions& snn,
+                    const SoftGaitOptions& options, const std::vector<double>& genes) {
+  Json muscles = Json::array();
+  for (const SoftMuscle& muscle : model.muscles) muscles.push_back(muscle.name);
+  return {{"format", "softlab.snn_genome/1"},
+          {"robot", model.name},
+          {"robot_sha256", model.source_sha256},
+          {"mesh_sha256", model.mesh_sha256},
+          {"material", material},
+          {"controller", SnnOptionsJson(snn)},
+          {"muscles", muscles},
+          {"evaluation", SoftGaitOptionsJson(options)},
+          {"fitness_unit", "m of leading-edge travel"},
+          {"genes", genes}};
+}
+
+SoftGenomeRecord ReadSoftGenomeFile(const std::string& path, const SoftRobotModel& model, int entry) {
+  SoftGenomeRecord genome;
+  VisitGenomeEntry(path, entry, [&](const JsonField& record) {
+    RequireFormat(record, "softlab.snn_genome/1", "controller genome");
+    genome.robot = record["robot"].String();
+    if (genome.robot != model.name) {
+      record["robot"].Fail("the controller was evolved for robot '" + genome.robot + "', not '" + model.name + "'");
+    }
+    genome.robot_sha256 = record.StringOr("robot_sha256", "");
+    genome.material = record.StringOr("material", "");
+    genome.controller = ParseSnnOptions(record["controller"]);
+    genome.evaluation = ParseSoftGaitOptions(record["evaluation"]);
+    const JsonField genes = record["genes"];
+    const size_t expected = GenesPerNetwork(genome.controller) * model.muscles.size();
+    if (genes.size() != expected) {
+      genes.Fail("has " + std::to_string(genes.size()) + " genes; robot '" + model.name + "' with this controller needs " +
+                 std::to_string(expected));
+    }
+    genome.genes = genes.Numbers(expected);
+    genome.fitness = record.NumberOr("fitness", 0.0);
+    genome.generation = record.Has("generation") ? record["generation"].Integer() : 0;
+    genome.rank = record.Has("rank") ? record["rank"].Integer() : 0;
+  });
+  return genome;
+}
+
+}  // namespace softlab

@@ -1,0 +1,136 @@
+// The caterpillar's closed loop: genome layout and its errors, determinism
+// across thread counts through the GA, genome files, and that a controller
+// that never fires leaves the robot where it was.
+
+#include "softlab/evolve/soft_gait.h"
+
+#include <gtest/gtest.h>
+
+#include "common/temp_folder.h"
+#include "softlab/core/io.h"
+
+namespace softlab {
+namespace {
+
+const SoftRobotModel& Caterpillar() {
+  static const SoftRobotModel model =
+      ReadSoftRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
+  return model;
+}
+
+SoftGaitOptions Short(int steps) {
+  SoftGaitOptions o;
+  o.steps = steps;
+  o.settle_s = 0.1;
+  return o;
+}
+
+TEST(SoftGaitTest, GenomeHoldsEveryNetworksWeights) {
+  const SnnOptions snn = ModelSnnOptions(Caterpillar());
+  const std::vector<GeneSpec> specs = SnnGeneSpecs(Caterpillar(), snn);
+  EXPECT_EQ(specs.size(), 16u * (4 * snn.hidden + snn.hidden));
+  EXPECT_EQ(specs.front().name, "gap1_top_left.w0_0");
+  SnnOptions thresholds = snn;
+  thresholds.evolve_thresholds = true;
+  EXPECT_EQ(SnnGeneSpecs(Caterpillar(), thresholds).size(), 16u * (5 * snn.hidden + 2 * (snn.hidden + 1)));
+}
+
+TEST(SoftGaitTest, AGenomeOfTheWrongLengthIsAnError) {
+  const SnnOptions snn = ModelSnnOptions(Caterpillar());
+  try {
+    EvaluateSoftGait(Caterpillar(), snn, std::vector<double>(7, 0.0), Short(10));
+    FAIL() << "accepted 7 genes";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("has 240 genes (15 for each of 16 muscles), not 7"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(SoftGaitTest, ScaledLengthIsOneAtRestAndZeroFullyContracted) {
+  const SoftRobotModel& model = Caterpillar();
+  const double rest = model.muscles[5].rest_length_m;
+  EXPECT_NEAR(ScaledMuscleLength(model, 5, rest), 1.0, 1e-12);
+  EXPECT_NEAR(ScaledMuscleLength(model, 5, rest * (1 - model.sma.strain)), 0.0, 1e-12);
+}
+
+TEST(SoftGaitTest, SilentControllersLeaveTheRobotInPlace) {
+  // All weights zero and no offset: no node ever fires, no muscle heats.
+  const SnnOptions snn = ModelSnnOptions(Caterpillar());
+  const SoftGaitResult r = EvaluateSoftGait(Caterpillar(), snn, std::vector<double>(240, 0.0), Short(400));
+  ASSERT_FALSE(r.failed) << r.failure;
+  EXPECT_LT(std::abs(r.travel_m), 1e-4);
+  for (double on : r.on_fraction) EXPECT_EQ(on, 0.0);
+}
+
+TEST(SoftGaitTest, ExcitedControllersSwitchTheirMuscles) {
+  // Positive weights from every input: the hidden nodes fire often, the
+  // output passes the 30% duty cycle and the muscles heat.
+  const SnnOptions snn = ModelSnnOptions(Caterpillar());
+  const SoftGaitResult r = EvaluateSoftGait(Caterpillar(), snn, std::vector<double>(240, 1.0), Short(400));
+  ASSERT_FALSE(r.failed) << r.failure;
+  for (double on : r.on_fraction) EXPECT_GT(on, 0.5);
+}
+
+TEST(SoftGaitTest, ABlowUpFailsTheEvaluationWithWhatAndWhen) {
+  // A speed limit nothing can meet: the first settling step trips it.
+  const SnnOptions snn = ModelSnnOptions(Caterpillar());
+  SoftGaitOptions options = Short(10);
+  options.sim.max_speed_m_s = 1e-9;
+  const SoftGaitResult r = EvaluateSoftGait(Caterpillar(), snn, std::vector<double>(240, 0.0), options);
+  EXPECT_TRUE(r.failed);
+  EXPECT_NE(r.failure.find("while settling: node "), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("m/s (limit 1e-09) at t = 0.005 s"), std::string::npos) << r.failure;
+  const Evaluation e = SoftGaitEvaluator(Caterpillar(), snn, options)(std::vector<double>(240, 0.0));
+  EXPECT_TRUE(e.failed);
+  EXPECT_EQ(e.failure, r.failure);
+}
+
+TEST(SoftGaitTest, EvolutionIsTheSameOnOneAndTwoThreads) {
+  const SnnOptions snn = ModelSnnOptions(Caterpillar());
+  const SoftGaitOptions scoring = Short(150);
+  const std::vector<GeneSpec> specs = SnnGeneSpecs(Caterpillar(), snn);
+  auto run = [&](int threads) {
+    EvolutionOptions o;
+    o.ga.population = 6;
+    o.ga.generations = 2;
+    o.ga.elites = 2;
+    o.ga.seed = 11;
+    o.threads = threads;
+    o.progress = false;
+    o.run_dir = testing::MakeTempFolder("soft_evolve") + "/run";
+    o.problem = {{"robot", "caterpillar"}};
+    RunEvolution(specs, SoftGaitEvaluator(Caterpillar(), snn, scoring),
+                 [&](const std::vector<double>& genes) { return SoftGenomeJson(Caterpillar(), "", snn, scoring, genes); },
+                 o);
+    return testing::ReadText(o.run_dir + "/hall_of_fame.json");
+  };
+  const std::string one = run(1), two = run(2);
+  ASSERT_FALSE(one.empty());
+  EXPECT_EQ(one, two);
+}
+
+TEST(SoftGaitTest, GenomeFileRoundTripsAndNamesItsRobot) {
+  const SnnOptions snn = ModelSnnOptions(Caterpillar());
+  std::vector<double> genes(240);
+  for (size_t i = 0; i < genes.size(); ++i) genes[i] = std::sin(0.37 * i);
+  const std::string path = testing::MakeTempFolder("soft_genome") + "/best.json";
+  WriteFileAtomic(path, SoftGenomeJson(Caterpillar(), "m", snn, Short(123), genes).dump(2));
+  const SoftGenomeRecord record = ReadSoftGenomeFile(path, Caterpillar());
+  EXPECT_EQ(record.genes, genes);
+  EXPECT_EQ(record.evaluation.steps, 123);
+  EXPECT_EQ(record.controller.hidden, snn.hidden);
+
+  SoftRobotModel other = Caterpillar();
+  other.name = "worm";
+  try {
+    ReadSoftGenomeFile(path, other);
+    FAIL() << "accepted a genome of another robot";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": /robot: the controller was evolved for robot 'caterpillar', not 'worm'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace softlab
