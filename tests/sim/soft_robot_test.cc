@@ -197,6 +197,7 @@ TEST(SoftWorldTest, FemBodyBendsTheSameWay) {
 TEST(SoftWorldTest, NoActuationMeansNoTravel) {
   const SoftRobotModel& model = Caterpillar();
   SoftRobotWorld world(model, SoftSimOptions());
+  const double rest_z = world.CenterOfMass().z();
   for (int s = 0; s < 40; ++s) world.Step();  // settle 0.2 s
   const double edge0 = world.LeadingEdgeX();
   const Eigen::Vector3d com0 = world.CenterOfMass();
@@ -204,6 +205,9 @@ TEST(SoftWorldTest, NoActuationMeansNoTravel) {
   EXPECT_EQ(world.CheckHealth(), "");
   EXPECT_LT(std::abs(world.LeadingEdgeX() - edge0), 1e-4);
   EXPECT_LT((world.CenterOfMass() - com0).head<2>().norm(), 1e-4);
+  // Resting on its own weight, a 16 mm block of 169 kPa silicone sinks by
+  // about rho g H^2 / (2 E) = 8 um; allow 50 um.
+  EXPECT_NEAR(world.CenterOfMass().z(), rest_z, 5e-5);
 }
 
 TEST(SoftWorldTest, SameCommandsGiveBitIdenticalRuns) {
