@@ -84,7 +84,11 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       const SoftRobotModel model = args->robot.LoadSoftModel(&material);
       SnnOptions snn = ModelSnnOptions(model);
       if (args->evolve_thresholds) snn.evolve_thresholds = true;
-      const SoftGaitOptions scoring = args->robot.ToSoftGaitOptions();
+      SoftGaitOptions scoring = args->robot.ToSoftGaitOptions();
+      // One world before the run: a missing pbd block fails here, not in every evaluation.
+      SoftRobotWorld check(model, scoring.sim);
+      // Stored resolved, so a replay on another body keeps the controller's timing.
+      scoring.control_dt_s = ControlStep(model, scoring);
       options.problem = {{"robot", model.name},
                          {"robot_sha256", model.source_sha256},
                          {"mesh_sha256", model.mesh_sha256},
@@ -96,8 +100,6 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       const GenomeDescriber describe = [&](const std::vector<double>& genes) {
         return SoftGenomeJson(model, material, snn, scoring, genes);
       };
-      // Builds one world before the run: a missing pbd block fails here, not in every evaluation.
-      SoftRobotWorld check(model, scoring.sim);
       return run(model.name, SnnGeneSpecs(model, snn), SoftGaitEvaluator(model, snn, scoring), describe);
     }
     if (args->evolve_thresholds) throw InputError("--evolve-thresholds applies to the spiking controllers of soft robots");

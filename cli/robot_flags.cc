@@ -49,6 +49,9 @@ void RobotFlags::Register(CLI::App* c) {
       ->capture_default_str();
   c->add_option("--pbd-iterations", pbd_iterations, "soft robots: position-solver iterations, 0 = the material's")
       ->capture_default_str();
+  c->add_option("--control-dt", control_dt,
+                "soft robots: controller step (s, ms), a whole number of simulation steps (default: evolve uses the "
+                "simulation step; replay the genome's)");
 }
 
 bool RobotFlags::IsSoft() const { return IsSoftRobotFile(ResolveRobotPath(robot)); }
@@ -97,6 +100,7 @@ SoftGaitOptions RobotFlags::ToSoftGaitOptions(const SoftGaitOptions& defaults) c
   if (given("--pbd-iterations")) o.sim.pbd_iterations = pbd_iterations;
   if (given("--settle")) o.settle_s = ParseQuantity(settle, Dimension::kTime, "--settle");
   if (given("--steps")) o.steps = steps;
+  if (given("--control-dt")) o.control_dt_s = ParseQuantity(control_dt, Dimension::kTime, "--control-dt");
   for (const char* lumped : {"--solver-iterations", "--warmup-periods", "--periods"}) {
     if (given(lumped)) throw InputError(std::string(lumped) + " applies to lumped robots, not the soft robot '" + robot + "'");
   }
@@ -144,7 +148,7 @@ GaitOptions RobotFlags::ToGaitOptions(const GaitOptions& defaults) const {
   if (given("--settle")) o.settle_s = ParseQuantity(settle, Dimension::kTime, "--settle");
   if (given("--warmup-periods")) o.warmup_periods = warmup_periods;
   if (given("--periods")) o.periods = periods;
-  for (const char* soft : {"--model", "--steps", "--pbd-iterations"}) {
+  for (const char* soft : {"--model", "--steps", "--pbd-iterations", "--control-dt"}) {
     if (given(soft)) throw InputError(std::string(soft) + " applies to soft robots, not the lumped robot '" + robot + "'");
   }
   std::string error;

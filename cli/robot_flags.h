@@ -25,6 +25,7 @@ struct RobotFlags {
   std::string body_model{"pbd"};
   int steps{0};
   int pbd_iterations{0};
+  std::string control_dt;
 
   /// Registers the flags, each with its unit and default.
   void Register(CLI::App* command);

@@ -16,6 +16,8 @@ bool SoftGaitOptions::IsValid(std::string* error) const {
     why << "scored steps must be 1 to 1e7 (got " << steps << ")";
   } else if (!(settle_s >= 0) || !std::isfinite(settle_s)) {
     why << "settling time must be zero or positive (got " << settle_s << " s)";
+  } else if (!(control_dt_s >= 0) || !std::isfinite(control_dt_s)) {
+    why << "the controller step must be positive, or 0 for the simulation step (got " << control_dt_s << " s)";
   }
   if (error != nullptr) *error = why.str();
   return why.str().empty();
@@ -29,7 +31,8 @@ Json SoftGaitOptionsJson(const SoftGaitOptions& o) {
           {"fem_iterations", o.sim.fem_iterations},
           {"max_speed_m_s", o.sim.max_speed_m_s},
           {"steps", o.steps},
-          {"settle_s", o.settle_s}};
+          {"settle_s", o.settle_s},
+          {"control_dt_s", o.control_dt_s}};
 }
 
 SoftGaitOptions ParseSoftGaitOptions(const JsonField& field) {
@@ -46,6 +49,7 @@ SoftGaitOptions ParseSoftGaitOptions(const JsonField& field) {
   o.sim.max_speed_m_s = field.NumberOr("max_speed_m_s", o.sim.max_speed_m_s);
   if (field.Has("steps")) o.steps = field["steps"].Integer();
   o.settle_s = field.NumberOr("settle_s", o.settle_s);
+  o.control_dt_s = field.NumberOr("control_dt_s", o.control_dt_s);
   std::string error;
   if (!o.IsValid(&error)) field.Fail(error);
   return o;
@@ -177,12 +181,15 @@ SoftGaitResult RunSoftGait(const SoftRobotModel& model, const SnnOptions& snn, c
   }
   const double edge0 = world.LeadingEdgeX();
   const Eigen::Vector3d com0 = world.CenterOfMass();
+  const long substeps = std::lround(ControlStep(model, options) / world.dt_s());
   for (int s = 0; s < options.steps; ++s) {
     controller.Step(&world);
-    world.Step();
-    sample(world);
-    const std::string health = world.CheckHealth();
-    if (!health.empty()) return finish(health);
+    for (long k = 0; k < substeps; ++k) {
+      world.Step();
+      sample(world);
+      const std::string health = world.CheckHealth();
+      if (!health.empty()) return finish(health);
+    }
   }
   result.travel_m = world.LeadingEdgeX() - edge0;
   const Eigen::Vector3d com = world.CenterOfMass();
@@ -192,6 +199,18 @@ SoftGaitResult RunSoftGait(const SoftRobotModel& model, const SnnOptions& snn, c
 }
 
 }  // namespace
+
+double ControlStep(const SoftRobotModel& model, const SoftGaitOptions& options) {
+  const double dt = SoftStep(model, options.sim);
+  if (options.control_dt_s == 0.0) return dt;
+  if (!(dt > 0)) return options.control_dt_s;  // no pbd block: the world itself refuses to run
+  const double ratio = options.control_dt_s / dt;
+  if (!(std::lround(ratio) >= 1 && std::abs(ratio - std::lround(ratio)) < 1e-6)) {
+    throw InputError("the controller step (" + FormatNumber(options.control_dt_s) +
+                     " s) must be a whole number of simulation steps (" + FormatNumber(dt) + " s)");
+  }
+  return options.control_dt_s;
+}
 
 SoftGaitResult EvaluateSoftGait(const SoftRobotModel& model, const SnnOptions& snn, const std::vector<double>& genes,
                                 const SoftGaitOptions& options) {

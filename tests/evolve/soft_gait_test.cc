@@ -85,6 +85,26 @@ TEST(SoftGaitTest, ABlowUpFailsTheEvaluationWithWhatAndWhen) {
   EXPECT_EQ(e.failure, r.failure);
 }
 
+TEST(SoftGaitTest, ControllerStepsSpanWholeSimulationSteps) {
+  const SnnOptions snn = ModelSnnOptions(Caterpillar());
+  SoftGaitOptions options = Short(20);
+  options.sim.dt_s = 0.001;
+  options.control_dt_s = 0.005;
+  const SoftGaitResult r = EvaluateSoftGait(Caterpillar(), snn, std::vector<double>(240, 1.0), options);
+  ASSERT_FALSE(r.failed) << r.failure;
+  EXPECT_NEAR(r.simulated_s, 0.1 + 20 * 0.005, 1e-9);  // settle, then 20 controller steps of 5 ms
+  options.control_dt_s = 0.0025;
+  try {
+    EvaluateSoftGait(Caterpillar(), snn, std::vector<double>(240, 1.0), options);
+    FAIL() << "accepted 2.5 simulation steps per controller step";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("the controller step (0.0025 s) must be a whole number of simulation steps "
+                                         "(0.001 s)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(SoftGaitTest, EvolutionIsTheSameOnOneAndTwoThreads) {
   const SnnOptions snn = ModelSnnOptions(Caterpillar());
   const SoftGaitOptions scoring = Short(150);

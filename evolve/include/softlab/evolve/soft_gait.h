@@ -20,8 +20,12 @@ namespace softlab {
 
 struct SoftGaitOptions {
   SoftSimOptions sim;
-  int steps{3000};        // scored steps with the controller running
-  double settle_s{0.25};  // at rest under gravity before scoring (s), muscles cold
+  int steps{3000};          // scored controller steps
+  double settle_s{0.25};    // at rest under gravity before scoring (s), muscles cold
+  double control_dt_s{0.0}; // controller step (s), a whole number of simulation steps;
+                            // 0 = the simulation step. Lets a gait evolved on the
+                            // position-based body (5 ms) replay on the FEM body (1 ms)
+                            // with the same controller timing.
 
   bool IsValid(std::string* error) const;
 };
@@ -77,8 +81,14 @@ struct SoftGaitTrace {
   SoftGaitResult result;
 };
 
-/// Settles, then runs the controller for options.steps steps. A blow-up
-/// returns failed = true with what and when; it never throws for one.
+/// The controller step `options` resolve to for `model` (s); InputError
+/// unless it is a whole number of simulation steps.
+double ControlStep(const SoftRobotModel& model, const SoftGaitOptions& options);
+
+/// Settles, then runs options.steps controller steps, each of
+/// control_dt / dt simulation steps. A blow-up returns failed = true with
+/// what and when; it never throws for one.
+
 SoftGaitResult EvaluateSoftGait(const SoftRobotModel& model, const SnnOptions& snn,
                                 const std::vector<double>& genes, const SoftGaitOptions& options);
 
