@@ -152,7 +152,7 @@ std::vector<double> SoftController::OnFraction() const {
 namespace {
 
 // The run behind EvaluateSoftGait and TraceSoftGait; `sample(world)` is
-// called at t = 0 and after every step.
+// called at t = 0 and after every simulation step.
 template <typename Sample>
 SoftGaitResult RunSoftGait(const SoftRobotModel& model, const SnnOptions& snn, const std::vector<double>& genes,
                            const SoftGaitOptions& options, Sample sample) {
@@ -170,6 +170,7 @@ SoftGaitResult RunSoftGait(const SoftRobotModel& model, const SnnOptions& snn, c
     result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
   };
+  const long substeps = std::lround(ControlStep(model, options) / world.dt_s());
   sample(world);
   // Settle with the muscles cold.
   const long settle_steps = std::lround(options.settle_s / world.dt_s());
@@ -181,7 +182,6 @@ SoftGaitResult RunSoftGait(const SoftRobotModel& model, const SnnOptions& snn, c
   }
   const double edge0 = world.LeadingEdgeX();
   const Eigen::Vector3d com0 = world.CenterOfMass();
-  const long substeps = std::lround(ControlStep(model, options) / world.dt_s());
   for (int s = 0; s < options.steps; ++s) {
     controller.Step(&world);
     for (long k = 0; k < substeps; ++k) {
