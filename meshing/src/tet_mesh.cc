@@ -67,6 +67,15 @@ double TetVolume(const TetMesh& mesh, int t) {
   return edges.determinant() / 6.0;
 }
 
+std::vector<double> LumpedNodeMasses(const TetMesh& mesh, double density_kg_m3) {
+  std::vector<double> mass(mesh.V.rows(), 0.0);
+  for (int t = 0; t < mesh.T.rows(); ++t) {
+    const double quarter = 0.25 * density_kg_m3 * TetVolume(mesh, t);
+    for (int c = 0; c < 4; ++c) mass[mesh.T(t, c)] += quarter;
+  }
+  return mass;
+}
+
 std::vector<std::pair<int, int>> TetEdges(const Eigen::MatrixX4i& T) {
   std::vector<std::pair<int, int>> edges;
   edges.reserve(6 * T.rows());

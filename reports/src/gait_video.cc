@@ -132,17 +132,6 @@ void DrawSurface(const Eigen::MatrixX3d& x, const Eigen::MatrixX3i& faces, const
   }
 }
 
-// Mass-weighted centroid of a node group at positions x (#V by 3).
-Eigen::Vector3d Centroid(const SoftRobotModel& model, const Eigen::MatrixX3d& x, const std::vector<int>& nodes) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  double mass = 0.0;
-  for (int n : nodes) {
-    sum += model.node_mass_kg[n] * x.row(n).transpose();
-    mass += model.node_mass_kg[n];
-  }
-  return sum / mass;
-}
-
 }  // namespace
 
 void WriteGaitVideo(const RobotModel& model, const GaitTrace& trace, const GaitVideoOptions& options,
@@ -179,8 +168,8 @@ void WriteSoftGaitVideo(const SoftRobotModel& model, const SoftSamples& samples,
                 DrawSurface(x, model.surface, top, 0, 1, 2, 1.0, image);
                 // Muscles between their anchors' centroids, grey when cold, red when hot.
                 for (size_t m = 0; m < model.muscles.size(); ++m) {
-                  const Eigen::Vector3d a = Centroid(model, x, model.muscles[m].nodes_a);
-                  const Eigen::Vector3d b = Centroid(model, x, model.muscles[m].nodes_b);
+                  const Eigen::Vector3d a = MassCentroid(x, model.node_mass_kg, model.muscles[m].nodes_a);
+                  const Eigen::Vector3d b = MassCentroid(x, model.node_mass_kg, model.muscles[m].nodes_b);
                   const double h = samples.heat[s][m];
                   const cv::Scalar colour(150 * (1 - h) + 30 * h, 150 * (1 - h) + 30 * h, 150 * (1 - h) + 230 * h);
                   cv::line(*image, side.ToPixel(a.x(), a.z()), side.ToPixel(b.x(), b.z()), colour, 2, cv::LINE_AA);

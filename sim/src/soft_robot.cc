@@ -27,6 +27,16 @@ bool SmaParameters::IsValid(std::string* error) const {
   return why.str().empty();
 }
 
+Eigen::Vector3d MassCentroid(const Eigen::MatrixX3d& x, const std::vector<double>& mass, const std::vector<int>& nodes) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double total = 0.0;
+  for (int n : nodes) {
+    sum += mass[n] * x.row(n).transpose();
+    total += mass[n];
+  }
+  return sum / total;
+}
+
 double SoftRobotModel::total_mass_kg() const {
   double total = 0.0;
   for (double m : node_mass_kg) total += m;
@@ -34,15 +44,6 @@ double SoftRobotModel::total_mass_kg() const {
 }
 
 namespace {
-
-std::vector<double> LumpedMasses(const TetMesh& mesh, double density_kg_m3) {
-  std::vector<double> mass(mesh.V.rows(), 0.0);
-  for (int t = 0; t < mesh.T.rows(); ++t) {
-    const double quarter = 0.25 * density_kg_m3 * TetVolume(mesh, t);
-    for (int c = 0; c < 4; ++c) mass[mesh.T(t, c)] += quarter;
-  }
-  return mass;
-}
 
 // The nodes inside the box field {"min_m": [x, y, z], "max_m": [x, y, z]}.
 std::vector<int> NodesInBox(const TetMesh& mesh, const JsonField& box) {
@@ -67,16 +68,6 @@ std::vector<int> NodesInBox(const TetMesh& mesh, const JsonField& box) {
   return nodes;
 }
 
-// Mass-weighted centroid of a node group (the point a muscle pulls on).
-Eigen::Vector3d Centroid(const TetMesh& mesh, const std::vector<double>& mass, const std::vector<int>& nodes) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  double total = 0.0;
-  for (int n : nodes) {
-    sum += mass[n] * mesh.V.row(n).transpose();
-    total += mass[n];
-  }
-  return sum / total;
-}
 
 SoftMaterial ParseSoftMaterial(const JsonField& field) {
   SoftMaterial m;
@@ -152,7 +143,7 @@ SoftRobotModel ReadSoftRobotFile(const std::string& path) {
   model.mesh_sha256 = Sha256OfFile(model.mesh_path);
 
   model.material = ParseSoftMaterial(root["material"]);
-  model.node_mass_kg = LumpedMasses(model.mesh, model.material.bulk.density_kg_m3);
+  model.node_mass_kg = LumpedNodeMasses(model.mesh, model.material.bulk.density_kg_m3);
   model.sma = root.Has("sma") ? ParseSma(root["sma"]) : SmaParameters();
   model.friction = root.Has("ground") ? root["ground"]["friction"].NonNegativeNumber() : model.friction;
 
@@ -175,8 +166,8 @@ SoftRobotModel ReadSoftRobotFile(const std::string& path) {
         entry["b"].Fail("node " + std::to_string(n) + " is in both anchors of muscle '" + muscle.name + "'");
       }
     }
-    muscle.rest_length_m = (Centroid(model.mesh, model.node_mass_kg, muscle.nodes_b) -
-                            Centroid(model.mesh, model.node_mass_kg, muscle.nodes_a))
+    muscle.rest_length_m = (MassCentroid(model.mesh.V, model.node_mass_kg, muscle.nodes_b) -
+                            MassCentroid(model.mesh.V, model.node_mass_kg, muscle.nodes_a))
                                .norm();
     if (!(muscle.rest_length_m > 1e-4)) entry.Fail("the anchors of muscle '" + muscle.name + "' coincide");
     auto [it, added] = group_index.emplace(muscle.group, static_cast<int>(model.groups.size()));
@@ -207,7 +198,7 @@ SoftRobotModel ReadSoftRobotFile(const std::string& path) {
 SoftRobotModel WithSoftMaterial(const SoftRobotModel& model, const SoftMaterial& material) {
   SoftRobotModel out = model;
   out.material = material;
-  out.node_mass_kg = LumpedMasses(out.mesh, material.bulk.density_kg_m3);
+  out.node_mass_kg = LumpedNodeMasses(out.mesh, material.bulk.density_kg_m3);
   return out;
 }
 

@@ -86,14 +86,7 @@ SheetModel BuildSheetModel(const StretchOptions& options) {
   SheetModel sheet;
   sheet.mesh = MakeBoxTetMesh(s.width_m, s.thickness_m, s.length_m, cells);
   sheet.rest_length_m = s.length_m;
-  const int num_nodes = static_cast<int>(sheet.mesh.V.rows());
-
-  // Lumped sheet mass: a quarter of each tet's mass to each of its nodes.
-  sheet.node_mass_kg.assign(num_nodes, 0.0);
-  for (int t = 0; t < sheet.mesh.T.rows(); ++t) {
-    const double quarter = 0.25 * options.density_kg_m3 * TetVolume(sheet.mesh, t);
-    for (int c = 0; c < 4; ++c) sheet.node_mass_kg[sheet.mesh.T(t, c)] += quarter;
-  }
+  sheet.node_mass_kg = LumpedNodeMasses(sheet.mesh, options.density_kg_m3);
 
   // Top and bottom faces; the load is spread over the bottom face with
   // bilinear tributary areas (half weight on edges, quarter on corners).

@@ -50,6 +50,10 @@ TetMesh MakeBoxTetMesh(double width_m, double thickness_m, double length_m, cons
 /// Signed volume of tet t (m^3), positive for a well-oriented tet.
 double TetVolume(const TetMesh& mesh, int t);
 
+/// Lumped node masses (#V, kg) of a body of density `density_kg_m3`: a
+/// quarter of each tet's mass to each of its nodes.
+std::vector<double> LumpedNodeMasses(const TetMesh& mesh, double density_kg_m3);
+
 /// The unique undirected edges of the tets, each as (a, b) with a < b, sorted.
 std::vector<std::pair<int, int>> TetEdges(const Eigen::MatrixX4i& T);
 

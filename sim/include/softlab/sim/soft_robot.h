@@ -87,6 +87,10 @@ struct SoftRobotModel {
   int num_nodes() const { return static_cast<int>(mesh.V.rows()); }
 };
 
+/// Mass-weighted centroid (m) of `nodes` at positions x (#V by 3) with
+/// masses `mass` (#V): the point a muscle pulls on. `nodes` is non-empty.
+Eigen::Vector3d MassCentroid(const Eigen::MatrixX3d& x, const std::vector<double>& mass, const std::vector<int>& nodes);
+
 /// Reads a soft-robot file and its mesh (path relative to the file). Throws
 /// InputError "path: /pointer: what" on a malformed file, a mesh that cannot
 /// be read, an anchor or edge region holding no mesh node, or a group whose
