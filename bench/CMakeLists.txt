@@ -27,3 +27,7 @@ target_compile_definitions(mocap_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOU
 add_executable(caterpillar_bench caterpillar_bench.cc)
 target_link_libraries(caterpillar_bench PRIVATE softlab::evolve softlab::sim softlab::meshing)
 target_compile_definitions(caterpillar_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(caterpillar_wave caterpillar_wave.cc)
+target_link_libraries(caterpillar_wave PRIVATE softlab::sim)
+target_compile_definitions(caterpillar_wave PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -45,7 +45,11 @@ struct SoftMaterial {
 ///        over the anchor nodes by mass; it never pushes.
 struct SmaParameters {
   double strain{0.04};         // recoverable contraction (fraction of L0)
-  double max_force_n{1.0};     // fem: pull of the fully heated wire (N)
+  // fem: pull of the fully heated wire (N). The bundled neck (6 x 8 mm, 10 mm,
+  // 169 kPa) takes about 0.8 N/mm, so a gap's 4% (0.57 mm) needs about
+  // 0.12 N per wire; at 1 N the four wires of one gap crush the neck and
+  // invert elements within 0.5 s (measured).
+  double max_force_n{0.3};
   double heating_s{0.1};       // heating time constant (s)
   double cooling_s{0.4};       // cooling time constant (s)
 

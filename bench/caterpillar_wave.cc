@@ -1,0 +1,105 @@
+// The soft caterpillar (data/robots/caterpillar.json) driven by a hand-made
+// peristaltic wave instead of an evolved controller: the four wires of one
+// gap heated together for --phase seconds, gap after gap, then a rest phase.
+// On ground with friction a gap's contraction moves the lighter side of the
+// body, so a wave from tail to head should advance the robot by about one
+// gap contraction per wave (and the reverse wave move it back). Prints, for
+// each body, the leading edge's travel, the centre of mass's, the mean
+// contraction of a heated gap and that estimate.
+// Run: build/bench/caterpillar_wave [pbd|fem|both] [seconds]
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "softlab/sim/soft_robot.h"
+#include "softlab/sim/soft_world.h"
+
+namespace {
+
+using namespace softlab;
+
+struct WaveResult {
+  double edge_m{0}, com_m{0}, contraction_m{0}, wall_s{0};
+  int waves{0};
+  std::string health;
+};
+
+// direction +1: gap1 (tail) to gap4 (head); -1: head to tail.
+WaveResult RunWave(const SoftRobotModel& model, const SoftSimOptions& options, int direction, double phase_s,
+                   double seconds) {
+  SoftRobotWorld world(model, options);
+  const double settle_s = 0.25;
+  const int gaps = static_cast<int>(model.groups.size());
+  const long settle = std::lround(settle_s / world.dt_s()), steps = std::lround(seconds / world.dt_s());
+  for (long s = 0; s < settle; ++s) world.Step();
+  const double edge0 = world.LeadingEdgeX(), com0 = world.CenterOfMass().x();
+  std::vector<double> rest(model.muscles.size());
+  for (size_t m = 0; m < rest.size(); ++m) rest[m] = world.MuscleLength(static_cast<int>(m));
+  WaveResult r;
+  double contraction_sum = 0;
+  long contraction_samples = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (long s = 0; s < steps && r.health.empty(); ++s) {
+    const long phase = std::lround(std::floor(s * world.dt_s() / phase_s));
+    const int slot = static_cast<int>(phase % (gaps + 1));  // the last slot rests
+    const int active = slot == gaps ? -1 : (direction > 0 ? slot : gaps - 1 - slot);
+    for (int g = 0; g < gaps; ++g) {
+      for (int m : model.groups[g]) world.SetMuscle(m, g == active);
+    }
+    world.Step();
+    // The heated gap's contraction at the end of its phase.
+    const long next = std::lround(std::floor((s + 1) * world.dt_s() / phase_s));
+    if (active >= 0 && next != phase) {
+      for (int m : model.groups[active]) contraction_sum += rest[m] - world.MuscleLength(m);
+      contraction_samples += static_cast<long>(model.groups[active].size());
+      if (active == (direction > 0 ? gaps - 1 : 0)) ++r.waves;
+    }
+    r.health = world.CheckHealth();
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.edge_m = world.LeadingEdgeX() - edge0;
+  r.com_m = world.CenterOfMass().x() - com0;
+  r.contraction_m = contraction_samples > 0 ? contraction_sum / contraction_samples : 0.0;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string which = argc > 1 ? argv[1] : "both";
+  const double seconds = argc > 2 ? std::atof(argv[2]) : 10.0;
+  const double phase_s = 0.5;
+  const SoftRobotModel model = ReadSoftRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
+  std::printf("peristaltic wave, %.1f s per gap, %.0f s, friction %.1f, wire force limit %.2f N\n", phase_s, seconds,
+              model.friction, model.sma.max_force_n);
+  std::printf("%-4s %-13s %6s %12s %11s %15s %14s %8s\n", "body", "wave", "waves", "edge (mm)", "com (mm)",
+              "contraction", "estimate (mm)", "wall (s)");
+  for (SoftBodyKind body : {SoftBodyKind::kPbd, SoftBodyKind::kFem}) {
+    if (which != "both" && which != SoftBodyKindName(body)) continue;
+    SoftSimOptions options;
+    options.body = body;
+    for (int direction : {+1, -1}) {
+      const WaveResult r = RunWave(model, options, direction, phase_s, seconds);
+      // Each finished wave moves the body by one gap contraction, forward for
+      // a tail-to-head wave.
+      std::printf("%-4s %-13s %6d %12.3f %11.3f %12.3f mm %14.3f %8.1f %s\n", SoftBodyKindName(body),
+                  direction > 0 ? "tail to head" : "head to tail", r.waves, r.edge_m * 1e3, r.com_m * 1e3,
+                  r.contraction_m * 1e3, direction * r.waves * r.contraction_m * 1e3, r.wall_s, r.health.c_str());
+    }
+  }
+  // Whether the position-based body's travel is converged in its solver
+  // iterations (the material's pbd block was calibrated at 64).
+  if (which == "fem") return 0;
+  std::printf("\npbd, tail-to-head wave, by position-solver iterations:\n");
+  for (int iterations : {64, 32, 16, 8}) {
+    SoftSimOptions options;
+    options.pbd_iterations = iterations;
+    const WaveResult r = RunWave(model, options, +1, phase_s, seconds);
+    std::printf("  %2d iterations: edge %7.3f mm, com %7.3f mm, contraction %.3f mm %s\n", iterations, r.edge_m * 1e3,
+                r.com_m * 1e3, r.contraction_m * 1e3, r.health.c_str());
+  }
+}
