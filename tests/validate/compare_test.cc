@@ -83,38 +83,11 @@ TEST(CompareTest, RecoversLagTransformAndNoise) {
   }
 }
 
-// The measured log as a Nexus CSV export (millimetres, gaps empty).
-std::string NexusText(const MocapData& data) {
-  std::string text = "Trajectories\r\n100\r\n,,";
-  for (const std::string& label : data.labels) text += label + ",,,";
-  text += "\r\nFrame,Sub Frame";
-  for (int m = 0; m < data.num_markers(); ++m) text += ",X,Y,Z";
-  text += "\r\n,";
-  for (int m = 0; m < data.num_markers(); ++m) text += ",mm,mm,mm";
-  text += "\r\n";
-  char cell[64];
-  for (int f = 0; f < data.num_frames(); ++f) {
-    text += std::to_string(f + 1) + ",0";
-    for (int m = 0; m < data.num_markers(); ++m) {
-      for (int k = 0; k < 3; ++k) {
-        if (data.gap(f, m)) {
-          text += ",";
-        } else {
-          std::snprintf(cell, sizeof(cell), ",%.4f", data.at(f, m)[k] * 1e3);
-          text += cell;
-        }
-      }
-    }
-    text += "\r\n";
-  }
-  return text;
-}
-
 TEST(CompareTest, C3dAndNexusCopiesOfOneLogGiveTheSameMetrics) {
   Eigen::Matrix3d rotation;
   const MocapData measured = Measured(1.0, &rotation);
   const MocapData from_c3d = ParseC3d(C3dBytes(measured, {C3dProcessor::kDec, true, "mm"}), "log.c3d");
-  const MocapData from_csv = ParseNexusCsv(NexusText(measured), "log.csv");
+  const MocapData from_csv = ParseNexusCsv(NexusCsv(measured), "log.csv");
   CompareOptions options;
   options.period_s = 1.2;
   const Comparison a = CompareTrajectories(from_c3d, Simulated(1.0), options);

@@ -51,6 +51,25 @@ TEST(NexusCsvTest, SemicolonExportsReadTheSame) {
   for (int f = 0; f < 3; ++f) EXPECT_EQ(comma.at(f, 0), semicolon.at(f, 0));
 }
 
+TEST(NexusCsvTest, WrittenExportsReadBackWithGapsAndTheirDescriptionSkipped) {
+  const MocapData original = ParseNexusCsv(kNexus, "trial.csv");
+  const std::string text = NexusCsv(original, "synthetic: made by a test");
+  EXPECT_EQ(text.rfind("Description\r\nsynthetic: made by a test\r\n", 0), 0u);
+  const MocapData copy = ParseNexusCsv(text, "copy.csv");
+  EXPECT_EQ(copy.labels, original.labels);
+  EXPECT_DOUBLE_EQ(copy.rate_hz, original.rate_hz);
+  EXPECT_EQ(copy.first_frame, original.first_frame);
+  ASSERT_EQ(copy.num_frames(), original.num_frames());
+  for (int f = 0; f < copy.num_frames(); ++f) {
+    for (int m = 0; m < copy.num_markers(); ++m) {
+      ASSERT_EQ(copy.gap(f, m), original.gap(f, m));
+      if (!copy.gap(f, m)) {
+        EXPECT_LT((copy.at(f, m) - original.at(f, m)).norm(), 1e-7);  // 4 decimals of mm
+      }
+    }
+  }
+}
+
 TEST(NexusCsvTest, BadFilesNameTheLine) {
   try {
     ParseNexusCsv("Devices\n100\n", "devices.csv");

@@ -1,6 +1,7 @@
 // Text trajectories: Vicon Nexus CSV exports (the Trajectories section),
 // softlab's trace.csv, and the plain CSV export of any MocapData.
 
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -250,6 +251,34 @@ std::string MocapCsv(const MocapData& data) {
     out += "\n";
   }
   return out;
+}
+
+std::string NexusCsv(const MocapData& data, const std::string& description) {
+  std::string text;
+  if (!description.empty()) text += "Description\r\n" + description + "\r\n\r\n";
+  text += "Trajectories\r\n" + FormatNumber(data.rate_hz) + "\r\n,";
+  for (const std::string& label : data.labels) text += "," + label + ",,";
+  text += "\r\nFrame,Sub Frame";
+  for (int m = 0; m < data.num_markers(); ++m) text += ",X,Y,Z";
+  text += "\r\n,";
+  for (int m = 0; m < data.num_markers(); ++m) text += ",mm,mm,mm";
+  text += "\r\n";
+  char cell[64];
+  for (int f = 0; f < data.num_frames(); ++f) {
+    text += std::to_string(data.first_frame + f) + ",0";
+    for (int m = 0; m < data.num_markers(); ++m) {
+      for (int k = 0; k < 3; ++k) {
+        if (data.gap(f, m)) {
+          text += ",";
+        } else {
+          std::snprintf(cell, sizeof(cell), ",%.4f", data.at(f, m)[k] * 1e3);
+          text += cell;
+        }
+      }
+    }
+    text += "\r\n";
+  }
+  return text;
 }
 
 }  // namespace softlab

@@ -26,4 +26,10 @@ MocapData ReadMocapFile(const std::string& path);
 /// frame,time_s,<label>_x,<label>_y,<label>_z,... in metres; gaps empty; RFC 4180 quoting.
 std::string MocapCsv(const MocapData& data);
 
+/// A Vicon Nexus CSV export of `data`: the Trajectories section in
+/// millimetres (4 decimals), CRLF, gaps as empty cells, Sub Frame 0. A
+/// non-empty `description` goes first, in a section of its own
+/// ("Description", then the text on one line), which readers skip.
+std::string NexusCsv(const MocapData& data, const std::string& description = "");
+
 }  // namespace softlab
