@@ -19,7 +19,7 @@
 #include "softlab/core/io.h"
 #include "softlab/core/parallel.h"
 #include "softlab/evolve/evolution.h"
-#include "softlab/evolve/random.h"
+#include "softlab/core/random.h"
 #include "softlab/evolve/soft_gait.h"
 #include "softlab/meshing/tet_io.h"
 #include "softlab/meshing/tet_mesher.h"

@@ -1,5 +1,7 @@
 add_executable(softlab
   main.cc
+  app.cc
+  synthesize_command.cc
   stretch_flags.cc
   list_flags.cc
   mesh_command.cc

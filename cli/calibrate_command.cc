@@ -86,7 +86,7 @@ Plot CurvesPlot(const Material& material, const std::vector<CreepCurve>& curves,
   plot.x_label = "time (s)";
   plot.y_label = "length (mm)";
   for (const CreepCurve& c : curves) {
-    PlotSeries data{c.label, c.time_s, {}, true};
+    PlotSeries data{c.label.substr(c.label.find_last_of('/') + 1), c.time_s, {}, true};  // the file's name
     data.line = false;
     for (double l : c.length_m) data.y.push_back(l * 1e3);
     plot.series.push_back(data);

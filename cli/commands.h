@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace softlab {
 
@@ -21,5 +23,10 @@ CommandRunner AddPeriodSweepCommand(CLI::App* app);
 CommandRunner AddMocapCommand(CLI::App* app);
 CommandRunner AddValidateCommand(CLI::App* app);
 CommandRunner AddCaterpillarCommand(CLI::App* app);
+CommandRunner AddSynthesizeCommand(CLI::App* app);
+
+/// Parses `args` (without the program name) and runs the command: the exit
+/// code, with errors printed as one line on stderr.
+int RunSoftlab(const std::vector<std::string>& args);
 
 }  // namespace softlab

@@ -1,64 +1,518 @@
-// softlab demo: the main job on bundled inputs. For now: the paper's Figures 6
-// and 7 stretch experiments, with both Bullet models, as CSV and PNG.
+// softlab demo: the whole sim-to-real chain on bundled data, each stage a
+// softlab command run in this process (so the report can show the exact
+// command that reproduces it), then OUT_DIR/index.html linking everything.
+//   1. calibrate the bundled (synthetic) tensile and hanging-weight curves;
+//   2. stretch: the paper's Figures 6 and 7, and the fitted material beside
+//      the measured curves;
+//   3. mesh the bundled caterpillar;
+//   4. evolve the pneumatic robot with the fitted material, replay the best;
+//   5. validate the replays against stand-in motion capture (C3D and Nexus
+//      CSV from a perturbed robot), and the period sweep (Figures 3-5);
+//   6. the caterpillar: said why it is not run;
+//   7. the report.
 
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <sstream>
 
 #include "commands.h"
+#include "softlab/calib/material_file.h"
+#include "softlab/calib/test_data.h"
+#include "softlab/core/error.h"
 #include "softlab/core/io.h"
-#include "softlab/reports/stretch_figures.h"
+#include "softlab/core/json.h"
+#include "softlab/core/units.h"
+#include "softlab/reports/html.h"
+#include "softlab/reports/plot.h"
+
+#ifndef SOFTLAB_DATA_DIR
+#define SOFTLAB_DATA_DIR "data"
+#endif
 
 namespace softlab {
+namespace {
+
+double Now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// How much work each stage does. `estimate_s` are measured on a 2-core
+// machine, to show time left.
+struct Budget {
+  std::string name;
+  int population{40}, generations{10}, elites{10}, gaits{10};
+  std::string creep_resolution{"4"}, creep_dt{"5ms"};
+  bool full_sweeps{true};
+  double estimate_s[5] = {110, 60, 2, 70, 30};
+};
+
+Budget MakeBudget(const std::string& name) {
+  Budget b;
+  b.name = name;
+  if (name == "small") return b;
+  if (name == "paper") {
+    b.population = 200;
+    b.generations = 150;
+    b.estimate_s[3] = 4200;
+    return b;
+  }
+  if (name == "tiny") {  // for the end-to-end test: every stage, minimal work
+    b.population = 8;
+    b.generations = 2;
+    b.elites = 3;
+    b.gaits = 3;
+    b.creep_resolution = "2";
+    b.creep_dt = "20ms";
+    b.full_sweeps = false;
+    b.estimate_s[0] = 20;
+    b.estimate_s[1] = 5;
+    b.estimate_s[3] = 5;
+    b.estimate_s[4] = 10;
+    return b;
+  }
+  throw UsageError("--budget must be small, paper or tiny, not '" + name + "'");
+}
+
+std::string Minutes(double seconds) {
+  if (seconds < 90) return FormatNumber(std::round(seconds)) + " s";
+  return FormatNumber(std::round(seconds / 6) / 10) + " min";
+}
+
+std::string Quoted(const std::string& arg) {
+  if (!arg.empty() && arg.find_first_of(" '\"\\$*?") == std::string::npos) return arg;
+  std::string out = "'";
+  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+struct Stage {
+  std::string title;
+  std::vector<std::string> commands;
+  double seconds{0};
+};
+
+class Demo {
+ public:
+  Demo(std::string out, Budget budget) : out_(std::move(out)), budget_(std::move(budget)), start_(Now()) {}
+
+  const std::string& out() const { return out_; }
+  const Budget& budget() const { return budget_; }
+  std::string Path(const std::string& relative) const { return JoinPath(out_, relative); }
+
+  void Begin(const std::string& title) {
+    stages_.push_back({title, {}, 0});
+    stage_start_ = Now();
+    std::cout << "[" << stages_.size() << "/7] " << title << "\n" << std::flush;
+  }
+
+  // Runs one softlab command; a failure stops the demo, naming the command.
+  void Run(const std::vector<std::string>& args) {
+    std::string line = "softlab";
+    for (const std::string& arg : args) line += " " + Quoted(arg);
+    std::cout << "  $ " << line << "\n" << std::flush;
+    stages_.back().commands.push_back(line);
+    const int code = RunSoftlab(args);
+    if (code != 0) throw SimulationError("demo: '" + line + "' failed (exit " + std::to_string(code) + ")");
+  }
+
+  void End() {
+    Stage& stage = stages_.back();
+    stage.seconds = Now() - stage_start_;
+    double left = 0;
+    for (size_t i = stages_.size(); i < 5; ++i) left += budget_.estimate_s[i];
+    std::cout << "  done in " << Minutes(stage.seconds) << "; " << Minutes(Now() - start_) << " so far"
+              << (left > 0 ? ", about " + Minutes(left) + " left" : std::string()) << "\n"
+              << std::flush;
+  }
+
+  const Stage& stage(int i) const { return stages_.at(i); }
+  int stages() const { return static_cast<int>(stages_.size()); }
+  double elapsed() const { return Now() - start_; }
+
+ private:
+  std::string out_;
+  Budget budget_;
+  double start_;
+  double stage_start_{0};
+  std::vector<Stage> stages_;
+};
+
+const std::string kData = SOFTLAB_DATA_DIR;
+const std::string kSynthetic = kData + "/materials/synthetic";
+const char* kSheets[] = {"0.5x5x20cm", "0.5x10x20cm", "0.5x5x30cm"};
+
+std::string Fixed(double value, int decimals) {
+  if (!std::isfinite(value)) return "-";
+  const double scale = std::pow(10.0, decimals);
+  return FormatNumber(std::round(value * scale) / scale);
+}
+
+// Elongation over time (mm) from a CSV softlab reads as test data: a
+// measured hanging test (length, with the specimen's length in its
+// metadata) or a `softlab stretch` curve (with an elongation column).
+void ReadElongation(const std::string& path, std::vector<double>* t, std::vector<double>* elongation_mm) {
+  const MaterialTest test = ReadMaterialTest(path);
+  *t = test.time_s;
+  elongation_mm->clear();
+  if (!test.elongation_m.empty()) {
+    for (double e : test.elongation_m) elongation_mm->push_back(e * 1e3);
+    return;
+  }
+  if (!(test.length_m > 0)) throw InputError(path + ": no elongation column and no specimen length to subtract");
+  for (double l : test.length_m_series) elongation_mm->push_back((l - test.length_m) * 1e3);
+}
+
+// ---- the stages -------------------------------------------------------------
+
+void Calibrate(Demo* demo) {
+  demo->Begin("Calibrate: the bundled tensile and hanging-weight curves to a material file");
+  MakeDirectories(demo->Path("1-calibrate"));
+  demo->Run({"calibrate", kSynthetic + "/tensile.csv", "--name", "synthetic silicone (tensile)", "-o",
+             demo->Path("1-calibrate/tensile.json"), "--plot", demo->Path("1-calibrate/tensile_fit.png")});
+  std::vector<std::string> creep = {"calibrate"};
+  for (const char* sheet : kSheets) creep.push_back(kSynthetic + "/hanging_" + sheet + ".csv");
+  const std::vector<std::string> flags = {
+      "--kind", "creep", "--name", "synthetic silicone", "--sim", "pbd", "--iterations", "64",
+      "--resolution", demo->budget().creep_resolution, "--dt", demo->budget().creep_dt,
+      "-o", demo->Path("1-calibrate/material.json"), "--plot", demo->Path("1-calibrate/hanging_fit.png")};
+  creep.insert(creep.end(), flags.begin(), flags.end());
+  demo->Run(creep);
+  demo->End();
+}
+
+void Stretch(Demo* demo) {
+  demo->Begin("Stretch: Figures 6 and 7, and the fitted material beside the measured sheets");
+  const std::string folder = demo->Path("2-stretch");
+  MakeDirectories(folder);
+  const bool full = demo->budget().full_sweeps;
+  for (const char* model : {"pbd", "fem"}) {
+    std::vector<std::string> six = {"sweep", "--figure", "6", "--model", model, "-o", folder};
+    std::vector<std::string> seven = {"sweep", "--figure", "7", "--model", model, "-o", folder};
+    if (!full) {
+      six.insert(six.end(), {"--values", std::string(model) == "pbd" ? "0.2,1" : "69kPa,200kPa"});
+      seven.insert(seven.end(), {"--resolutions", "3", "--values", std::string(model) == "pbd" ? "0.2,1" : "69kPa,200kPa"});
+    }
+    demo->Run(six);
+    demo->Run(seven);
+  }
+  const std::string material = demo->Path("1-calibrate/material.json");
+  for (const char* sheet : kSheets) {
+    for (const char* model : {"fem", "pbd"}) {
+      demo->Run({"stretch", "--material", material, "--model", model, "--specimen", sheet, "--load", "10g",
+                 "--duration", "1s", "-o", JoinPath(folder, std::string("fitted_") + model + "_" + sheet + ".csv")});
+    }
+  }
+  // The fitted material's sheets beside the measured ones.
+  Plot plot;
+  plot.title = "Three sheets, 10 g: measured and the fitted material";
+  plot.x_label = "time (s)";
+  plot.y_label = "elongation (mm)";
+  for (const char* sheet : kSheets) {
+    PlotSeries measured{std::string(sheet) + " measured", {}, {}};
+    measured.line = false;
+    measured.markers = true;
+    ReadElongation(kSynthetic + "/hanging_" + sheet + ".csv", &measured.x, &measured.y);
+    plot.series.push_back(measured);
+    for (const char* model : {"fem", "pbd"}) {
+      PlotSeries sim{std::string(sheet) + " " + model, {}, {}};
+      sim.dashed = std::string(model) == "pbd";
+      ReadElongation(JoinPath(folder, std::string("fitted_") + model + "_" + sheet + ".csv"), &sim.x, &sim.y);
+      plot.series.push_back(sim);
+    }
+  }
+  plot.height_px = 700;
+  WritePlotPng(plot, JoinPath(folder, "fitted_sheets.png"));
+  demo->End();
+}
+
+void Mesh(Demo* demo) {
+  demo->Begin("Mesh: the bundled caterpillar to tetrahedra");
+  MakeDirectories(demo->Path("3-mesh"));
+  demo->Run({"mesh", kData + "/robots/caterpillar.obj", "--units", "mm", "--size", "8mm", "-o",
+             demo->Path("3-mesh/caterpillar.vtk"), "--report", demo->Path("3-mesh/quality.json")});
+  demo->End();
+}
+
+void Evolve(Demo* demo, int threads) {
+  const Budget& b = demo->budget();
+  demo->Begin("Evolve: the pneumatic robot with the fitted material, " + std::to_string(b.population) + " x " +
+              std::to_string(b.generations) + ", then replay the best " + std::to_string(b.gaits));
+  const std::string material = demo->Path("1-calibrate/material.json");
+  const std::string run = demo->Path("4-evolve/run");
+  MakeDirectories(demo->Path("4-evolve"));
+  std::vector<std::string> evolve = {"evolve", "--robot", "pneumatic", "--material", material, "--population",
+                                     std::to_string(b.population), "--generations", std::to_string(b.generations),
+                                     "--elites", std::to_string(b.elites), "--seed", "1", "--threads", std::to_string(threads), "-o", run};
+  if (FileExists(JoinPath(run, "checkpoint.json"))) evolve.push_back("--resume");  // an interrupted demo goes on
+  demo->Run(evolve);
+  for (int k = 1; k <= b.gaits; ++k) {
+    std::vector<std::string> replay = {"replay", JoinPath(run, "hall_of_fame.json"), "--entry", std::to_string(k),
+                                       "--robot", "pneumatic", "--material", material, "-o",
+                                       demo->Path("4-evolve/trace_" + std::to_string(k) + ".csv")};
+    if (k == 1) replay.insert(replay.end(), {"--video", demo->Path("4-evolve/best.avi")});
+    demo->Run(replay);
+  }
+  // GA progress: best and mean per generation.
+  const std::string log = ReadFileBytes(JoinPath(run, "log.csv"));
+  Plot plot;
+  plot.title = "GA progress: fitness per generation";
+  plot.x_label = "generation";
+  plot.y_label = "distance per period (mm)";
+  PlotSeries best{"best", {}, {}}, mean{"mean", {}, {}};
+  best.markers = true;
+  mean.dashed = true;
+  std::istringstream lines(log);
+  std::string line;
+  std::getline(lines, line);  // header: generation,best,mean,...
+  while (std::getline(lines, line)) {
+    std::istringstream cells(line);
+    std::string generation, b_cell, m_cell;
+    std::getline(cells, generation, ',');
+    std::getline(cells, b_cell, ',');
+    std::getline(cells, m_cell, ',');
+    best.x.push_back(std::stod(generation));
+    mean.x.push_back(std::stod(generation));
+    best.y.push_back(std::stod(b_cell) * 1e3);
+    mean.y.push_back(std::stod(m_cell) * 1e3);
+  }
+  plot.series = {best, mean};
+  WritePlotPng(plot, demo->Path("4-evolve/progress.png"));
+  demo->End();
+}
+
+void Validate(Demo* demo) {
+  const Budget& b = demo->budget();
+  demo->Begin("Validate: the replays against stand-in motion capture, and the period sweep (Figures 3-5)");
+  const std::string material = demo->Path("1-calibrate/material.json");
+  const std::string run = demo->Path("4-evolve/run");
+  const std::string folder = demo->Path("5-validate");
+  MakeDirectories(JoinPath(folder, "logs"));
+  const Json fame = ParseJsonText(ReadFileBytes(JoinPath(run, "hall_of_fame.json")), JoinPath(run, "hall_of_fame.json"));
+  std::string trials = "measured,simulated,label,period_s\n";
+  for (int k = 1; k <= b.gaits; ++k) {
+    // Odd trials as C3D, even ones as Vicon Nexus CSV: both readers in one table.
+    const std::string log = "logs/trial_" + std::to_string(k) + (k % 2 == 1 ? ".c3d" : ".csv");
+    demo->Run({"synthesize", "mocap", JoinPath(run, "hall_of_fame.json"), "--entry", std::to_string(k), "--robot",
+               "pneumatic", "--material", material, "--seed", std::to_string(k), "-o", JoinPath(folder, log)});
+    const double period = fame["entries"][k - 1]["gait"]["period_s"].get<double>();
+    trials += log + ",../4-evolve/trace_" + std::to_string(k) + ".csv,gait " + std::to_string(k) + "," +
+              FormatNumber(period) + "\n";
+  }
+  WriteFileAtomic(JoinPath(folder, "trials.csv"), trials);
+  // The logs start 0.5 s early, more than a short gait's period: search 1 s.
+  demo->Run({"validate", "--trials", JoinPath(folder, "trials.csv"), "--max-lag", "1s", "-o", folder});
+  std::vector<std::string> sweep = {"period-sweep", JoinPath(run, "best.json"), "--robot", "pneumatic", "--material",
+                                    material, "-o", JoinPath(folder, "sweep.csv"), "--plot", JoinPath(folder, "sweep.png")};
+  if (!b.full_sweeps) sweep.insert(sweep.end(), {"--scales", "0.5,1,1.5"});
+  demo->Run(sweep);
+  demo->End();
+}
+
+// ---- the report -------------------------------------------------------------
+
+std::vector<std::string> Cells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::istringstream in(line);
+  std::string cell;
+  while (std::getline(in, cell, ',')) cells.push_back(cell);
+  return cells;
+}
+
+void Commands(HtmlReport* report, const Stage& stage) {
+  std::string text;
+  for (const std::string& command : stage.commands) text += command + "\n";
+  report->Paragraph("Run in " + Minutes(stage.seconds) + ". The commands that reproduce it:");
+  report->Code(text);
+}
+
+void WriteReport(const Demo& demo) {
+  const std::string& out = demo.out();
+  HtmlReport r("softlab demo: from material tests to a validated gait");
+  r.EnableImageCheck();
+  r.Paragraph("Budget '" + demo.budget().name + "', " + Minutes(demo.elapsed()) +
+              " in all. Every stage below is a softlab command; its exact command line is shown, so any stage can "
+              "be run again alone, or with your own files in place of the bundled ones.");
+  r.Heading("The bundled measurements are synthetic");
+  r.Paragraph("softlab ships no real robot or material data. The tensile and hanging-weight curves in "
+              "data/materials/synthetic were made by 'softlab synthesize materials' from a known material "
+              "(E = 150 kPa, damping 30 ms, Bullet FEM at resolution 6) with sensor noise, and the motion-capture "
+              "logs by 'softlab synthesize mocap': each gait run on a perturbed copy of the robot (friction x 0.6, "
+              "actuator force x 0.8, Young's modulus x 1.3), recorded from 0.5 s before the start, with 0.2 mm of "
+              "noise and dropouts. Every file says so in its first lines. The README says how to use real files.");
+
+  // 1. Calibrate.
+  r.Heading("1. Calibrate");
+  const Material tensile = ReadMaterialFile(demo.Path("1-calibrate/tensile.json"));
+  const Material fitted = ReadMaterialFile(demo.Path("1-calibrate/material.json"));
+  auto kpa = [](double e, double s) { return Fixed(e / 1e3, 2) + " +/- " + Fixed(s / 1e3, 2); };
+  r.Table({"quantity", "truth (synthetic)", "tensile fit", "hanging-weight fit (used below)"},
+          {{"Young's modulus (kPa)", "150", kpa(tensile.youngs_modulus_pa, tensile.youngs_modulus_sigma_pa),
+            kpa(fitted.youngs_modulus_pa, fitted.youngs_modulus_sigma_pa)},
+           {"damping time (ms)", "30", "not measured by a tensile test",
+            Fixed(fitted.damping_s * 1e3, 2) + " +/- " + Fixed(fitted.damping_sigma_s * 1e3, 2)},
+           {"pbd link stiffness (unitless)", "-", "-", fitted.has_pbd ? Fixed(fitted.pbd_stiffness, 4) : "-"},
+           {"pbd damping coefficient", "-", "-", fitted.has_pbd ? Fixed(fitted.pbd_damping_coefficient, 4) : "-"}});
+  r.Paragraph("The paper could not give its simulator's stiffness in units: it tied PhysX's unitless stiffness "
+              "to silicone by hanging weights from sheets. softlab fits E in pascals with its 1-sigma uncertainty, "
+              "and the position-based (pbd) stiffness that makes Bullet's fast body hang like the measured sheets.");
+  r.Figure(demo.Path("1-calibrate/tensile_fit.png"), "Tensile curve and Neo-Hookean fit");
+  r.Figure(demo.Path("1-calibrate/hanging_fit.png"), "Hanging-weight curves and the FEM fit of E and damping");
+  Commands(&r, demo.stage(0));
+
+  // 2. Stretch.
+  r.Heading("2. Stretch: Figures 6 and 7");
+  r.Figure(demo.Path("2-stretch/fitted_sheets.png"),
+           "The three sheets with 10 g: measured, FEM and pbd with the fitted material");
+  std::vector<std::vector<std::string>> rows;
+  double worst_fem = 0, worst_pbd = 0;
+  for (const char* sheet : kSheets) {
+    std::vector<double> t, measured, fem, pbd;
+    ReadElongation(kSynthetic + "/hanging_" + std::string(sheet) + ".csv", &t, &measured);
+    ReadElongation(demo.Path("2-stretch/fitted_fem_" + std::string(sheet) + ".csv"), &t, &fem);
+    ReadElongation(demo.Path("2-stretch/fitted_pbd_" + std::string(sheet) + ".csv"), &t, &pbd);
+    const double fem_error = 100 * (fem.back() / measured.back() - 1), pbd_error = 100 * (pbd.back() / measured.back() - 1);
+    worst_fem = std::max(worst_fem, std::abs(fem_error));
+    worst_pbd = std::max(worst_pbd, std::abs(pbd_error));
+    rows.push_back({sheet, Fixed(measured.back(), 3), Fixed(fem.back(), 3), Fixed(fem_error, 1),
+                    Fixed(pbd.back(), 3), Fixed(pbd_error, 1)});
+  }
+  r.Table({"sheet", "measured elongation at 1 s (mm)", "FEM (mm)", "FEM error (%)", "pbd (mm)", "pbd error (%)"},
+          rows);
+  r.Paragraph("With the one fitted E, the FEM sheets hang within " + Fixed(worst_fem, 1) +
+              "% of all three measured ones; the one fitted pbd stiffness misses one of them by up to " +
+              Fixed(worst_pbd, 1) + "%. That is the paper's finding in numbers: a position-based stiffness has no "
+              "units and depends on the mesh and the sheet, a modulus does not.");
+  r.Paragraph("Figure 6 of the paper: a sheet's length over time for several PhysX stiffness values; Figure 7: "
+              "its resting length against stiffness, for the three sheets. Here in both of Bullet's bodies: the "
+              "position-based one against its unitless stiffness, the FEM one against E in kPa.");
+  for (const char* model : {"pbd", "fem"}) {
+    for (const char* figure : {"6", "7"}) {
+      const std::string png = demo.Path(std::string("2-stretch/fig") + figure + "_" + model + ".png");
+      if (FileExists(png)) r.Figure(png, std::string("Figure ") + figure + " (after the paper), " + model);
+    }
+  }
+  Commands(&r, demo.stage(1));
+
+  // 3. Mesh.
+  r.Heading("3. Mesh");
+  const Json quality = ParseJsonText(ReadFileBytes(demo.Path("3-mesh/quality.json")), demo.Path("3-mesh/quality.json"));
+  r.Table({"vertices", "tets", "min dihedral (deg)", "max radius-edge", "tets under 10 deg", "inverted",
+           "volume error (%)"},
+          {{std::to_string(quality["vertices"].get<long>()), std::to_string(quality["tets"].get<long>()),
+            Fixed(quality["min_dihedral_deg"].get<double>(), 2), Fixed(quality["max_radius_edge_ratio"].get<double>(), 3),
+            std::to_string(quality["slivers_below_10deg"].get<long>()), std::to_string(quality["inverted_tets"].get<long>()),
+            Fixed(quality["volume_error_percent"].get<double>(), 4)}});
+  r.Paragraph("The paper meshed its caterpillar from CAD for PhysX; softlab meshes the bundled parametric "
+              "caterpillar with CGAL and checks the result.");
+  Commands(&r, demo.stage(2));
+
+  // 4. Evolve.
+  r.Heading("4. Evolve");
+  r.Figure(demo.Path("4-evolve/progress.png"), "Best and mean fitness per generation");
+  const std::string fame_path = demo.Path("4-evolve/run/hall_of_fame.json");
+  const Json fame = ParseJsonText(ReadFileBytes(fame_path), fame_path);
+  rows.clear();
+  for (size_t k = 0; k < fame["entries"].size(); ++k) {
+    const Json& g = fame["entries"][k];
+    rows.push_back({std::to_string(k + 1), Fixed(g["fitness"].get<double>() * 1e3, 3),
+                    Fixed(g["gait"]["period_s"].get<double>(), 3)});
+  }
+  r.Table({"rank", "distance per period (mm)", "period (s)"}, rows);
+  r.Paragraph("The paper evolved its gaits with a population of 200 for 150 generations, elitist hall of fame of "
+              "10; this run: " + std::to_string(demo.budget().population) + " x " +
+              std::to_string(demo.budget().generations) + " (budget '" + demo.budget().name +
+              "'), the same GA. The best gait's video: ");
+  r.Links({{"4-evolve/best.avi", "4-evolve/best.avi (MJPG, side and top views)"},
+           {"4-evolve/run/log.csv", "4-evolve/run/log.csv"},
+           {"4-evolve/run/hall_of_fame.json", "4-evolve/run/hall_of_fame.json"}});
+  Commands(&r, demo.stage(3));
+
+  // 5. Validate.
+  r.Heading("5. Validate: Figures 3, 4 and 5");
+  const std::string table = ReadFileBytes(demo.Path("5-validate/trials.csv"));
+  std::istringstream lines(table);
+  std::string line;
+  std::getline(lines, line);
+  rows.clear();
+  while (std::getline(lines, line)) {
+    const std::vector<std::string> c = Cells(line);
+    if (c.size() < 9) continue;
+    auto mm = [](const std::string& m) { return m.empty() ? "-" : Fixed(std::stod(m) * 1e3, 2); };
+    rows.push_back({c[0], Fixed(std::stod(c[1]), 3), mm(c[2]), mm(c[4]), mm(c[5]), c[6].empty() ? "-" : Fixed(std::stod(c[6]), 3), c[8]});
+  }
+  r.Table({"trial", "lag (s)", "RMSE (mm)", "measured travel (mm)", "simulated travel (mm)", "distance ratio", "gaps"},
+          rows);
+  const Json summary = ParseJsonText(ReadFileBytes(demo.Path("5-validate/summary.json")), "summary.json");
+  if (!summary["distance_ratio"].is_null()) {
+    const Json& d = summary["distance_ratio"];
+    r.Table({"distance ratio (real / simulated travel)", "mean", "min", "max", "trials"},
+            {{"the paper (VICON, 50 tests)", "0.35", "0.11", "0.74", "50"},
+             {"softlab here (synthetic stand-in)", Fixed(d["mean"].get<double>(), 3), Fixed(d["min"].get<double>(), 3),
+              Fixed(d["max"].get<double>(), 3), std::to_string(d["trials"].get<long>())}});
+  }
+  for (const auto& [png, caption] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"5-validate/trial1/x_t.png", "Figure 3 (after the paper): x over time, measured and simulated, trial 1"},
+           {"5-validate/trial1/y_t.png", "Figure 4 (after the paper): y over time, trial 1"},
+           {"5-validate/per_cycle.png", "Figure 5 (after the paper): distance per cycle against period, every trial"},
+           {"5-validate/sweep.png", "Figure 5 (after the paper): the best gait's period swept in simulation"}}) {
+    if (FileExists(demo.Path(png))) r.Figure(demo.Path(png), caption);
+  }
+  r.Links({{"5-validate/report.html", "5-validate/report.html: every trial's figures and metrics"},
+           {"5-validate/trials.csv", "5-validate/trials.csv"},
+           {"5-validate/logs", "5-validate/logs: the stand-in C3D and Nexus CSV logs"}});
+  Commands(&r, demo.stage(4));
+
+  // 6. Caterpillar.
+  r.Heading("6. The soft caterpillar");
+  r.Paragraph("Not part of the demo yet. softlab builds, meshes (stage 3), simulates and evolves the caterpillar, "
+              "but no controller makes it crawl: Bullet's FEM body, the one that follows theory, takes about five "
+              "minutes per evaluation, and the fast position-based body's travel depends on its solver iterations. "
+              "The README's caterpillar section has the measurements.");
+
+  r.Heading("Files");
+  r.Links({{"1-calibrate/material.json", "1-calibrate/material.json: the material file the simulators read"},
+           {"2-stretch", "2-stretch: Figure 6 and 7 CSV and PNG, fitted-material curves"},
+           {"3-mesh/caterpillar.vtk", "3-mesh/caterpillar.vtk and quality.json"},
+           {"4-evolve", "4-evolve: the run folder, traces, video"},
+           {"5-validate", "5-validate: logs, metrics, figures"}});
+  WriteFileAtomic(JoinPath(out, "index.html"), r.ToString());
+}
+
+}  // namespace
 
 CommandRunner AddDemoCommand(CLI::App* app) {
   CLI::App* command = app->add_subcommand(
-      "demo", "Run the main job on bundled inputs: Figures 6 and 7 (stretch tests)");
+      "demo", "The whole chain on bundled data: calibrate, stretch, mesh, evolve, replay, validate, and a report");
   struct Args {
     std::string output_dir{"demo-out"};
+    std::string budget{"small"};
     int threads{0};
   };
   auto args = std::make_shared<Args>();
-  command->add_option("-o,--output-dir", args->output_dir, "folder for every output")
+  command->add_option("-o,--output-dir", args->output_dir, "folder for every output and index.html")
       ->capture_default_str();
-  command->add_option("--threads", args->threads, "worker threads, 0 = all cores")
+  command->add_option("--budget", args->budget, "small (minutes), paper (the paper's 200 x 150 evolution) or tiny")
       ->capture_default_str();
+  command->add_option("--threads", args->threads, "worker threads, 0 = all cores")->capture_default_str();
 
   return [args]() {
+    Demo demo(args->output_dir, MakeBudget(args->budget));
     MakeDirectories(args->output_dir);
-    const auto start = std::chrono::steady_clock::now();
-    struct Stage {
-      const char* name;
-      int figure;
-      StretchModel model;
-    };
-    const Stage stages[] = {{"Figure 6, position-based (pbd)", 6, StretchModel::kPbd},
-                            {"Figure 6, FEM in SI units (fem)", 6, StretchModel::kFem},
-                            {"Figure 7, position-based (pbd)", 7, StretchModel::kPbd},
-                            {"Figure 7, FEM in SI units (fem)", 7, StretchModel::kFem}};
-    int stage_number = 0;
-    for (const Stage& stage : stages) {
-      std::cout << "[" << ++stage_number << "/4] " << stage.name << " ..." << std::flush;
-      StretchOptions base;
-      base.model = stage.model;
-      FigureOutput output;
-      if (stage.figure == 6) {
-        output = WriteFigure6(base, DefaultFigure6Values(stage.model), args->threads,
-                              args->output_dir);
-      } else {
-        base.duration_s = 10.0;
-        output = WriteFigure7(base, PaperSpecimens(), {3, 6, 9},
-                              DefaultFigure7Values(stage.model), args->threads, args->output_dir);
-      }
-      std::cout << " " << output.runs << " runs";
-      if (output.failed > 0) std::cout << " (" << output.failed << " diverged)";
-      std::cout << " in " << std::round(output.wall_seconds * 10) / 10 << " s -> "
-                << output.csv_path << ", " << output.png_path << "\n";
-    }
-    const double total =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::cout << "demo finished in " << std::round(total) << " s; outputs in "
-              << args->output_dir << "\n";
+    CheckWritable(JoinPath(args->output_dir, "index.html"));
+    double total = 0;
+    for (double s : demo.budget().estimate_s) total += s;
+    std::cout << "softlab demo, budget '" << demo.budget().name << "': about " << Minutes(total)
+              << " on a 2-core machine; outputs in " << args->output_dir << "\n";
+    Calibrate(&demo);
+    Stretch(&demo);
+    Mesh(&demo);
+    Evolve(&demo, args->threads);
+    Validate(&demo);
+    std::cout << "[6/7] Caterpillar: not run (no controller makes it crawl yet; see the README)\n";
+    std::cout << "[7/7] Report\n";
+    WriteReport(demo);
+    std::cout << "demo finished in " << Minutes(demo.elapsed()) << "; report: " << JoinPath(args->output_dir, "index.html")
+              << "\n";
     return 0;
   };
 }

@@ -1,5 +1,4 @@
 softlab_add_module(evolve
-  src/random.cc
   src/genetic_algorithm.cc
   src/evolution.cc
   src/gait_genome.cc

@@ -28,6 +28,8 @@ softlab_test(reports_plot_test reports/plot_test.cc softlab::reports opencv_core
 softlab_test(reports_stretch_files_test reports/stretch_files_test.cc softlab::reports nlohmann_json::nlohmann_json)
 softlab_test(cli_test cli/cli_test.cc softlab::meshing nlohmann_json::nlohmann_json)
 add_dependencies(cli_test softlab)
+softlab_test(cli_demo_test cli/demo_test.cc nlohmann_json::nlohmann_json)
+add_dependencies(cli_demo_test softlab)
 softlab_test(meshing_surface_io_test meshing/surface_io_test.cc softlab::meshing)
 softlab_test(meshing_mesher_test meshing/mesher_test.cc softlab::meshing)
 softlab_test(meshing_tet_io_test meshing/tet_io_test.cc softlab::meshing softlab_bullet)

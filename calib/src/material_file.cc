@@ -92,6 +92,8 @@ Material ReadMaterialFile(const std::string& path) {
     m.poisson_ratio = NumberOr(json, "poisson_ratio", NAN);
     m.damping_s = NumberOr(json, "damping", NAN);
     m.youngs_modulus_pa = NumberOr(json, "youngs_modulus_pa", NAN);
+    m.youngs_modulus_sigma_pa = NumberOr(json, "youngs_modulus_sigma_pa", NAN);
+    m.damping_sigma_s = NumberOr(json, "damping_sigma", NAN);
     if (json.contains("simulators") && json["simulators"].is_object()) {
       const Json& sims = json["simulators"];
       if (sims.contains("fem") && sims["fem"].is_object()) {

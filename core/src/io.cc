@@ -76,6 +76,11 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   }
 }
 
+bool FileExists(const std::string& path) {
+  struct stat info;
+  return stat(path.c_str(), &info) == 0 && S_ISREG(info.st_mode);
+}
+
 void MakeDirectories(const std::string& path) {
   if (path.empty()) return;
   std::string partial;

@@ -69,13 +69,26 @@ void HtmlReport::Figure(const std::string& png_path, const std::string& caption)
            Base64(ReadFileBytes(png_path)) + "\"><figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
 }
 
+void HtmlReport::Links(const std::vector<std::pair<std::string, std::string>>& links) {
+  body_ += "<ul>\n";
+  for (const auto& [href, text] : links) {
+    body_ += "<li><a href=\"" + HtmlEscape(href) + "\">" + HtmlEscape(text) + "</a></li>\n";
+  }
+  body_ += "</ul>\n";
+}
+
 std::string HtmlReport::ToString() const {
+  const std::string check =
+      image_check_ ? "<script>window.addEventListener('load',function(){var n=document.images.length,b=0;"
+                     "for(var i=0;i<n;++i){var m=document.images[i];if(!(m.complete&&m.naturalWidth>0))++b;}"
+                     "document.body.setAttribute('data-images',b?'broken '+b+' of '+n:'ok '+n);});</script>\n"
+                   : "";
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + HtmlEscape(title_) +
          "</title>\n<style>body{font-family:sans-serif;max-width:980px;margin:2em auto;padding:0 1em}"
          "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
          "th{background:#eee}pre{background:#f6f6f6;padding:6px;overflow-x:auto}img{max-width:100%}"
          "figcaption{color:#444;font-size:90%}</style>\n</head>\n<body>\n<h1>" +
-         HtmlEscape(title_) + "</h1>\n" + body_ + "</body>\n</html>\n";
+         HtmlEscape(title_) + "</h1>\n" + body_ + check + "</body>\n</html>\n";
 }
 
 }  // namespace softlab

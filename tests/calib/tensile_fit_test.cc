@@ -145,7 +145,9 @@ TEST(MaterialFileTest, WritesAndReadsBack) {
   const Material back = ReadMaterialFile(path);
   EXPECT_DOUBLE_EQ(back.youngs_modulus_pa, 48000);
   EXPECT_DOUBLE_EQ(back.density_kg_m3, 1070);
+  EXPECT_DOUBLE_EQ(back.youngs_modulus_sigma_pa, m.youngs_modulus_sigma_pa);
   EXPECT_TRUE(std::isnan(back.damping_s));
+  EXPECT_TRUE(std::isnan(back.damping_sigma_s));
   EXPECT_FALSE(back.has_pbd);
   std::ofstream(path) << "{\"format\": \"softlab.material/1\", \"density_kg_m3\": 1000, \"poisson_ratio\": 0.45}";
   try {

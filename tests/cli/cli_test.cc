@@ -15,26 +15,17 @@
 #include <sstream>
 #include <string>
 
+#include "common/run_command.h"
 #include "common/shared_data.h"
 #include "common/temp_folder.h"
 #include "meshing/procedural.h"
 
 namespace {
 
-struct Outcome {
-  int exit_code;
-  std::string out;  // stdout and stderr together
-};
+using softlab::testing::Outcome;
 
 Outcome Softlab(const std::string& arguments) {
-  const std::string command = std::string(SOFTLAB_BIN) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buffer;
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return softlab::testing::RunCommand(std::string(SOFTLAB_BIN) + " " + arguments);
 }
 
 bool Exists(const std::string& path) {

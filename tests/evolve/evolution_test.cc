@@ -12,7 +12,7 @@
 #include "softlab/evolve/evolution.h"
 #include "softlab/evolve/gait_genome.h"
 #include "softlab/evolve/genetic_algorithm.h"
-#include "softlab/evolve/random.h"
+#include "softlab/core/random.h"
 
 namespace softlab {
 namespace {

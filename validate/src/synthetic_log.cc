@@ -1,10 +1,10 @@
 #include "softlab/validate/synthetic_log.h"
 
 #include <cmath>
-#include <random>
 #include <sstream>
 
 #include "softlab/core/error.h"
+#include "softlab/core/random.h"
 
 namespace softlab {
 
@@ -23,20 +23,6 @@ bool LogDegradation::IsValid(std::string* error) const {
   return why.str().empty();
 }
 
-namespace {
-
-// Uniform in [0, 1) from 53 random bits.
-double Uniform(std::mt19937_64* engine) { return ((*engine)() >> 11) * 0x1.0p-53; }
-
-// Standard normal by Box-Muller (one of the pair).
-double Normal(std::mt19937_64* engine) {
-  const double u = 1.0 - Uniform(engine);  // (0, 1]
-  const double v = Uniform(engine);
-  return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * M_PI * v);
-}
-
-}  // namespace
-
 MocapData DegradeLog(const MocapData& clean, const LogDegradation& d) {
   std::string error;
   if (!d.IsValid(&error)) throw InputError("log degradation: " + error);
@@ -47,12 +33,12 @@ MocapData DegradeLog(const MocapData& clean, const LogDegradation& d) {
   const int frames = lead + clean.num_frames();
   out.positions.assign(static_cast<size_t>(frames) * markers, Eigen::Vector3d::Zero());
   out.residuals_m.assign(static_cast<size_t>(frames) * markers, 0.0);
-  std::mt19937_64 engine(d.seed);
+  Random random(d.seed);
   for (int f = 0; f < frames; ++f) {
     const int source = std::max(0, f - lead);
     for (int m = 0; m < markers; ++m) {
       Eigen::Vector3d x = clean.at(source, m);
-      for (int k = 0; k < 3; ++k) x[k] += d.noise_m * Normal(&engine);
+      for (int k = 0; k < 3; ++k) x[k] += d.noise_m * random.Normal();
       out.at(f, m) = x;
     }
   }
@@ -61,7 +47,7 @@ MocapData DegradeLog(const MocapData& clean, const LogDegradation& d) {
   const Eigen::Vector3d gap = Eigen::Vector3d::Constant(NAN);
   for (int m = 0; m < markers; ++m) {
     for (int f = 0; f < frames; ++f) {
-      if (Uniform(&engine) >= start) continue;
+      if (random.Uniform() >= start) continue;
       for (int g = f; g < std::min(frames, f + d.gap_frames); ++g) {
         out.at(g, m) = gap;
         out.residuals_m[static_cast<size_t>(g) * markers + m] = NAN;

@@ -27,6 +27,9 @@ void MakeDirectories(const std::string& path);
 /// Joins folder and file name with one '/'.
 std::string JoinPath(const std::string& folder, const std::string& name);
 
+/// True if `path` names an existing regular file.
+bool FileExists(const std::string& path);
+
 /// ASCII lower case (file extensions, format and column names).
 std::string AsciiLower(std::string text);
 

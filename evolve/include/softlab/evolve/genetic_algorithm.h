@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "softlab/evolve/random.h"
+#include "softlab/core/random.h"
 
 namespace softlab {
 

@@ -24,8 +24,8 @@ struct LogDegradation {
 /// `clean` as a motion-capture system would have recorded it: `lead_s` of
 /// the first frame prepended, noise on every coordinate, dropouts (NaN) of
 /// `gap_frames` starting at random frames so that about `gap_fraction` of
-/// each marker's frames are lost. Deterministic in the seed (a 64-bit
-/// Mersenne twister and Box-Muller, the same on every platform).
+/// each marker's frames are lost. Deterministic in the seed (core/random.h:
+/// the same stream on every platform).
 MocapData DegradeLog(const MocapData& clean, const LogDegradation& degradation);
 
 }  // namespace softlab

@@ -1,6 +1,6 @@
 #pragma once
-// The random numbers of the genetic algorithm: xoshiro256** (Blackman and
-// Vigna, 2018) seeded with splitmix64, and the few distributions the GA uses,
+// softlab's random numbers (the genetic algorithm, synthetic data): xoshiro256** (Blackman and
+// Vigna, 2018) seeded with splitmix64, and the few distributions they use,
 // written out so that a seed gives the same stream on every compiler and
 // platform (std:: distributions are implementation-defined), and so that the
 // whole state fits in a checkpoint as four 64-bit words.

@@ -1,4 +1,4 @@
-#include "softlab/evolve/random.h"
+#include "softlab/core/random.h"
 
 #include <cmath>
 #include <cstdio>

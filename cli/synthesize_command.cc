@@ -1,0 +1,198 @@
+// softlab synthesize: stand-in measurements for trying the chain before a
+// lab has its own, each file labelled synthetic.
+//   materials: a tensile curve and the paper's three hanging-weight curves
+//              of a known material, with sensor noise (data/materials/synthetic);
+//   mocap:     a gait run on a perturbed copy of the robot (other friction,
+//              actuator force and material) and recorded as a motion-capture
+//              system would: a lead before the start, noise and dropouts.
+
+#include <functional>
+#include <iostream>
+#include <utility>
+
+#include "commands.h"
+#include "robot_flags.h"
+#include "softlab/calib/synthetic_tests.h"
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+#include "softlab/core/units.h"
+#include "softlab/evolve/gait_genome.h"
+#include "softlab/validate/mocap.h"
+#include "softlab/validate/mocap_files.h"
+#include "softlab/validate/synthetic_log.h"
+
+namespace softlab {
+namespace {
+
+bool EndsWith(const std::string& text, const std::string& end) {
+  return text.size() >= end.size() && text.compare(text.size() - end.size(), end.size(), end) == 0;
+}
+
+// What the stand-in robot differs in from the model the gait was evolved on.
+struct RobotPerturbation {
+  double friction_scale{0.6};
+  double force_scale{0.8};
+  double stiffness_scale{1.3};
+
+  std::string Describe() const {
+    return "friction x " + FormatNumber(friction_scale) + ", actuator force x " + FormatNumber(force_scale) +
+           ", Young's modulus x " + FormatNumber(stiffness_scale);
+  }
+};
+
+RobotModel Perturbed(const RobotModel& model, const RobotPerturbation& p) {
+  for (double scale : {p.friction_scale, p.force_scale, p.stiffness_scale}) {
+    if (!(scale > 0) || !std::isfinite(scale)) throw InputError("synthesize mocap: scales must be positive");
+  }
+  RobotMaterial material = model.material;
+  material.youngs_modulus_pa *= p.stiffness_scale;
+  RobotModel perturbed = WithMaterial(model, material);
+  perturbed.ground.friction *= p.friction_scale;
+  for (RobotActuator& actuator : perturbed.actuators) actuator.force_n *= p.force_scale;
+  return perturbed;
+}
+
+// Each registers its subcommand and returns what runs it.
+std::pair<CLI::App*, std::function<void()>> AddMaterials(CLI::App* parent) {
+  CLI::App* command = parent->add_subcommand(
+      "materials", "A tensile curve and the paper's three hanging-weight curves (0.5x5x20, 0.5x10x20, 0.5x5x30 cm, "
+                   "10 g) of a known material, with sensor noise");
+  struct Args {
+    std::string output_dir;
+    std::string youngs{"150kPa"}, damping{"30ms"}, load{"10g"};
+    double stress_noise{0.01};
+    std::string length_noise{"0.02mm"};
+    uint64_t seed{1};
+  };
+  auto args = std::make_shared<Args>();
+  command->add_option("-o,--output-dir", args->output_dir, "folder for tensile.csv and hanging_<sheet>.csv")
+      ->required();
+  command->add_option("--youngs", args->youngs, "the true small-strain Young's modulus (Pa, kPa, MPa)")
+      ->capture_default_str();
+  command->add_option("--damping", args->damping, "the true damping time (s, ms)")->capture_default_str();
+  command->add_option("--load", args->load, "hanging mass (kg, g)")->capture_default_str();
+  command->add_option("--stress-noise", args->stress_noise, "tensile: relative noise on stress")->capture_default_str();
+  command->add_option("--length-noise", args->length_noise, "hanging: noise on length (m, mm)")->capture_default_str();
+  command->add_option("--seed", args->seed, "noise seed")->capture_default_str();
+  return {command, [args]() {
+    SyntheticMaterial m;
+    m.youngs_modulus_pa = ParseQuantity(args->youngs, Dimension::kPressure, "--youngs");
+    m.damping_s = ParseQuantity(args->damping, Dimension::kTime, "--damping");
+    m.stress_noise = args->stress_noise;
+    m.length_noise_m = ParseQuantity(args->length_noise, Dimension::kLength, "--length-noise");
+    m.seed = args->seed;
+    const double load = ParseQuantity(args->load, Dimension::kMass, "--load");
+    MakeDirectories(args->output_dir);
+    const std::string tensile = JoinPath(args->output_dir, "tensile.csv");
+    CheckWritable(tensile);
+    WriteFileAtomic(tensile, SyntheticTensileCsv(m));
+    std::cout << "synthesize: " << tensile << "\n";
+    const SpecimenSize sheets[] = {{0.005, 0.05, 0.20}, {0.005, 0.10, 0.20}, {0.005, 0.05, 0.30}};
+    for (int i = 0; i < 3; ++i) {
+      const std::string path = JoinPath(args->output_dir, "hanging_" + SpecimenLabel(sheets[i]) + ".csv");
+      WriteFileAtomic(path, SyntheticHangingCsv(m, sheets[i], load, i));
+      std::cout << "synthesize: " << path << "\n";
+    }
+  }};
+}
+
+std::pair<CLI::App*, std::function<void()>> AddMocap(CLI::App* parent) {
+  CLI::App* command = parent->add_subcommand(
+      "mocap", "A gait on a perturbed copy of the robot, recorded as motion capture (C3D or Vicon Nexus CSV) with "
+               "a lead, noise and dropouts");
+  struct Args {
+    RobotFlags robot;
+    std::string genome, output, noise{"0.2mm"}, lead{"0.5s"}, rate{"100"};
+    int entry{1};
+    RobotPerturbation perturbation;
+    double gaps{0.02};
+    int gap_frames{10};
+    uint64_t seed{1};
+  };
+  auto args = std::make_shared<Args>();
+  command->add_option("genome", args->genome, "best.json, or hall_of_fame.json with --entry")->required();
+  command->add_option("--entry", args->entry, "rank of the genome in a hall_of_fame.json (1 = best)")
+      ->capture_default_str();
+  command->add_option("-o,--output", args->output, "LOG.c3d or LOG.csv (Nexus export), by extension")->required();
+  args->robot.Register(command);
+  command->add_option("--friction-scale", args->perturbation.friction_scale, "stand-in robot: ground friction x")
+      ->capture_default_str();
+  command->add_option("--force-scale", args->perturbation.force_scale, "stand-in robot: actuator force x")
+      ->capture_default_str();
+  command->add_option("--stiffness-scale", args->perturbation.stiffness_scale, "stand-in robot: Young's modulus x")
+      ->capture_default_str();
+  command->add_option("--noise", args->noise, "marker noise per coordinate (m, mm)")->capture_default_str();
+  command->add_option("--gaps", args->gaps, "fraction of each marker's frames lost")->capture_default_str();
+  command->add_option("--gap-frames", args->gap_frames, "frames per dropout")->capture_default_str();
+  command->add_option("--lead", args->lead, "recording starts this long before the robot (s, ms)")
+      ->capture_default_str();
+  command->add_option("--rate", args->rate, "frames per second (Hz)")->capture_default_str();
+  command->add_option("--seed", args->seed, "noise and dropout seed")->capture_default_str();
+  return {command, [args, command]() {
+    const bool c3d = EndsWith(args->output, ".c3d");
+    if (!c3d && !EndsWith(args->output, ".csv")) {
+      throw UsageError("-o must end in .c3d or .csv (a Vicon Nexus export), not '" + args->output + "'");
+    }
+    CheckWritable(args->output);
+    if (args->robot.IsSoft()) throw InputError("synthesize mocap: soft robots are not supported yet");
+    std::string material;
+    const RobotModel model = args->robot.LoadModel(&material);
+    const GenomeRecord genome = ReadGenomeFile(args->genome, model, args->entry - 1);
+    GaitOptions defaults = genome.evaluation;
+    if (command->count("--periods") == 0) defaults.periods = 5;
+    const GaitOptions options = args->robot.ToGaitOptions(defaults);
+    const double rate = ParseQuantity(args->rate, Dimension::kDimensionless, "--rate");
+    if (!(rate > 0)) throw InputError("--rate must be positive");
+    const RobotModel stand_in = Perturbed(model, args->perturbation);
+    const GaitTrace trace = TraceGait(stand_in, genome.gait, options, rate);
+    if (trace.result.failed) throw SimulationError(args->genome + ": the stand-in robot blew up: " + trace.result.failure);
+
+    const std::string label = "synthetic: softlab synthesize mocap, " + args->perturbation.Describe();
+    MocapData clean;
+    clean.rate_hz = rate;
+    for (const RobotMarker& marker : model.markers) {
+      clean.labels.push_back("Robot:" + marker.name);
+      clean.descriptions.push_back(label);
+      clean.units.push_back("mm");
+    }
+    for (const auto& sample : trace.markers) {
+      for (const Eigen::Vector3d& x : sample) clean.positions.push_back(x);
+    }
+    clean.residuals_m.assign(clean.positions.size(), 0.0);
+    LogDegradation degradation;
+    degradation.noise_m = ParseQuantity(args->noise, Dimension::kLength, "--noise");
+    degradation.lead_s = ParseQuantity(args->lead, Dimension::kTime, "--lead");
+    degradation.gap_fraction = args->gaps;
+    degradation.gap_frames = args->gap_frames;
+    degradation.seed = args->seed;
+    const MocapData log = DegradeLog(clean, degradation);
+    if (c3d) {
+      WriteC3d(log, C3dWriteOptions(), args->output);
+    } else {
+      WriteFileAtomic(args->output, NexusCsv(log, label));
+    }
+    std::cout << "synthesize: " << log.num_frames() << " frames of " << log.num_markers() << " markers ("
+              << args->perturbation.Describe() << "; the stand-in travelled "
+              << FormatNumber(trace.result.distance_per_period_m * 1e3) << " mm per period) -> " << args->output
+              << "\n";
+  }};
+}
+
+}  // namespace
+
+CommandRunner AddSynthesizeCommand(CLI::App* app) {
+  CLI::App* command = app->add_subcommand(
+      "synthesize", "Stand-in measurements, labelled synthetic: material test curves, or motion capture of a gait "
+                    "on a perturbed robot");
+  command->require_subcommand(1);
+  const auto materials = AddMaterials(command);
+  const auto mocap = AddMocap(command);
+  return [materials, mocap]() {
+    for (const auto& [subcommand, run] : {materials, mocap}) {
+      if (subcommand->parsed()) run();
+    }
+    return 0;
+  };
+}
+
+}  // namespace softlab
