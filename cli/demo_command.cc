@@ -290,16 +290,18 @@ void Validate(Demo* demo) {
   std::string trials = "measured,simulated,label,period_s\n";
   for (int k = 1; k <= b.gaits; ++k) {
     // Odd trials as C3D, even ones as Vicon Nexus CSV: both readers in one table.
-    const std::string log = "logs/trial_" + std::to_string(k) + (k % 2 == 1 ? ".c3d" : ".csv");
+    const std::string log = "trial_" + std::to_string(k) + (k % 2 == 1 ? ".c3d" : ".csv");
     demo->Run({"synthesize", "mocap", JoinPath(run, "hall_of_fame.json"), "--entry", std::to_string(k), "--robot",
-               "pneumatic", "--material", material, "--seed", std::to_string(k), "-o", JoinPath(folder, log)});
+               "pneumatic", "--material", material, "--seed", std::to_string(k), "-o", JoinPath(folder, "logs/" + log)});
     const double period = fame["entries"][k - 1]["gait"]["period_s"].get<double>();
-    trials += log + ",../4-evolve/trace_" + std::to_string(k) + ".csv,gait " + std::to_string(k) + "," +
+    trials += log + ",../../4-evolve/trace_" + std::to_string(k) + ".csv,gait " + std::to_string(k) + "," +
               FormatNumber(period) + "\n";
   }
-  WriteFileAtomic(JoinPath(folder, "trials.csv"), trials);
+  // The trial list sits with the logs (its paths are relative to it);
+  // validate writes its own trials.csv, the results, into the folder.
+  WriteFileAtomic(JoinPath(folder, "logs/trials.csv"), trials);
   // The logs start 0.5 s early, more than a short gait's period: search 1 s.
-  demo->Run({"validate", "--trials", JoinPath(folder, "trials.csv"), "--max-lag", "1s", "-o", folder});
+  demo->Run({"validate", "--trials", JoinPath(folder, "logs/trials.csv"), "--max-lag", "1s", "-o", folder});
   std::vector<std::string> sweep = {"period-sweep", JoinPath(run, "best.json"), "--robot", "pneumatic", "--material",
                                     material, "-o", JoinPath(folder, "sweep.csv"), "--plot", JoinPath(folder, "sweep.png")};
   if (!b.full_sweeps) sweep.insert(sweep.end(), {"--scales", "0.5,1,1.5"});
@@ -458,8 +460,8 @@ void WriteReport(const Demo& demo) {
     if (FileExists(demo.Path(png))) r.Figure(demo.Path(png), caption);
   }
   r.Links({{"5-validate/report.html", "5-validate/report.html: every trial's figures and metrics"},
-           {"5-validate/trials.csv", "5-validate/trials.csv"},
-           {"5-validate/logs", "5-validate/logs: the stand-in C3D and Nexus CSV logs"}});
+           {"5-validate/trials.csv", "5-validate/trials.csv: the metrics of every trial"},
+           {"5-validate/logs", "5-validate/logs: the stand-in C3D and Nexus CSV logs and the trial list"}});
   Commands(&r, demo.stage(4));
 
   // 6. Caterpillar.
