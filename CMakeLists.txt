@@ -14,6 +14,13 @@ add_compile_options(-Wall -Wextra)
 
 option(SOFTLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SOFTLAB_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# MPI evaluation for `softlab evolve --mpi`: on when Debian's Open MPI is found.
+find_package(MPI COMPONENTS CXX QUIET)
+option(SOFTLAB_WITH_MPI "Evaluate genomes across MPI ranks (softlab evolve --mpi)" ${MPI_CXX_FOUND})
+if(SOFTLAB_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "SOFTLAB_WITH_MPI is on but MPI was not found (apt-get install libopenmpi-dev openmpi-bin)")
+endif()
+message(STATUS "softlab: MPI ${SOFTLAB_WITH_MPI}")
 
 # Dependencies: Debian packages only, found with find_package.
 find_package(Threads REQUIRED)

@@ -2,6 +2,7 @@ add_executable(softlab
   main.cc
   app.cc
   synthesize_command.cc
+  compare_command.cc
   stretch_flags.cc
   list_flags.cc
   mesh_command.cc

@@ -19,7 +19,7 @@ int RunSoftlab(const std::vector<std::string>& args) {
   std::map<const CLI::App*, CommandRunner> runners;
   for (auto add : {AddCaterpillarCommand, AddMeshCommand, AddCalibrateCommand, AddStretchCommand, AddSweepCommand,
                    AddEvolveCommand, AddReplayCommand, AddPeriodSweepCommand, AddMocapCommand, AddValidateCommand,
-                   AddSynthesizeCommand, AddDemoCommand}) {
+                   AddSynthesizeCommand, AddCompareRunsCommand, AddDemoCommand}) {
     const size_t before = app.get_subcommands({}).size();
     CommandRunner runner = add(&app);
     runners[app.get_subcommands({}).at(before)] = runner;

@@ -24,6 +24,7 @@ CommandRunner AddMocapCommand(CLI::App* app);
 CommandRunner AddValidateCommand(CLI::App* app);
 CommandRunner AddCaterpillarCommand(CLI::App* app);
 CommandRunner AddSynthesizeCommand(CLI::App* app);
+CommandRunner AddCompareRunsCommand(CLI::App* app);
 
 /// Parses `args` (without the program name) and runs the command: the exit
 /// code, with errors printed as one line on stderr.

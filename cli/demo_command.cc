@@ -11,6 +11,7 @@
 //   6. the caterpillar: said why it is not run;
 //   7. the report.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -23,6 +24,7 @@
 #include "softlab/core/io.h"
 #include "softlab/core/json.h"
 #include "softlab/core/units.h"
+#include "softlab/evolve/gait_genome.h"
 #include "softlab/reports/html.h"
 #include "softlab/reports/plot.h"
 
@@ -125,6 +127,8 @@ class Demo {
   }
 
   const Stage& stage(int i) const { return stages_.at(i); }
+  int gaits() const { return gaits_; }
+  void set_gaits(int gaits) { gaits_ = gaits; }
   int stages() const { return static_cast<int>(stages_.size()); }
   double elapsed() const { return Now() - start_; }
 
@@ -134,6 +138,7 @@ class Demo {
   double start_;
   double stage_start_{0};
   std::vector<Stage> stages_;
+  int gaits_{0};
 };
 
 const std::string kData = SOFTLAB_DATA_DIR;
@@ -244,7 +249,9 @@ void Evolve(Demo* demo, int threads) {
                                      "--elites", std::to_string(b.elites), "--seed", "1", "--threads", std::to_string(threads), "-o", run};
   if (FileExists(JoinPath(run, "checkpoint.json"))) evolve.push_back("--resume");  // an interrupted demo goes on
   demo->Run(evolve);
-  for (int k = 1; k <= b.gaits; ++k) {
+  // The hall of fame holds the elites: fewer when the run found fewer distinct genomes.
+  demo->set_gaits(std::min(b.gaits, CountGenomes(JoinPath(run, "hall_of_fame.json"))));
+  for (int k = 1; k <= demo->gaits(); ++k) {
     std::vector<std::string> replay = {"replay", JoinPath(run, "hall_of_fame.json"), "--entry", std::to_string(k),
                                        "--robot", "pneumatic", "--material", material, "-o",
                                        demo->Path("4-evolve/trace_" + std::to_string(k) + ".csv")};
@@ -288,7 +295,7 @@ void Validate(Demo* demo) {
   MakeDirectories(JoinPath(folder, "logs"));
   const Json fame = ParseJsonText(ReadFileBytes(JoinPath(run, "hall_of_fame.json")), JoinPath(run, "hall_of_fame.json"));
   std::string trials = "measured,simulated,label,period_s\n";
-  for (int k = 1; k <= b.gaits; ++k) {
+  for (int k = 1; k <= demo->gaits(); ++k) {
     // Odd trials as C3D, even ones as Vicon Nexus CSV: both readers in one table.
     const std::string log = "trial_" + std::to_string(k) + (k % 2 == 1 ? ".c3d" : ".csv");
     demo->Run({"synthesize", "mocap", JoinPath(run, "hall_of_fame.json"), "--entry", std::to_string(k), "--robot",

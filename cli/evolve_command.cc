@@ -1,6 +1,7 @@
 // softlab evolve: the paper's genetic algorithm on a lumped robot's gait.
 
 #include <iostream>
+#include <memory>
 
 #include "commands.h"
 #include "list_flags.h"
@@ -11,7 +12,12 @@
 #include "softlab/core/units.h"
 #include "softlab/evolve/evolution.h"
 #include "softlab/evolve/gait_genome.h"
+#include "softlab/evolve/mpi_pool.h"
 #include "softlab/evolve/soft_gait.h"
+
+#ifndef SOFTLAB_VERSION
+#define SOFTLAB_VERSION "unknown"
+#endif
 
 namespace softlab {
 
@@ -30,6 +36,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     bool resume{false};
     bool quiet{false};
     bool evolve_thresholds{false};
+    bool mpi{false};
   };
   auto args = std::make_shared<Args>();
   args->robot.Register(command);
@@ -54,6 +61,9 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       ->required();
   command->add_flag("--resume", args->resume, "continue the run in the folder from its last checkpoint");
   command->add_flag("--quiet", args->quiet, "no progress on stderr");
+  command->add_flag("--mpi", args->mpi,
+                    "evaluate on MPI ranks (mpirun -np N): rank 0 runs the GA and writes the folder, the others "
+                    "evaluate, each with --threads threads; on by itself under mpirun with more than one rank");
   command->add_flag("--evolve-thresholds", args->evolve_thresholds,
                     "soft robots: the genome also holds every spiking node's offset and limit");
 
@@ -65,16 +75,45 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     options.run_dir = args->run_dir;
     options.resume = args->resume;
     options.progress = !args->quiet;
+    // Under mpirun every rank parses the same command line and builds the same
+    // evaluator; rank 0 runs the GA, the others serve evaluations.
+    std::unique_ptr<MpiPool> mpi;
+    if (args->mpi || LaunchedWithManyRanks()) mpi = std::make_unique<MpiPool>();
     auto run = [&](const std::string& robot, const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
                    const GenomeDescriber& describe) {
+      const bool root = mpi == nullptr || mpi->rank() == 0;
+      if (mpi) {
+        mpi->Handshake(std::string("softlab ") + SOFTLAB_VERSION + "\n" + options.problem.dump() + "\n" +
+                           std::to_string(specs.size()) + " genes",
+                       ResolveThreadCount(args->threads));
+        if (!root) {
+          mpi->Serve(evaluate, ResolveThreadCount(args->threads));
+          return 0;
+        }
+        options.evaluate_batch = [&](const std::vector<std::vector<double>>& genomes) { return mpi->Evaluate(genomes); };
+      }
       if (!args->quiet) {
         std::cerr << "evolve: robot '" << robot << "', " << specs.size() << " genes, population "
                   << args->ga.population << " x " << args->ga.generations << " generations on "
+                  << (mpi ? std::to_string(mpi->size() - 1) + " MPI worker ranks of " : std::string())
                   << ResolveThreadCount(args->threads) << " threads\n";
       }
-      const EvolutionSummary summary = RunEvolution(specs, evaluate, describe, options);
+      EvolutionSummary summary;
+      try {
+        summary = RunEvolution(specs, evaluate, describe, options);
+      } catch (const std::exception& e) {
+        if (mpi) mpi->Fail(e.what());  // the workers stop with the reason
+        throw;
+      }
+      if (mpi) mpi->Stop();
       std::cout << "evolve: " << summary.BriefReport() << "; best.json, hall_of_fame.json, log.csv in "
                 << args->run_dir << "\n";
+      if (mpi) {
+        const MpiStats& m = mpi->stats();
+        std::cout << "mpi: " << mpi->size() - 1 << " workers, " << m.batches << " batches, " << m.messages
+                  << " messages, " << m.bytes << " bytes; " << FormatNumber(m.evaluate_s) << " s evaluating, "
+                  << FormatNumber(m.worker_compute_s) << " s of worker simulation\n";
+      }
       return 0;
     };
 

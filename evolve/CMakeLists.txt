@@ -3,5 +3,13 @@ softlab_add_module(evolve
   src/evolution.cc
   src/gait_genome.cc
   src/spiking_network.cc
-  src/soft_gait.cc)
+  src/soft_gait.cc
+  src/mpi_pool.cc
+  src/run_comparison.cc)
 target_link_libraries(softlab_evolve PUBLIC softlab::core softlab::sim)
+if(SOFTLAB_WITH_MPI)
+  target_link_libraries(softlab_evolve PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(softlab_evolve PUBLIC SOFTLAB_WITH_MPI=1)
+else()
+  target_compile_definitions(softlab_evolve PUBLIC SOFTLAB_WITH_MPI=0)
+endif()

@@ -287,20 +287,29 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
     for (size_t i = 0; i < population.size(); ++i) {
       if (!population[i].evaluated) todo.push_back(static_cast<int>(i));
     }
-    ParallelFor(static_cast<int>(todo.size()), options.threads, [&](int k) {
-      Individual& individual = population[todo[k]];
-      Evaluation result;
-      try {
-        result = evaluate(individual.genes);
-      } catch (const std::exception& e) {
-        result.failed = true;
-        result.failure = e.what();
-      }
-      individual.evaluated = true;
-      individual.failed = result.failed || !std::isfinite(result.fitness);
-      individual.fitness = individual.failed ? -INFINITY : result.fitness;
-      individual.failure = result.failed ? result.failure : (individual.failed ? "non-finite fitness" : "");
-    });
+    auto store = [](Individual* individual, const Evaluation& result) {
+      individual->evaluated = true;
+      individual->failed = result.failed || !std::isfinite(result.fitness);
+      individual->fitness = individual->failed ? -INFINITY : result.fitness;
+      individual->failure = result.failed ? result.failure : (individual->failed ? "non-finite fitness" : "");
+    };
+    if (options.evaluate_batch) {
+      std::vector<std::vector<double>> genomes;
+      for (int i : todo) genomes.push_back(population[i].genes);
+      const std::vector<Evaluation> results = options.evaluate_batch(genomes);
+      for (size_t k = 0; k < todo.size(); ++k) store(&population[todo[k]], results.at(k));
+    } else {
+      ParallelFor(static_cast<int>(todo.size()), options.threads, [&](int k) {
+        Evaluation result;
+        try {
+          result = evaluate(population[todo[k]].genes);
+        } catch (const std::exception& e) {
+          result.failed = true;
+          result.failure = e.what();
+        }
+        store(&population[todo[k]], result);
+      });
+    }
     stats->evaluations = static_cast<int>(todo.size());
     for (int i : todo) stats->failures += population[i].failed ? 1 : 0;
   };

@@ -42,6 +42,9 @@ struct EvolutionOptions {
   bool resume{false};
   bool progress{true};   // progress on stderr: a live line on a terminal, plain lines otherwise
   Json problem;          // what is evolved and how it is scored; a resumed run must match it
+  /// If set, evaluates a generation's genomes instead of `threads` local
+  /// threads (results by index; MPI ranks, for example).
+  std::function<std::vector<Evaluation>(const std::vector<std::vector<double>>& genomes)> evaluate_batch;
 };
 
 struct GenerationStats {
