@@ -78,7 +78,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     // Under mpirun every rank parses the same command line and builds the same
     // evaluator; rank 0 runs the GA, the others serve evaluations.
     std::unique_ptr<MpiPool> mpi;
-    if (args->mpi || LaunchedWithManyRanks()) mpi = std::make_unique<MpiPool>();
+    if (args->mpi || LaunchedRanks() > 1) mpi = std::make_unique<MpiPool>();
     auto run = [&](const std::string& robot, const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
                    const GenomeDescriber& describe) {
       const bool root = mpi == nullptr || mpi->rank() == 0;
@@ -90,7 +90,9 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
           mpi->Serve(evaluate, ResolveThreadCount(args->threads));
           return 0;
         }
-        options.evaluate_batch = [&](const std::vector<std::vector<double>>& genomes) { return mpi->Evaluate(genomes); };
+        if (mpi->size() > 1) {  // one rank alone evaluates with its threads
+          options.evaluate_batch = [&](const std::vector<std::vector<double>>& genomes) { return mpi->Evaluate(genomes); };
+        }
       }
       if (!args->quiet) {
         std::cerr << "evolve: robot '" << robot << "', " << specs.size() << " genes, population "

@@ -16,12 +16,12 @@ namespace softlab {
 
 bool MpiAvailable() { return SOFTLAB_WITH_MPI != 0; }
 
-bool LaunchedWithManyRanks() {
-  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_NTASKS"}) {
+int LaunchedRanks() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
     const char* value = std::getenv(name);
-    if (value != nullptr && std::atoi(value) > 1) return true;
+    if (value != nullptr && std::atoi(value) > 0) return std::atoi(value);
   }
-  return false;
+  return 0;
 }
 
 #if SOFTLAB_WITH_MPI
@@ -74,8 +74,8 @@ struct MpiPool::Impl {
 };
 
 MpiPool::MpiPool() : impl_(std::make_unique<Impl>()) {
-  if (!LaunchedWithManyRanks()) {
-    throw UsageError("--mpi: this process was not started by mpirun (or srun) with more than one rank; run "
+  if (LaunchedRanks() == 0) {
+    throw UsageError("--mpi: this process was not started by mpirun (or srun); run "
                      "'mpirun -np N softlab evolve ... --mpi', or leave --mpi out to use threads");
   }
   int initialized = 0;

@@ -24,9 +24,9 @@ namespace softlab {
 /// True if softlab was built with MPI (SOFTLAB_WITH_MPI).
 bool MpiAvailable();
 
-/// True if this process was started by mpirun or srun with more than one
-/// rank (Open MPI's OMPI_COMM_WORLD_SIZE, or PMI_SIZE / SLURM_NTASKS).
-bool LaunchedWithManyRanks();
+/// The number of ranks this process was started with by mpirun or srun
+/// (Open MPI's OMPI_COMM_WORLD_SIZE, or PMI_SIZE), 0 if neither.
+int LaunchedRanks();
 
 /// Traffic and time of the pool, rank 0's view.
 struct MpiStats {
@@ -39,8 +39,9 @@ struct MpiStats {
 
 class MpiPool {
  public:
-  /// Initializes MPI; InputError if softlab was built without it or the
-  /// process was not launched by mpirun. Finalizes in the destructor.
+  /// Initializes MPI; UsageError if softlab was built without it or the
+  /// process was not launched by mpirun. Finalizes in the destructor. With
+  /// one rank there are no workers: rank 0 evaluates with its own threads.
   MpiPool();
   ~MpiPool();
   MpiPool(const MpiPool&) = delete;
