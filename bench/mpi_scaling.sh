@@ -26,11 +26,11 @@ run() {  # label, then the command
   local evaluations
   evaluations=$(echo "$out" | sed -n 's/.* \([0-9]*\) evaluations.*/\1/p' | head -1)
   local wall
-  wall=$(echo "$end - $start" | bc -l)
+  wall=$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')
   [ -z "$reference" ] && reference="$dir/hall_of_fame.json"
   local same=yes
   cmp -s "$reference" "$dir/hall_of_fame.json" || same=NO
-  printf "%-34s %8.2f %9.2f %10s  %s\n" "$label" "$wall" "$(echo "$evaluations / $wall" | bc -l)" "$same" \
+  printf "%-34s %8.2f %9.2f %10s  %s\n" "$label" "$wall" "$(awk -v n="$evaluations" -v w="$wall" 'BEGIN { print n / w }')" "$same" \
     "$(echo "$out" | grep '^mpi:' | sed 's/^mpi: //')"
 }
 run "threads, 1" "${evolve[@]}" --threads 1
