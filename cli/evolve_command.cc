@@ -1,5 +1,9 @@
 // softlab evolve: the paper's genetic algorithm on a lumped robot's gait.
 
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
 #include <iostream>
 #include <memory>
 
@@ -20,6 +24,44 @@
 #endif
 
 namespace softlab {
+namespace {
+
+// Ctrl-C (SIGINT) or SIGTERM: the first asks the run to stop after the
+// generation in progress has been checkpointed; a second stops at once (the
+// previous checkpoint is whole: every file is replaced atomically).
+std::atomic<bool> g_stop{false};
+
+void OnStopSignal(int signal) {
+  if (g_stop.exchange(true)) {
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+    return;
+  }
+  static const char kMessage[] =
+      "\nevolve: stopping after this generation's checkpoint (again to stop at once)\n";
+  const ssize_t ignored = write(STDERR_FILENO, kMessage, sizeof(kMessage) - 1);
+  (void)ignored;
+}
+
+// Restores the previous handlers when the command returns.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop = false;
+    previous_int_ = std::signal(SIGINT, OnStopSignal);
+    previous_term_ = std::signal(SIGTERM, OnStopSignal);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, previous_int_);
+    std::signal(SIGTERM, previous_term_);
+  }
+
+ private:
+  void (*previous_int_)(int);
+  void (*previous_term_)(int);
+};
+
+}  // namespace
 
 CommandRunner AddEvolveCommand(CLI::App* app) {
   CLI::App* command = app->add_subcommand(
@@ -101,6 +143,8 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
                   << ResolveThreadCount(args->threads) << " threads\n";
       }
       EvolutionSummary summary;
+      StopSignals signals;
+      options.stop = &g_stop;
       try {
         summary = RunEvolution(specs, evaluate, describe, options);
       } catch (const std::exception& e) {
@@ -110,13 +154,17 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       if (mpi) mpi->Stop();
       std::cout << "evolve: " << summary.BriefReport() << "; best.json, hall_of_fame.json, log.csv in "
                 << args->run_dir << "\n";
+      if (summary.interrupted) {
+        std::cout << "evolve: interrupted after generation " << summary.log.back().generation << " of "
+                  << args->ga.generations << ", checkpointed; continue with the same command and --resume\n";
+      }
       if (mpi) {
         const MpiStats& m = mpi->stats();
         std::cout << "mpi: " << mpi->size() - 1 << " workers, " << m.batches << " batches, " << m.messages
                   << " messages, " << m.bytes << " bytes; " << FormatNumber(m.evaluate_s) << " s evaluating, "
                   << FormatNumber(m.worker_compute_s) << " s of worker simulation\n";
       }
-      return 0;
+      return summary.interrupted ? 130 : 0;  // 128 + SIGINT, as shells report it
     };
 
     std::string material;

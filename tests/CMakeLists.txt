@@ -30,6 +30,8 @@ softlab_test(cli_test cli/cli_test.cc softlab::meshing nlohmann_json::nlohmann_j
 add_dependencies(cli_test softlab)
 softlab_test(cli_demo_test cli/demo_test.cc nlohmann_json::nlohmann_json)
 add_dependencies(cli_demo_test softlab)
+softlab_test(cli_run_safety_test cli/run_safety_test.cc)
+add_dependencies(cli_run_safety_test softlab)
 softlab_test(cli_mpi_test cli/mpi_test.cc)
 add_dependencies(cli_mpi_test softlab)
 target_compile_definitions(cli_mpi_test PRIVATE SOFTLAB_WITH_MPI=$<BOOL:${SOFTLAB_WITH_MPI}>)

@@ -340,6 +340,10 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     progress.Generation(stats, total, stats.evaluations / std::max(stats.wall_s, 1e-9),
                         elapsed / run_now * (total - generation));
+    if (options.stop != nullptr && options.stop->load() && generation < total) {
+      summary.interrupted = true;
+      break;
+    }
   }
   progress.Done();
   if (run_now == 0 && !population.empty()) save();  // a resumed, finished run: refresh the outputs

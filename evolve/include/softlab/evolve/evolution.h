@@ -12,6 +12,7 @@
 // run with more generations extends it exactly as if they had been asked for
 // from the start. Formats: docs/formats.md.
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -45,6 +46,9 @@ struct EvolutionOptions {
   /// If set, evaluates a generation's genomes instead of `threads` local
   /// threads (results by index; MPI ranks, for example).
   std::function<std::vector<Evaluation>(const std::vector<std::vector<double>>& genomes)> evaluate_batch;
+  /// If set and true after a generation's checkpoint is written, the run
+  /// stops there (EvolutionSummary::interrupted); set from a signal handler.
+  const std::atomic<bool>* stop{nullptr};
 };
 
 struct GenerationStats {
@@ -67,6 +71,7 @@ struct EvolutionSummary {
   int generations_run{0};              // by this call (0 when a resumed run was already complete)
   int resumed_from{0};                 // generation of the checkpoint resumed from (0: fresh run)
   double wall_s{0.0};
+  bool interrupted{false};             // stopped by options.stop before the last generation
 
   std::string BriefReport() const;
 };
