@@ -11,6 +11,13 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_compile_options(-Wall -Wextra)
+# AddressSanitizer and UndefinedBehaviorSanitizer (with leak checks) for the
+# whole build: scripts/test runs the suite in build-asan with it on.
+option(SOFTLAB_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(SOFTLAB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 option(SOFTLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SOFTLAB_BUILD_BENCH "Build the benchmarks in bench/" ON)

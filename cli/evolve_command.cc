@@ -139,7 +139,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       if (!args->quiet) {
         std::cerr << "evolve: robot '" << robot << "', " << specs.size() << " genes, population "
                   << args->ga.population << " x " << args->ga.generations << " generations on "
-                  << (mpi ? std::to_string(mpi->size() - 1) + " MPI worker ranks of " : std::string())
+                  << (mpi && mpi->size() > 1 ? std::to_string(mpi->size() - 1) + " MPI worker ranks of " : std::string())
                   << ResolveThreadCount(args->threads) << " threads\n";
       }
       EvolutionSummary summary;

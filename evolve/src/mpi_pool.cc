@@ -1,5 +1,6 @@
 #include "softlab/evolve/mpi_pool.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
