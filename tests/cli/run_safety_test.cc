@@ -95,16 +95,16 @@ TEST(RunSafetyTest, KilledAtRandomMomentsAndResumedEqualsAnUninterruptedRun) {
 
 TEST(RunSafetyTest, CtrlCStopsAfterACheckpointAndSaysHowToResume) {
   const std::string folder = softlab::testing::MakeTempFolder("sigint_test");
-  const std::string reference = Reference(folder, 4);
+  const std::string reference = Reference(folder, 6);
   const std::string dir = folder + "/stopped", log = folder + "/stopped.log";
-  const pid_t pid = Start(With(kEvolve, {"--generations", "4", "-o", dir}), log);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const pid_t pid = Start(With(kEvolve, {"--generations", "6", "-o", dir}), log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // inside generation 1 of 6
   kill(pid, SIGINT);
   EXPECT_EQ(Wait(pid), 130) << ReadText(log);
   const std::string said = ReadText(log);
   EXPECT_NE(said.find("stopping after this generation's checkpoint"), std::string::npos) << said;
   EXPECT_NE(said.find("checkpointed; continue with the same command and --resume"), std::string::npos) << said;
-  ASSERT_EQ(Wait(Start(With(kEvolve, {"--generations", "4", "--resume", "-o", dir}), log)), 0) << ReadText(log);
+  ASSERT_EQ(Wait(Start(With(kEvolve, {"--generations", "6", "--resume", "-o", dir}), log)), 0) << ReadText(log);
   EXPECT_EQ(ReadText(dir + "/hall_of_fame.json"), ReadText(reference + "/hall_of_fame.json"));
 }
 
