@@ -25,6 +25,7 @@
 #include "softlab/core/json.h"
 #include "softlab/core/units.h"
 #include "softlab/evolve/gait_genome.h"
+#include "softlab/evolve/run_comparison.h"
 #include "softlab/reports/html.h"
 #include "softlab/reports/plot.h"
 
@@ -259,7 +260,7 @@ void Evolve(Demo* demo, int threads) {
     demo->Run(replay);
   }
   // GA progress: best and mean per generation.
-  const std::string log = ReadFileBytes(JoinPath(run, "log.csv"));
+  const std::string log = JoinPath(run, "log.csv");
   Plot plot;
   plot.title = "GA progress: fitness per generation";
   plot.x_label = "generation";
@@ -267,19 +268,11 @@ void Evolve(Demo* demo, int threads) {
   PlotSeries best{"best", {}, {}}, mean{"mean", {}, {}};
   best.markers = true;
   mean.dashed = true;
-  std::istringstream lines(log);
-  std::string line;
-  std::getline(lines, line);  // header: generation,best,mean,...
-  while (std::getline(lines, line)) {
-    std::istringstream cells(line);
-    std::string generation, b_cell, m_cell;
-    std::getline(cells, generation, ',');
-    std::getline(cells, b_cell, ',');
-    std::getline(cells, m_cell, ',');
-    best.x.push_back(std::stod(generation));
-    mean.x.push_back(std::stod(generation));
-    best.y.push_back(std::stod(b_cell) * 1e3);
-    mean.y.push_back(std::stod(m_cell) * 1e3);
+  for (const auto& [series, column] : {std::pair<PlotSeries*, const char*>{&best, "best"}, {&mean, "mean"}}) {
+    for (double value : ReadLogColumn(log, column)) {
+      series->x.push_back(static_cast<double>(series->x.size() + 1));
+      series->y.push_back(value * 1e3);
+    }
   }
   plot.series = {best, mean};
   WritePlotPng(plot, demo->Path("4-evolve/progress.png"));

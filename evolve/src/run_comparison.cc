@@ -9,35 +9,45 @@
 
 namespace softlab {
 
-std::vector<double> ReadBestPerGeneration(const std::string& path) {
+std::vector<double> ReadBestPerGeneration(const std::string& path) { return ReadLogColumn(path, "best"); }
+
+std::vector<double> ReadLogColumn(const std::string& path, const std::string& column) {
   std::istringstream lines(ReadFileBytes(path));
   std::string line;
   int number = 1;
   if (!std::getline(lines, line) || line.rfind("generation,best,", 0) != 0) {
     throw InputError(Located(path, number, "not a softlab log.csv (the header must start generation,best,)"));
   }
-  std::vector<double> best;
+  std::vector<std::string> header;
+  {
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) header.push_back(cell);
+  }
+  const size_t at = std::find(header.begin(), header.end(), column) - header.begin();
+  if (at == header.size()) throw InputError(Located(path, number, "no column '" + column + "'"));
+  std::vector<double> values;
   while (std::getline(lines, line)) {
     ++number;
     if (line.empty()) continue;
-    std::istringstream cells(line);
-    std::string generation, value;
-    std::getline(cells, generation, ',');
-    std::getline(cells, value, ',');
+    std::vector<std::string> cells;
+    std::istringstream in(line);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    const std::string generation = cells.empty() ? "" : cells[0];
     char* end = nullptr;
     const long g = std::strtol(generation.c_str(), &end, 10);
-    if (generation.empty() || *end != '\0' || g != static_cast<long>(best.size()) + 1) {
+    if (generation.empty() || *end != '\0' || g != static_cast<long>(values.size()) + 1) {
       throw InputError(Located(path, number, "generation '" + generation + "' where " +
-                                                 std::to_string(best.size() + 1) + " belongs"));
+                                                 std::to_string(values.size() + 1) + " belongs"));
     }
-    const double b = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || !std::isfinite(b)) {
-      throw InputError(Located(path, number, "best '" + value + "' is not a finite number"));
+    const std::string value = at < cells.size() ? cells[at] : "";
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0' || !std::isfinite(v)) {
+      throw InputError(Located(path, number, column + " '" + value + "' is not a finite number"));
     }
-    best.push_back(b);
+    values.push_back(v);
   }
-  if (best.empty()) throw InputError(path + ": no generations");
-  return best;
+  if (values.empty()) throw InputError(path + ": no generations");
+  return values;
 }
 
 double Quantile(std::vector<double> values, double q) {

@@ -41,6 +41,8 @@ TEST(RunComparisonTest, LogFilesAreReadAndTheirErrorsNamed) {
   const std::string good = folder + "/good.csv", bad = folder + "/bad.csv";
   std::ofstream(good) << "generation,best,mean,median,std,evaluations,failures,wall_s\n1,0.5,0,0,0,10,0,1\n2,0.75,0,0,0,8,0,1\n";
   EXPECT_EQ(ReadBestPerGeneration(good), (std::vector<double>{0.5, 0.75}));
+  EXPECT_EQ(ReadLogColumn(good, "evaluations"), (std::vector<double>{10, 8}));
+  EXPECT_THROW(ReadLogColumn(good, "speed"), InputError);
   std::ofstream(bad) << "generation,best,mean\n1,0.5,0\n3,0.7,0\n";
   try {
     ReadBestPerGeneration(bad);

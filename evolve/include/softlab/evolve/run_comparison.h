@@ -14,6 +14,10 @@ namespace softlab {
 /// generations out of order.
 std::vector<double> ReadBestPerGeneration(const std::string& log_csv_path);
 
+/// Any numeric column of a log.csv ("best", "mean", ...), one value per
+/// generation, with the same checks; InputError if the column is missing.
+std::vector<double> ReadLogColumn(const std::string& log_csv_path, const std::string& column);
+
 /// The q-quantile of `values` (q in [0, 1]) by linear interpolation between
 /// order statistics (Hyndman and Fan's type 7, R's and NumPy's default).
 double Quantile(std::vector<double> values, double q);
