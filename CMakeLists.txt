@@ -12,11 +12,30 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_compile_options(-Wall -Wextra)
 # AddressSanitizer and UndefinedBehaviorSanitizer (with leak checks) for the
-# whole build: scripts/test runs the suite in build-asan with it on.
+# whole build: scripts/test runs the suite in build-sanitize with it on.
 option(SOFTLAB_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 if(SOFTLAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(SOFTLAB_SANITIZE=1)
+endif()
+# softlab_sanitizer_options(<executable>): in a SOFTLAB_SANITIZE build, the
+# sanitizer settings and leak suppressions of tests/sanitizers/options.cc.
+function(softlab_sanitizer_options target)
+  if(SOFTLAB_SANITIZE)
+    target_sources(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests/sanitizers/options.cc)
+  endif()
+endfunction()
+
+# libFuzzer targets of every reader (tests/fuzz); needs clang. Every
+# library gets coverage instrumentation, so it goes with SOFTLAB_SANITIZE in
+# one build folder (scripts/test: build-sanitize).
+option(SOFTLAB_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(SOFTLAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SOFTLAB_FUZZ needs clang (cmake -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 option(SOFTLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -47,7 +66,7 @@ target_link_libraries(softlab_bullet INTERFACE ${SOFTLAB_BULLET_LIBS})
 target_include_directories(softlab_bullet SYSTEM INTERFACE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
 target_compile_definitions(softlab_bullet INTERFACE BT_USE_DOUBLE_PRECISION)
 # Bullet's headers trip -Wmaybe-uninitialized wherever their templates are instantiated.
-target_compile_options(softlab_bullet INTERFACE -Wno-maybe-uninitialized)
+target_compile_options(softlab_bullet INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 # softlab_add_module(<name> <sources...>): library softlab_<name>, alias
 # softlab::<name>, public headers in <name>/include.

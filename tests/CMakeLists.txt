@@ -5,6 +5,7 @@ function(softlab_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  softlab_sanitizer_options(${name})
   # Where the project (and ../shared/data beside it) and the built CLI are.
   target_compile_definitions(${name} PRIVATE
     SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SOFTLAB_BIN="$<TARGET_FILE:softlab>")
@@ -47,3 +48,6 @@ softlab_test(validate_c3d_test validate/c3d_test.cc softlab::validate)
 softlab_test(validate_mocap_csv_test validate/mocap_csv_test.cc softlab::validate)
 softlab_test(validate_compare_test validate/compare_test.cc softlab::validate)
 softlab_test(validate_synthetic_log_test validate/synthetic_log_test.cc softlab::validate)
+
+# Every reader's fuzz target: replayed over its kept inputs here, fuzzed with SOFTLAB_FUZZ.
+add_subdirectory(fuzz)

@@ -9,21 +9,14 @@
 
 #include "softlab/core/error.h"
 #include "softlab/core/io.h"
+#include "softlab/core/json.h"
 
 namespace softlab {
 namespace {
 
-using Json = nlohmann::ordered_json;
-
 Json Number(double value) {
   if (!std::isfinite(value)) return nullptr;
   return value;
-}
-
-double NumberOr(const Json& json, const char* key, double fallback) {
-  if (!json.contains(key) || json[key].is_null()) return fallback;
-  if (!json[key].is_number()) throw InputError(std::string("'") + key + "' must be a number");
-  return json[key].get<double>();
 }
 
 }  // namespace
@@ -74,52 +67,47 @@ std::string MaterialJson(const Material& m) {
   return json.dump(2) + "\n";
 }
 
-Material ReadMaterialFile(const std::string& path) {
-  const std::string text = ReadFileBytes(path);
-  Json json;
-  try {
-    json = Json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
-  try {
-    if (!json.is_object() || json.value("format", "") != "softlab.material/1") {
-      throw InputError("not a softlab material file (\"format\" must be \"softlab.material/1\")");
+Material ReadMaterialFile(const std::string& path) { return ParseMaterialJson(ReadFileBytes(path), path); }
+
+Material ParseMaterialJson(const std::string& text, const std::string& origin) {
+  const Json json = ParseJsonText(text, origin);
+  const JsonField root(json, origin);
+  RequireFormat(root, "softlab.material/1", "material");
+  Material m;
+  m.name = root.StringOr("name", "");
+  m.density_kg_m3 = root.NumberOr("density_kg_m3", NAN);
+  m.poisson_ratio = root.NumberOr("poisson_ratio", NAN);
+  m.damping_s = root.NumberOr("damping", NAN);
+  m.youngs_modulus_pa = root.NumberOr("youngs_modulus_pa", NAN);
+  m.youngs_modulus_sigma_pa = root.NumberOr("youngs_modulus_sigma_pa", NAN);
+  m.damping_sigma_s = root.NumberOr("damping_sigma", NAN);
+  // The parameters each simulator reads; the FEM block wins over the top level.
+  if (root.Has("simulators")) {
+    const JsonField sims = root["simulators"];
+    if (sims.Has("fem")) {
+      const JsonField fem = sims["fem"];
+      m.youngs_modulus_pa = fem.NumberOr("youngs_modulus_pa", m.youngs_modulus_pa);
+      m.poisson_ratio = fem.NumberOr("poisson_ratio", m.poisson_ratio);
+      m.damping_s = fem.NumberOr("damping_s", m.damping_s);
     }
-    Material m;
-    m.name = json.value("name", "");
-    m.density_kg_m3 = NumberOr(json, "density_kg_m3", NAN);
-    m.poisson_ratio = NumberOr(json, "poisson_ratio", NAN);
-    m.damping_s = NumberOr(json, "damping", NAN);
-    m.youngs_modulus_pa = NumberOr(json, "youngs_modulus_pa", NAN);
-    m.youngs_modulus_sigma_pa = NumberOr(json, "youngs_modulus_sigma_pa", NAN);
-    m.damping_sigma_s = NumberOr(json, "damping_sigma", NAN);
-    if (json.contains("simulators") && json["simulators"].is_object()) {
-      const Json& sims = json["simulators"];
-      if (sims.contains("fem") && sims["fem"].is_object()) {
-        m.youngs_modulus_pa = NumberOr(sims["fem"], "youngs_modulus_pa", m.youngs_modulus_pa);
-        m.poisson_ratio = NumberOr(sims["fem"], "poisson_ratio", m.poisson_ratio);
-        m.damping_s = NumberOr(sims["fem"], "damping_s", m.damping_s);
-      }
-      if (sims.contains("pbd") && sims["pbd"].is_object()) {
-        const Json& pbd = sims["pbd"];
-        m.has_pbd = true;
-        m.pbd_stiffness = NumberOr(pbd, "stiffness", NAN);
-        m.pbd_damping_coefficient = NumberOr(pbd, "damping_coefficient", NAN);
-        m.pbd_iterations = static_cast<int>(NumberOr(pbd, "iterations", 0));
-        m.pbd_dt_s = NumberOr(pbd, "dt_s", NAN);
-        m.pbd_resolution = static_cast<int>(NumberOr(pbd, "resolution", 0));
-      }
+    if (sims.Has("pbd")) {
+      const JsonField pbd = sims["pbd"];
+      m.has_pbd = true;
+      // The bridge's parameters and the solver settings they hold for.
+      m.pbd_stiffness = pbd["stiffness"].PositiveNumber();
+      if (m.pbd_stiffness > 1) pbd["stiffness"].Fail("must be in (0, 1]");
+      m.pbd_damping_coefficient = pbd["damping_coefficient"].NonNegativeNumber();
+      m.pbd_iterations = pbd["iterations"].Integer();
+      if (m.pbd_iterations < 1) pbd["iterations"].Fail("must be at least 1");
+      m.pbd_dt_s = pbd["dt_s"].PositiveNumber();
+      m.pbd_resolution = pbd["resolution"].Integer();
+      if (m.pbd_resolution < 1) pbd["resolution"].Fail("must be at least 1");
     }
-    if (!(m.youngs_modulus_pa > 0)) throw InputError("'youngs_modulus_pa' must be a positive number");
-    if (!(m.density_kg_m3 > 0)) throw InputError("'density_kg_m3' must be a positive number");
-    if (!(m.poisson_ratio > -1 && m.poisson_ratio < 0.5)) throw InputError("'poisson_ratio' must be in (-1, 0.5)");
-    return m;
-  } catch (const InputError& e) {
-    throw InputError(path + ": " + e.what());
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": " + e.what());
   }
+  if (!(m.youngs_modulus_pa > 0)) root.Fail("'youngs_modulus_pa' must be a positive number");
+  if (!(m.density_kg_m3 > 0)) root.Fail("'density_kg_m3' must be a positive number");
+  if (!(m.poisson_ratio > -1 && m.poisson_ratio < 0.5)) root.Fail("'poisson_ratio' must be in (-1, 0.5)");
+  return m;
 }
 
 }  // namespace softlab

@@ -175,8 +175,11 @@ bool MaterialTest::is_creep() const {
 }
 
 MaterialTest ReadMaterialTest(const std::string& path, const TestReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
+  return ParseMaterialTest(ReadFileBytes(path), path, options);
+}
+
+MaterialTest ParseMaterialTest(const std::string& text, const std::string& path, const TestReadOptions& options) {
+  std::istringstream in(text);
   std::vector<std::string> lines;
   std::string line;
   while (std::getline(in, line)) {

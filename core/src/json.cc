@@ -1,5 +1,6 @@
 #include "softlab/core/json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -7,25 +8,41 @@
 
 namespace softlab {
 
+namespace {
+
+// "origin:line: <what> at column C: detail" for the byte at `offset`.
+[[noreturn]] void FailAt(const std::string& text, const std::string& origin, size_t offset, const std::string& what,
+                         const std::string& detail) {
+  offset = std::min(offset, text.size());
+  int line = 1;
+  size_t line_start = 0;
+  for (size_t i = 0; i < offset; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  }
+  throw InputError(Located(origin, line, what + " at column " + std::to_string(offset - line_start + 1) + ": " + detail));
+}
+
+}  // namespace
+
 Json ParseJsonText(const std::string& text, const std::string& origin) {
   try {
     return Json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    // Turn the byte offset into a line and column.
-    const size_t offset = std::min(e.byte > 0 ? e.byte - 1 : 0, text.size());
-    int line = 1;
-    size_t line_start = 0;
-    for (size_t i = 0; i < offset; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        line_start = i + 1;
-      }
-    }
     std::string what = e.what();
     const size_t colon = what.rfind(": ");
     if (colon != std::string::npos) what = what.substr(colon + 2);
-    throw InputError(Located(origin, line, "JSON syntax error at column " + std::to_string(offset - line_start + 1) +
-                                               ": " + what));
+    FailAt(text, origin, e.byte > 0 ? e.byte - 1 : 0, "JSON syntax error", what);
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number beyond double range ("1e999"): nlohmann names the number, not where it is.
+    const std::string what = e.what();
+    const size_t open = what.find('\''), close = what.rfind('\'');
+    const std::string number = open != std::string::npos && close > open ? what.substr(open + 1, close - open - 1) : "";
+    const size_t offset = number.empty() ? std::string::npos : text.find(number);
+    FailAt(text, origin, offset == std::string::npos ? 0 : offset, "JSON number out of range",
+           number.empty() ? what : "'" + number + "'");
   }
 }
 
@@ -85,6 +102,14 @@ int JsonField::Integer() const {
     Fail("must be a whole number, not " + json_.dump());
   }
   return static_cast<int>(value);
+}
+
+long JsonField::Count() const {
+  const double value = Number();
+  if (value != std::floor(value) || value < 0 || value > 9007199254740992.0) {
+    Fail("must be a whole number of at least 0, not " + json_.dump());
+  }
+  return static_cast<long>(value);
 }
 
 std::string JsonField::String() const {

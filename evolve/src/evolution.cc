@@ -13,6 +13,7 @@
 #include "softlab/core/error.h"
 #include "softlab/core/io.h"
 #include "softlab/core/parallel.h"
+#include "softlab/core/random.h"
 
 namespace softlab {
 namespace {
@@ -49,14 +50,6 @@ double NumberOrNan(const JsonField& field, const std::string& key) {
   return field.Has(key) ? field[key].Number() : NAN;
 }
 
-struct Checkpoint {
-  int generation{0};
-  std::array<std::string, 4> random_state;
-  std::vector<Individual> population;
-  std::vector<GenerationStats> log;
-  long evaluations{0};
-  long failures{0};
-};
 
 std::string LogCsv(const std::vector<GenerationStats>& log) {
   CsvTable table;
@@ -67,62 +60,6 @@ std::string LogCsv(const std::vector<GenerationStats>& log) {
                           std::to_string(s.failures), FormatNumber(s.wall_s)});
   }
   return table.ToString();
-}
-
-Checkpoint ReadCheckpoint(const std::string& path, const EvolutionOptions& options, size_t num_genes) {
-  const Json json = ParseJsonText(ReadFileBytes(path), path);
-  const JsonField root(json, path);
-  RequireFormat(root, "softlab.checkpoint/1", "checkpoint");
-  // The run must be the same problem with the same operators; only the
-  // number of generations may change.
-  if (root["problem"].json() != options.problem) {
-    root["problem"].Fail("this run evolved a different problem (robot, material or scoring); start a new folder");
-  }
-  const Json ours = OptionsJson(options.ga);
-  for (auto it = ours.begin(); it != ours.end(); ++it) {
-    const JsonField theirs = root["options"][it.key()];
-    if (theirs.json() != it.value()) {
-      theirs.Fail("the run used " + theirs.json().dump() + ", this call asks for " + it.value().dump() +
-                  "; resume with the same settings");
-    }
-  }
-  Checkpoint checkpoint;
-  checkpoint.generation = root["generation"].Integer();
-  const JsonField state = root["random_state"];
-  for (size_t i = 0; i < 4; ++i) checkpoint.random_state[i] = state.At(i).String();
-  const JsonField population = root["population"];
-  if (static_cast<int>(population.size()) != options.ga.population) population.Fail("wrong population size");
-  for (size_t i = 0; i < population.size(); ++i) {
-    const JsonField item = population.At(i);
-    Individual individual;
-    individual.genes = item["genes"].Numbers(num_genes);
-    individual.evaluated = true;
-    individual.failed = item["failed"].Bool();
-    if (individual.failed) {
-      individual.fitness = -INFINITY;
-      individual.failure = item.StringOr("failure", "");
-    } else {
-      individual.fitness = item["fitness"].Number();
-    }
-    checkpoint.population.push_back(individual);
-  }
-  const JsonField log = root["log"];
-  for (size_t i = 0; i < log.size(); ++i) {
-    const JsonField row = log.At(i);
-    GenerationStats s;
-    s.generation = row["generation"].Integer();
-    s.best = NumberOrNan(row, "best");
-    s.mean = NumberOrNan(row, "mean");
-    s.median = NumberOrNan(row, "median");
-    s.std = NumberOrNan(row, "std");
-    s.evaluations = row["evaluations"].Integer();
-    s.failures = row["failures"].Integer();
-    s.wall_s = row["wall_s"].Number();
-    checkpoint.log.push_back(s);
-  }
-  checkpoint.evaluations = static_cast<long>(root["evaluations"].Number());
-  checkpoint.failures = static_cast<long>(root["failures"].Number());
-  return checkpoint;
 }
 
 // Progress on stderr: one live line on a terminal, a plain line per generation otherwise.
@@ -161,9 +98,10 @@ class Progress {
 
 }  // namespace
 
-void VisitGenomeEntry(const std::string& path, int entry, const std::function<void(const JsonField&)>& parse) {
-  const Json json = ParseJsonText(ReadFileBytes(path), path);
-  const JsonField root(json, path);
+void VisitGenomeEntry(const std::string& text, const std::string& origin, int entry,
+                      const std::function<void(const JsonField&)>& parse) {
+  const Json json = ParseJsonText(text, origin);
+  const JsonField root(json, origin);
   if (root.Has("format") && root.json()["format"] == "softlab.hall_of_fame/1") {
     const JsonField entries = root["entries"];
     if (entry < 0 || entry >= static_cast<int>(entries.size())) {
@@ -212,6 +150,70 @@ std::string EvolutionSummary::BriefReport() const {
   return text;
 }
 
+Checkpoint ParseCheckpoint(const std::string& text, const std::string& origin, const EvolutionOptions& options,
+                           size_t num_genes) {
+  const Json json = ParseJsonText(text, origin);
+  const JsonField root(json, origin);
+  RequireFormat(root, "softlab.checkpoint/1", "checkpoint");
+  // The run must be the same problem with the same operators; only the
+  // number of generations may change.
+  if (root["problem"].json() != options.problem) {
+    root["problem"].Fail("this run evolved a different problem (robot, material or scoring); start a new folder");
+  }
+  const Json ours = OptionsJson(options.ga);
+  for (auto it = ours.begin(); it != ours.end(); ++it) {
+    const JsonField theirs = root["options"][it.key()];
+    if (theirs.json() != it.value()) {
+      theirs.Fail("the run used " + theirs.json().dump() + ", this call asks for " + it.value().dump() +
+                  "; resume with the same settings");
+    }
+  }
+  Checkpoint checkpoint;
+  checkpoint.generation = root["generation"].Integer();
+  if (checkpoint.generation < 1) root["generation"].Fail("must be at least 1");
+  const JsonField state = root["random_state"];
+  if (state.size() != 4) state.Fail("must be 4 words");
+  for (size_t i = 0; i < 4; ++i) checkpoint.random_state[i] = state.At(i).String();
+  try {
+    Random(0).LoadState(checkpoint.random_state);
+  } catch (const InputError& e) {
+    state.Fail(e.what());
+  }
+  const JsonField population = root["population"];
+  if (static_cast<int>(population.size()) != options.ga.population) population.Fail("wrong population size");
+  for (size_t i = 0; i < population.size(); ++i) {
+    const JsonField item = population.At(i);
+    Individual individual;
+    individual.genes = item["genes"].Numbers(num_genes);
+    individual.evaluated = true;
+    individual.failed = item["failed"].Bool();
+    if (individual.failed) {
+      individual.fitness = -INFINITY;
+      individual.failure = item.StringOr("failure", "");
+    } else {
+      individual.fitness = item["fitness"].Number();
+    }
+    checkpoint.population.push_back(individual);
+  }
+  const JsonField log = root["log"];
+  for (size_t i = 0; i < log.size(); ++i) {
+    const JsonField row = log.At(i);
+    GenerationStats s;
+    s.generation = row["generation"].Integer();
+    s.best = NumberOrNan(row, "best");
+    s.mean = NumberOrNan(row, "mean");
+    s.median = NumberOrNan(row, "median");
+    s.std = NumberOrNan(row, "std");
+    s.evaluations = row["evaluations"].Integer();
+    s.failures = row["failures"].Integer();
+    s.wall_s = row["wall_s"].Number();
+    checkpoint.log.push_back(s);
+  }
+  checkpoint.evaluations = root["evaluations"].Count();
+  checkpoint.failures = root["failures"].Count();
+  return checkpoint;
+}
+
 EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
                               const GenomeDescriber& describe, const EvolutionOptions& options) {
   std::string error;
@@ -235,7 +237,7 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
   std::vector<Individual> population;
   int generation = 0;
   if (options.resume) {
-    Checkpoint checkpoint = ReadCheckpoint(checkpoint_path, options, specs.size());
+    Checkpoint checkpoint = ParseCheckpoint(ReadFileBytes(checkpoint_path), checkpoint_path, options, specs.size());
     random.LoadState(checkpoint.random_state);
     population = std::move(checkpoint.population);
     summary.log = std::move(checkpoint.log);

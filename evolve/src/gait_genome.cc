@@ -129,8 +129,12 @@ Json GenomeJson(const RobotModel& model, const std::string& material, const Gait
 }
 
 GenomeRecord ReadGenomeFile(const std::string& path, const RobotModel& model, int entry) {
+  return ParseGenomeJson(ReadFileBytes(path), path, model, entry);
+}
+
+GenomeRecord ParseGenomeJson(const std::string& text, const std::string& origin, const RobotModel& model, int entry) {
   GenomeRecord genome;
-  VisitGenomeEntry(path, entry, [&](const JsonField& record) { genome = ParseGenome(record, model); });
+  VisitGenomeEntry(text, origin, entry, [&](const JsonField& record) { genome = ParseGenome(record, model); });
   return genome;
 }
 

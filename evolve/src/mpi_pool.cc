@@ -12,6 +12,9 @@
 #if SOFTLAB_WITH_MPI
 #include <mpi.h>
 #endif
+#if SOFTLAB_SANITIZE
+#include <sanitizer/lsan_interface.h>
+#endif
 
 namespace softlab {
 
@@ -74,6 +77,19 @@ struct MpiPool::Impl {
   MpiStats stats;
 };
 
+// Open MPI's plugins keep some of what they allocate (in MPI_Init and on first
+// use) and are unloaded by MPI_Finalize, so a sanitized build's leak report
+// could not name them for a suppression. Instead, the calling thread's
+// allocations between MPI_Init and MPI_Finalize are left out of leak checks
+// (evaluation threads are still checked; the threaded runs check the rest).
+static void LeakChecks(bool on) {
+#if SOFTLAB_SANITIZE
+  on ? __lsan_enable() : __lsan_disable();
+#else
+  (void)on;
+#endif
+}
+
 MpiPool::MpiPool() : impl_(std::make_unique<Impl>()) {
   if (LaunchedRanks() == 0) {
     throw UsageError("--mpi: this process was not started by mpirun (or srun); run "
@@ -81,6 +97,7 @@ MpiPool::MpiPool() : impl_(std::make_unique<Impl>()) {
   }
   int initialized = 0;
   MPI_Initialized(&initialized);
+  LeakChecks(false);
   if (!initialized) MPI_Init(nullptr, nullptr);
   MPI_Comm_rank(MPI_COMM_WORLD, &impl_->rank);
   MPI_Comm_size(MPI_COMM_WORLD, &impl_->size);
@@ -90,6 +107,7 @@ MpiPool::~MpiPool() {
   int finalized = 0;
   MPI_Finalized(&finalized);
   if (!finalized) MPI_Finalize();
+  LeakChecks(true);
 }
 
 int MpiPool::rank() const { return impl_->rank; }

@@ -258,8 +258,13 @@ Json SoftGenomeJson(const SoftRobotModel& model, const std::string& material, co
 }
 
 SoftGenomeRecord ReadSoftGenomeFile(const std::string& path, const SoftRobotModel& model, int entry) {
+  return ParseSoftGenomeJson(ReadFileBytes(path), path, model, entry);
+}
+
+SoftGenomeRecord ParseSoftGenomeJson(const std::string& text, const std::string& origin, const SoftRobotModel& model,
+                                     int entry) {
   SoftGenomeRecord genome;
-  VisitGenomeEntry(path, entry, [&](const JsonField& record) {
+  VisitGenomeEntry(text, origin, entry, [&](const JsonField& record) {
     RequireFormat(record, "softlab.snn_genome/1", "controller genome");
     genome.robot = record["robot"].String();
     if (genome.robot != model.name) {

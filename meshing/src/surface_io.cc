@@ -346,13 +346,16 @@ SurfaceMesh ReadPly(const std::string& path, const std::string& bytes, double sc
           if (property.name == "z") xyz[2] = v;
         } else {
           const double count = value(property.count_type);
-          if (count < 0 || count > 1e6) {
-            throw InputError(Located(path, 0, "list of " + std::to_string(count) + " items"));
+          if (!(count >= 0 && count <= 1e6) || count != std::floor(count)) {
+            throw InputError(Located(path, 0, "element '" + element.name + "': a list of " + FormatNumber(count) +
+                                                  " items (a whole number up to 1e6 expected)"));
           }
           for (int k = 0; k < static_cast<int>(count); ++k) {
             const double index = value(property.type);
             if (property.name == "vertex_indices" || property.name == "vertex_index") {
-              polygon.push_back(static_cast<long>(index));
+              // Out of range here (NaN, fractions, beyond any vertex count) fails in AddPolygon.
+              polygon.push_back(index >= 0 && index < 2147483648.0 && index == std::floor(index)
+                                    ? static_cast<long>(index) : -1);
             }
           }
         }
@@ -390,7 +393,13 @@ SurfaceFormat SurfaceFormatOfPath(const std::string& path) {
 
 SurfaceMesh ReadSurface(const std::string& path, SurfaceFormat format, double metres_per_unit) {
   if (format == SurfaceFormat::kAuto) format = SurfaceFormatOfPath(path);
-  const std::string bytes = ReadAll(path);
+  return ParseSurface(ReadFileBytes(path), path, format, metres_per_unit);
+}
+
+SurfaceMesh ParseSurface(const std::string& bytes, const std::string& path, SurfaceFormat format,
+                         double metres_per_unit) {
+  if (format == SurfaceFormat::kAuto) format = SurfaceFormatOfPath(path);
+  RequireNonEmpty(bytes, path);
   switch (format) {
     case SurfaceFormat::kObj: return ReadObj(path, bytes, metres_per_unit);
     case SurfaceFormat::kOff: return ReadOff(path, bytes, metres_per_unit);

@@ -137,6 +137,7 @@ class TetBuilder {
     for (size_t k = 0; k < 4; ++k) {
       const long index = reader.ParseInteger(tokens[first + k], "vertex index") - base;
       if (index < 0) reader.Fail("vertex index " + tokens[first + k] + " is below " + std::to_string(base));
+      if (index > std::numeric_limits<int>::max()) reader.Fail("vertex index " + tokens[first + k] + " is too large");
       tets_.push_back(static_cast<int>(index));
     }
     lines_.push_back(line >= 0 ? line : reader.line());
@@ -172,39 +173,6 @@ class TetBuilder {
   std::vector<int> tets_;
   std::vector<int> lines_;
 };
-
-TetMesh ReadTetgen(const std::string& path, double scale) {
-  const std::string stem = Stem(path);
-  const std::string node_path = stem + ".node", ele_path = stem + ".ele";
-  TetBuilder builder(path, scale);
-  std::vector<std::string> tokens;
-  // .node: "<n> <dim> <attributes> <markers>", then "<i> x y z ...". The first
-  // index (0 or 1) is the file's base, as TetGen itself reads it.
-  const std::string node_text = ReadAll(node_path);
-  LineReader node(node_path, node_text);
-  if (!node.Next(&tokens)) node.Fail("missing header");
-  const long num_nodes = node.ParseInteger(tokens[0], "node count");
-  TetBuilder::CheckCount(node, num_nodes, node_text.size(), "node");
-  int base = 0;
-  for (long v = 0; v < num_nodes; ++v) {
-    if (!node.Next(&tokens)) node.Fail("file ends after " + std::to_string(v) + " of " + std::to_string(num_nodes) + " nodes");
-    const long index = node.ParseInteger(tokens[0], "node index");
-    if (v == 0) base = static_cast<int>(index);
-    if (index != v + base) node.Fail("node index " + tokens[0] + " out of order (expected " + std::to_string(v + base) + ")");
-    builder.Vertex(node, tokens, 1);
-  }
-  const std::string ele_text = ReadAll(ele_path);
-  LineReader ele(ele_path, ele_text);
-  if (!ele.Next(&tokens)) ele.Fail("missing header");
-  const long num_tets = ele.ParseInteger(tokens[0], "tet count");
-  TetBuilder::CheckCount(ele, num_tets, ele_text.size(), "tet");
-  if (tokens.size() >= 2 && ele.ParseInteger(tokens[1], "nodes per tet") != 4) ele.Fail("only 4-node tets are supported");
-  for (long t = 0; t < num_tets; ++t) {
-    if (!ele.Next(&tokens)) ele.Fail("file ends after " + std::to_string(t) + " of " + std::to_string(num_tets) + " tets");
-    builder.Tet(ele, tokens, 1, base);
-  }
-  return builder.Finish();
-}
 
 TetMesh ReadTetText(const std::string& path, const std::string& text, double scale) {
   TetBuilder builder(path, scale);
@@ -252,7 +220,14 @@ TetMesh ReadVtk(const std::string& path, const std::string& text, double scale) 
   std::vector<std::vector<std::string>> cells;
   std::vector<int> cell_lines;
   std::vector<int> types;
+  std::vector<std::string> sections;  // POINTS, CELLS, CELL_TYPES: one of each
   while (reader.Next(&tokens)) {
+    if (tokens[0] == "POINTS" || tokens[0] == "CELLS" || tokens[0] == "CELL_TYPES") {
+      if (std::find(sections.begin(), sections.end(), tokens[0]) != sections.end()) {
+        reader.Fail("a second " + tokens[0] + " section (one unstructured grid per file is supported)");
+      }
+      sections.push_back(tokens[0]);
+    }
     if (tokens[0] == "POINTS") {
       if (tokens.size() < 2) reader.Fail("POINTS needs a count");
       const long count = reader.ParseInteger(tokens[1], "point count");
@@ -450,16 +425,59 @@ void WriteTetMesh(const TetMesh& mesh, const std::string& path, TetFormat format
 
 TetMesh ReadTetMesh(const std::string& path, TetFormat format, double metres_per_unit) {
   if (format == TetFormat::kAuto) format = TetFormatOfPath(path);
-  if (format == TetFormat::kTetgen) return ReadTetgen(path, metres_per_unit);
-  const std::string text = ReadAll(path);
+  if (format == TetFormat::kTetgen) {
+    const std::string stem = Stem(path);
+    return ParseTetgen(ReadFileBytes(stem + ".node"), stem + ".node", ReadFileBytes(stem + ".ele"), stem + ".ele",
+                       metres_per_unit);
+  }
+  return ParseTetMesh(ReadFileBytes(path), path, format, metres_per_unit);
+}
+
+TetMesh ParseTetMesh(const std::string& text, const std::string& path, TetFormat format, double metres_per_unit) {
+  if (format == TetFormat::kAuto) format = TetFormatOfPath(path);
+  RequireNonEmpty(text, path);
   switch (format) {
     case TetFormat::kTet: return ReadTetText(path, text, metres_per_unit);
     case TetFormat::kMedit: return ReadMedit(path, text, metres_per_unit);
     case TetFormat::kVtk: return ReadVtk(path, text, metres_per_unit);
     case TetFormat::kGmsh: return ReadGmsh(path, text, metres_per_unit);
-    default: break;
+    case TetFormat::kTetgen: throw InputError(path + ": TetGen meshes are two files; read them with ParseTetgen");
+    case TetFormat::kAuto: break;
   }
   throw InputError(path + ": no tet-mesh format");
+}
+
+// .node: "<n> <dim> <attributes> <markers>", then "<i> x y z ...". The first
+// index (0 or 1) is the file's base, as TetGen itself reads it.
+TetMesh ParseTetgen(const std::string& node_text, const std::string& node_path, const std::string& ele_text,
+                    const std::string& ele_path, double scale) {
+  TetBuilder builder(ele_path, scale);  // its errors are about tets
+  std::vector<std::string> tokens;
+  RequireNonEmpty(node_text, node_path);
+  LineReader node(node_path, node_text);
+  if (!node.Next(&tokens)) node.Fail("missing header");
+  const long num_nodes = node.ParseInteger(tokens[0], "node count");
+  TetBuilder::CheckCount(node, num_nodes, node_text.size(), "node");
+  int base = 0;
+  for (long v = 0; v < num_nodes; ++v) {
+    if (!node.Next(&tokens)) node.Fail("file ends after " + std::to_string(v) + " of " + std::to_string(num_nodes) + " nodes");
+    const long index = node.ParseInteger(tokens[0], "node index");
+    if (v == 0 && index != 0 && index != 1) node.Fail("the first node index is " + tokens[0] + " (TetGen counts from 0 or 1)");
+    if (v == 0) base = static_cast<int>(index);
+    if (index != v + base) node.Fail("node index " + tokens[0] + " out of order (expected " + std::to_string(v + base) + ")");
+    builder.Vertex(node, tokens, 1);
+  }
+  RequireNonEmpty(ele_text, ele_path);
+  LineReader ele(ele_path, ele_text);
+  if (!ele.Next(&tokens)) ele.Fail("missing header");
+  const long num_tets = ele.ParseInteger(tokens[0], "tet count");
+  TetBuilder::CheckCount(ele, num_tets, ele_text.size(), "tet");
+  if (tokens.size() >= 2 && ele.ParseInteger(tokens[1], "nodes per tet") != 4) ele.Fail("only 4-node tets are supported");
+  for (long t = 0; t < num_tets; ++t) {
+    if (!ele.Next(&tokens)) ele.Fail("file ends after " + std::to_string(t) + " of " + std::to_string(num_tets) + " tets");
+    builder.Tet(ele, tokens, 1, base);
+  }
+  return builder.Finish();
 }
 
 }  // namespace softlab

@@ -11,11 +11,8 @@
 
 namespace softlab {
 
-
-std::string ReadAll(const std::string& path) {
-  std::string bytes = ReadFileBytes(path);
+void RequireNonEmpty(const std::string& bytes, const std::string& path) {
   if (bytes.empty()) throw InputError(Located(path, 0, "file is empty"));
-  return bytes;
 }
 
 bool LineReader::Next(std::vector<std::string>* tokens) {

@@ -18,8 +18,8 @@ Eigen::Matrix<Scalar, Eigen::Dynamic, Columns> RowsFrom(const std::vector<Scalar
 }
 
 
-/// The file's bytes; InputError "cannot read 'path': reason" or "path: file is empty".
-std::string ReadAll(const std::string& path);
+/// InputError "path: file is empty" if `bytes` is empty.
+void RequireNonEmpty(const std::string& bytes, const std::string& path);
 
 // Text lines with their numbers; '#' starts a comment.
 class LineReader {

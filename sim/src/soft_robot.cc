@@ -113,8 +113,9 @@ bool IsSoftRobotFile(const std::string& path) {
   return json.is_object() && json.contains("format") && json["format"] == "softlab.soft_robot/1";
 }
 
-SoftRobotModel ReadSoftRobotFile(const std::string& path) {
-  const std::string text = ReadFileBytes(path);
+SoftRobotModel ReadSoftRobotFile(const std::string& path) { return ParseSoftRobotJson(ReadFileBytes(path), path); }
+
+SoftRobotModel ParseSoftRobotJson(const std::string& text, const std::string& path) {
   const Json json = ParseJsonText(text, path);
   const JsonField root(json, path);
   RequireFormat(root, "softlab.soft_robot/1", "soft-robot");

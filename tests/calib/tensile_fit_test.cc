@@ -14,6 +14,7 @@
 #include "softlab/calib/material_file.h"
 #include "softlab/calib/test_data.h"
 #include "softlab/core/error.h"
+#include "softlab/core/json.h"
 
 namespace softlab {
 namespace {
@@ -154,9 +155,41 @@ TEST(MaterialFileTest, WritesAndReadsBack) {
     ReadMaterialFile(path);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), path + ": 'youngs_modulus_pa' must be a positive number");
+    EXPECT_EQ(std::string(e.what()), path + ": /: 'youngs_modulus_pa' must be a positive number");
   }
   std::remove(path.c_str());
+}
+
+TEST(MaterialFileTest, PbdBlocksOutOfRangeAreRejectedByField) {
+  Material m;
+  m.youngs_modulus_pa = 1e5;
+  m.density_kg_m3 = 1000;
+  m.poisson_ratio = 0.45;
+  m.has_pbd = true;
+  m.pbd_stiffness = 0.3;
+  m.pbd_damping_coefficient = 0.1;
+  m.pbd_iterations = 16;
+  m.pbd_dt_s = 0.005;
+  m.pbd_resolution = 4;
+  const Json good = Json::parse(MaterialJson(m));
+  const Material back = ParseMaterialJson(good.dump(), "m.json");
+  EXPECT_EQ(back.pbd_iterations, 16);
+  EXPECT_DOUBLE_EQ(back.pbd_stiffness, 0.3);
+  auto error_of = [&](const char* key, Json value) {
+    Json damaged = good;
+    damaged["simulators"]["pbd"][key] = value;
+    try {
+      ParseMaterialJson(damaged.dump(), "m.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error_of("stiffness", 1.5), "m.json: /simulators/pbd/stiffness: must be in (0, 1]");
+  EXPECT_EQ(error_of("iterations", 0), "m.json: /simulators/pbd/iterations: must be at least 1");
+  EXPECT_EQ(error_of("iterations", 1e300), "m.json: /simulators/pbd/iterations: must be a whole number, not 1e+300");
+  EXPECT_EQ(error_of("dt_s", "5 ms"), "m.json: /simulators/pbd/dt_s: must be a number, not \"5 ms\"");
+  EXPECT_EQ(error_of("resolution", nullptr), "m.json: /simulators/pbd: missing field 'resolution'");
 }
 
 }  // namespace

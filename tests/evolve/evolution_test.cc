@@ -226,6 +226,40 @@ TEST(EvolutionTest, RunFoldersAreNeverOverwrittenOrMixedUp) {
   EXPECT_THROW(RunEvolution(kSpecs, Sphere, Describe, missing), InputError);
 }
 
+TEST(EvolutionTest, DamagedCheckpointsNameTheFieldAndTheFile) {
+  const std::string folder = MakeTempFolder("evolve_damaged");
+  RunEvolution(kSpecs, Sphere, Describe, Options(folder, 2, 2));
+  const std::string path = JoinPath(folder, "checkpoint.json");
+  const std::string text = ReadText(path);
+  const EvolutionOptions options = Options(folder, 3, 2);
+  EXPECT_EQ(ParseCheckpoint(text, path, options, kSpecs.size()).generation, 2);
+  // Each damage, and the error it must give (a field, its pointer, the file).
+  auto expect_error = [&](Json damaged, const std::string& expected) {
+    try {
+      ParseCheckpoint(damaged.dump(), path, options, kSpecs.size());
+      ADD_FAILURE() << "no error for " << expected;
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path + ": " + expected, 0), 0u) << e.what();
+    }
+  };
+  const Json good = Json::parse(text);
+  Json damaged = good;
+  damaged["evaluations"] = 1e300;
+  expect_error(damaged, "/evaluations: must be a whole number of at least 0");
+  damaged = good;
+  damaged["random_state"][2] = "not hex";
+  expect_error(damaged, "/random_state: random state word 'not hex' is not 16 lower-case hex digits");
+  damaged = good;
+  damaged["random_state"] = {"0000000000000000", "0000000000000000", "0000000000000000", "0000000000000000"};
+  expect_error(damaged, "/random_state: random state must not be all zero");
+  damaged = good;
+  damaged["generation"] = 0;
+  expect_error(damaged, "/generation: must be at least 1");
+  damaged = good;
+  damaged["population"][0]["genes"] = {0.5};
+  expect_error(damaged, "/population/0/genes: must be an array of 3 numbers");
+}
+
 TEST(GaitGenomeTest, GenomesOfTheWrongLengthAreRejected) {
   const RobotModel model = ReadRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/pneumatic.json");
   const std::vector<GeneSpec> specs = GaitGeneSpecs(model, 0.2, 2.0);

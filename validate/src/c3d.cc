@@ -211,7 +211,8 @@ class C3dReader {
         if (data.floating_point) {
           for (int k = 0; k < 3; ++k) xyz[k] = d.F32(p + 4 * k);
           const float r = d.F32(p + 12);
-          residual_word = std::isfinite(r) ? static_cast<int16_t>(static_cast<int>(r)) : -1;
+          // The int16 the float stands for; NaN or out of range marks the point invalid.
+          residual_word = r >= -32768.0f && r < 32768.0f ? static_cast<int16_t>(r) : -1;
         } else {
           for (int k = 0; k < 3; ++k) xyz[k] = d.I16(p + 2 * k) * magnitude;
           residual_word = d.I16(p + 6);

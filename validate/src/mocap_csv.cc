@@ -72,6 +72,33 @@ bool ParseNumber(const std::string& text, double* value) {
   return end == text.c_str() + text.size() && std::isfinite(*value);
 }
 
+// A CSV cell as written: quoted (RFC 4180) when it holds a delimiter, a quote or a line end.
+std::string Quoted(const std::string& cell) {
+  if (cell.find_first_of(",;\"\r\n") == std::string::npos) return cell;
+  std::string quoted = "\"";
+  for (char c : cell) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+// Exporters write marker names as printable text; a control character means a damaged file.
+void CheckMarkerName(const std::string& name, const std::string& origin, int line) {
+  for (unsigned char c : name) {
+    if (c < 0x20 || c == 0x7f) {
+      throw InputError(Located(origin, line, "marker name '" + name + "' holds control character " +
+                                                 std::to_string(static_cast<int>(c))));
+    }
+  }
+}
+
+// Millimetres with 4 decimals, however large.
+std::string FixedMillimetres(double metres) {
+  const int length = std::snprintf(nullptr, 0, "%.4f", metres * 1e3);
+  std::string cell(static_cast<size_t>(length) + 1, '\0');
+  std::snprintf(cell.data(), cell.size(), "%.4f", metres * 1e3);
+  cell.pop_back();
+  return cell;
+}
+
 bool IsBlank(const std::vector<std::string>& cells) {
   for (const std::string& c : cells) {
     if (!c.empty()) return false;
@@ -139,6 +166,7 @@ MocapData ParseNexusCsv(const std::string& text, const std::string& origin) {
     if (name.empty()) {
       throw InputError(Located(origin, line_of(names_line), "no marker name above column " + std::to_string(c + 1)));
     }
+    CheckMarkerName(name, origin, line_of(names_line));
     data.labels.push_back(name);
     data.descriptions.push_back("");
     const std::string unit = c < units.size() && !units[c].empty() ? units[c] : "mm";
@@ -155,6 +183,9 @@ MocapData ParseNexusCsv(const std::string& text, const std::string& origin) {
     if (IsBlank(cells)) break;  // the section ends
     double frame;
     if (!ParseNumber(cells[0], &frame)) break;  // the next section's name
+    if (first && (frame != std::floor(frame) || std::fabs(frame) > 1e9)) {
+      throw InputError(Located(origin, line_of(at), "frame number '" + cells[0] + "' is not a whole number"));
+    }
     if (first) data.first_frame = static_cast<int>(frame);
     first = false;
     for (size_t m = 0; m < columns.size(); ++m) {
@@ -185,6 +216,7 @@ MocapData ParseTraceCsv(const std::string& text, const std::string& origin) {
                                               " must be <marker>_x,<marker>_y,<marker>_z"));
     }
     data.labels.push_back(x.substr(0, x.size() - 2));
+    CheckMarkerName(data.labels.back(), origin, 1);
     data.descriptions.push_back("");
     data.units.push_back("m");
   }
@@ -232,15 +264,9 @@ MocapData ReadMocapFile(const std::string& path) {
 }
 
 std::string MocapCsv(const MocapData& data) {
-  auto quote = [](const std::string& cell) {
-    if (cell.find_first_of(",\"\r\n") == std::string::npos) return cell;
-    std::string quoted = "\"";
-    for (char c : cell) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return quoted + "\"";
-  };
   std::string out = "frame,time_s";
   for (const std::string& label : data.labels) {
-    for (const char* axis : {"_x", "_y", "_z"}) out += "," + quote(label + axis);
+    for (const char* axis : {"_x", "_y", "_z"}) out += "," + Quoted(label + axis);
   }
   out += "\n";
   for (int f = 0; f < data.num_frames(); ++f) {
@@ -257,24 +283,16 @@ std::string NexusCsv(const MocapData& data, const std::string& description) {
   std::string text;
   if (!description.empty()) text += "Description\r\n" + description + "\r\n\r\n";
   text += "Trajectories\r\n" + FormatNumber(data.rate_hz) + "\r\n,";
-  for (const std::string& label : data.labels) text += "," + label + ",,";
+  for (const std::string& label : data.labels) text += "," + Quoted(label) + ",,";
   text += "\r\nFrame,Sub Frame";
   for (int m = 0; m < data.num_markers(); ++m) text += ",X,Y,Z";
   text += "\r\n,";
   for (int m = 0; m < data.num_markers(); ++m) text += ",mm,mm,mm";
   text += "\r\n";
-  char cell[64];
   for (int f = 0; f < data.num_frames(); ++f) {
     text += std::to_string(data.first_frame + f) + ",0";
     for (int m = 0; m < data.num_markers(); ++m) {
-      for (int k = 0; k < 3; ++k) {
-        if (data.gap(f, m)) {
-          text += ",";
-        } else {
-          std::snprintf(cell, sizeof(cell), ",%.4f", data.at(f, m)[k] * 1e3);
-          text += cell;
-        }
-      }
+      for (int k = 0; k < 3; ++k) text += "," + (data.gap(f, m) ? std::string() : FixedMillimetres(data.at(f, m)[k]));
     }
     text += "\r\n";
   }

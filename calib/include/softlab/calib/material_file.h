@@ -53,4 +53,7 @@ std::string MaterialJson(const Material& material);
 /// missing or non-positive modulus, density or Poisson ratio out of range.
 Material ReadMaterialFile(const std::string& path);
 
+/// ReadMaterialFile on text already in memory; `origin` names it in errors.
+Material ParseMaterialJson(const std::string& text, const std::string& origin);
+
 }  // namespace softlab

@@ -45,6 +45,10 @@ struct TestReadOptions {
 /// for a missing header, a column without unit, or no data rows.
 MaterialTest ReadMaterialTest(const std::string& path, const TestReadOptions& options = {});
 
+/// ReadMaterialTest on text already in memory; `origin` names it in errors.
+MaterialTest ParseMaterialTest(const std::string& text, const std::string& origin,
+                               const TestReadOptions& options = {});
+
 /// For fits that use time (creep, ring-down): InputError "path:line: time does
 /// not increase (...)" at the first row where it does not. Tensile fits do not
 /// use time (some databases' time columns are garbled; SRMD's Ecoflex 00-30

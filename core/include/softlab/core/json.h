@@ -30,6 +30,7 @@ class JsonField {
   double NonNegativeNumber() const;            // finite and >= 0
   double NumberOr(const std::string& key, double fallback) const;
   int Integer() const;                         // a whole number in int range
+  long Count() const;                          // a whole number in [0, 2^53]
   std::string String() const;
   std::string StringOr(const std::string& key, const std::string& fallback) const;
   bool Bool() const;

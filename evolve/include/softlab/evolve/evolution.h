@@ -12,6 +12,7 @@
 // run with more generations extends it exactly as if they had been asked for
 // from the start. Formats: docs/formats.md.
 
+#include <array>
 #include <atomic>
 #include <functional>
 #include <string>
@@ -62,6 +63,22 @@ struct GenerationStats {
   double wall_s{0.0};
 };
 
+/// The state of a run after `generation` generations, as checkpoint.json holds it.
+struct Checkpoint {
+  int generation{0};
+  std::array<std::string, 4> random_state;  // Random::SaveState words
+  std::vector<Individual> population;       // evaluated
+  std::vector<GenerationStats> log;
+  long evaluations{0};
+  long failures{0};
+};
+
+/// Parses checkpoint.json text for a run with `options` and `num_genes`
+/// genes; InputError "origin: /pointer: what" when it is malformed or was
+/// written by a run of another problem or with other GA settings.
+Checkpoint ParseCheckpoint(const std::string& text, const std::string& origin, const EvolutionOptions& options,
+                           size_t num_genes);
+
 struct EvolutionSummary {
   std::vector<GenerationStats> log;
   std::vector<Individual> population;  // the last generation, evaluated
@@ -82,10 +99,11 @@ struct EvolutionSummary {
 EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
                               const GenomeDescriber& describe, const EvolutionOptions& options);
 
-/// Calls `parse` on the genome record of best.json, or of entry `entry`
-/// (0-based) of hall_of_fame.json; InputError "path: /entries: ..." when
-/// the entry does not exist.
-void VisitGenomeEntry(const std::string& path, int entry, const std::function<void(const JsonField&)>& parse);
+/// Calls `parse` on the genome record of best.json text, or of entry `entry`
+/// (0-based) of hall_of_fame.json text; InputError "origin: /entries: ..."
+/// when the entry does not exist.
+void VisitGenomeEntry(const std::string& text, const std::string& origin, int entry,
+                      const std::function<void(const JsonField&)>& parse);
 
 /// Statistics of one evaluated population.
 GenerationStats ComputeGenerationStats(const std::vector<Individual>& population, int generation);

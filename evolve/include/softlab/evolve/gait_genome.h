@@ -51,6 +51,10 @@ struct GenomeRecord {
 /// exactly the robot's actuators.
 GenomeRecord ReadGenomeFile(const std::string& path, const RobotModel& model, int entry = 0);
 
+/// ReadGenomeFile on text already in memory; `origin` names it in errors.
+GenomeRecord ParseGenomeJson(const std::string& text, const std::string& origin, const RobotModel& model,
+                             int entry = 0);
+
 /// Number of genomes in a genome (1) or hall-of-fame file.
 int CountGenomes(const std::string& path);
 

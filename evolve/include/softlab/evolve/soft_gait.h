@@ -120,4 +120,8 @@ struct SoftGenomeRecord {
 /// robot, or with the wrong number of genes.
 SoftGenomeRecord ReadSoftGenomeFile(const std::string& path, const SoftRobotModel& model, int entry = 0);
 
+/// ReadSoftGenomeFile on text already in memory; `origin` names it in errors.
+SoftGenomeRecord ParseSoftGenomeJson(const std::string& text, const std::string& origin, const SoftRobotModel& model,
+                                     int entry = 0);
+
 }  // namespace softlab

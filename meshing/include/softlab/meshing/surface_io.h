@@ -31,6 +31,11 @@ SurfaceFormat SurfaceFormatOfPath(const std::string& path);
 SurfaceMesh ReadSurface(const std::string& path, SurfaceFormat format = SurfaceFormat::kAuto,
                         double metres_per_unit = 1.0);
 
+/// ReadSurface on bytes already in memory; `origin` names them in errors and,
+/// when `format` is kAuto, gives the format by its extension.
+SurfaceMesh ParseSurface(const std::string& bytes, const std::string& origin,
+                         SurfaceFormat format = SurfaceFormat::kAuto, double metres_per_unit = 1.0);
+
 /// Wavefront OBJ text of `surface`: a `# comment` line per line of
 /// `comment`, then `v` lines with coordinates V / metres_per_unit (full
 /// precision) and 1-based `f` lines.

@@ -47,4 +47,13 @@ void WriteTetMesh(const TetMesh& mesh, const std::string& path, TetFormat format
 TetMesh ReadTetMesh(const std::string& path, TetFormat format = TetFormat::kAuto,
                     double metres_per_unit = 1.0);
 
+/// ReadTetMesh on text already in memory, for every format but kTetgen;
+/// `origin` names it in errors and, when `format` is kAuto, gives the format.
+TetMesh ParseTetMesh(const std::string& text, const std::string& origin, TetFormat format = TetFormat::kAuto,
+                     double metres_per_unit = 1.0);
+
+/// A TetGen mesh from the texts of its .node and .ele files.
+TetMesh ParseTetgen(const std::string& node_text, const std::string& node_origin, const std::string& ele_text,
+                    const std::string& ele_origin, double metres_per_unit = 1.0);
+
 }  // namespace softlab

@@ -101,6 +101,10 @@ Eigen::Vector3d MassCentroid(const Eigen::MatrixX3d& x, const std::vector<double
 /// muscles share an anchor node.
 SoftRobotModel ReadSoftRobotFile(const std::string& path);
 
+/// ReadSoftRobotFile on text already in memory; `origin` names it in errors,
+/// and the mesh is found relative to its folder.
+SoftRobotModel ParseSoftRobotJson(const std::string& text, const std::string& origin);
+
 /// True if the JSON file at `path` declares "softlab.soft_robot/1".
 bool IsSoftRobotFile(const std::string& path);
 
