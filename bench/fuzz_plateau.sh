@@ -6,8 +6,8 @@
 # BUILD: a build folder configured with -DSOFTLAB_FUZZ=ON (scripts/test makes
 # build-sanitize). Each target runs SECONDS from its seeds and regressions,
 # two at a time (one per core); corpora and logs go to BUILD/fuzz-plateau/.
-# A target whose coverage grew in the last quarter of its run has not
-# plateaued: run it longer.
+# A target whose edge count grew late in its run has not plateaued: run it
+# again (it goes on from its corpus).
 set -euo pipefail
 build=$1 seconds=$2
 shift 2
@@ -40,7 +40,7 @@ for ((i = 0; i < ${#targets[@]}; i += 2)); do
   wait
 done
 
-printf '%-16s %12s %8s %8s %8s %14s  %s\n' target executions edges features corpus "last growth" found
+printf '%-16s %12s %8s %8s %8s %18s  %s\n' target executions edges features corpus "edges last grew" found
 for name in "${targets[@]}"; do
   log="$out/$name/log.txt"
   execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | awk '{print $2}')
@@ -48,12 +48,14 @@ for name in "${targets[@]}"; do
   edges=$(sed -n 's/.*cov: \([0-9]*\).*/\1/p' <<< "$last")
   features=$(sed -n 's/.*ft: \([0-9]*\).*/\1/p' <<< "$last")
   corpus=$(sed -n 's/.*corp: \([0-9]*\).*/\1/p' <<< "$last")
-  # The execution count of the last line on which the edge count grew, as a share of the run.
-  grown=$(grep -E '^#[0-9]+.*NEW.*cov: ' "$log" | awk -v total="${execs:-1}" '
-    { split($1, a, "#"); n = a[2]; for (i = 1; i <= NF; ++i) if ($i == "cov:") c = $(i + 1);
-      if (c > best) { best = c; at = n } }
-    END { if (total > 0) printf "%.0f%% of execs", 100 * at / total }')
+  # When the edge count last grew: libFuzzer's exec/s is executions so far
+  # over seconds so far, so a line's time is its execution count over it.
+  grown=$(grep -E '^#[0-9]+.*NEW.*cov: ' "$log" | awk '
+    { split($1, a, "#"); n = a[2]; rate = 0
+      for (i = 1; i <= NF; ++i) { if ($i == "cov:") c = $(i + 1); if ($i == "exec/s:") rate = $(i + 1) }
+      if (c > best) { best = c; at = rate > 0 ? n / rate : 0 } }
+    END { if (best > 0) printf "at %.0f s", at }')
   found=$(ls "$out/$name" | grep -E '^(crash|leak|timeout|oom|slow-unit)-' | tr '\n' ' ' || true)
-  printf '%-16s %12s %8s %8s %8s %14s  %s\n' "$name" "${execs:-?}" "${edges:-?}" "${features:-?}" "${corpus:-?}" \
-    "${grown:-none}" "${found:-none}"
+  printf '%-16s %12s %8s %8s %8s %18s  %s\n' "$name" "${execs:-?}" "${edges:-?}" "${features:-?}" "${corpus:-?}" \
+    "${grown:-never}" "${found:-none}"
 done

@@ -14,6 +14,7 @@ endfunction()
 
 softlab_test(core_units_test core/units_test.cc softlab::core)
 softlab_test(core_io_test core/io_test.cc softlab::core)
+softlab_test(core_json_test core/json_test.cc softlab::core)
 softlab_test(core_parallel_test core/parallel_test.cc softlab::core)
 softlab_test(meshing_tet_mesh_test meshing/tet_mesh_test.cc softlab::meshing)
 softlab_test(sim_elasticity_test sim/elasticity_test.cc softlab::sim)

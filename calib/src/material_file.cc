@@ -1,11 +1,7 @@
 #include "softlab/calib/material_file.h"
 
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "softlab/core/error.h"
 #include "softlab/core/io.h"

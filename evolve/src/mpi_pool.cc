@@ -13,6 +13,8 @@
 #include <mpi.h>
 #endif
 #if SOFTLAB_SANITIZE
+#include <dlfcn.h>
+#include <link.h>
 #include <sanitizer/lsan_interface.h>
 #endif
 
@@ -77,16 +79,33 @@ struct MpiPool::Impl {
   MpiStats stats;
 };
 
-// Open MPI's plugins keep some of what they allocate (in MPI_Init and on first
-// use) and are unloaded by MPI_Finalize, so a sanitized build's leak report
-// could not name them for a suppression. Instead, the calling thread's
-// allocations between MPI_Init and MPI_Finalize are left out of leak checks
-// (evaluation threads are still checked; the threaded runs check the rest).
+// Open MPI's plugins (mca_*.so) keep some of what they allocate, in MPI_Init,
+// on first use and on Open MPI's own threads, and MPI_Finalize unloads them,
+// so a sanitized build's leak report could neither name them nor match the
+// "mca_" suppression (tests/sanitizers/options.cc). In that build the
+// calling thread's allocations between MPI_Init and MPI_Finalize are left out
+// of leak checks (evaluation threads are still checked; the threaded runs
+// check the rest), and every loaded plugin is opened once more before
+// MPI_Finalize so that it stays loaded and its frames keep their names.
 static void LeakChecks(bool on) {
 #if SOFTLAB_SANITIZE
   on ? __lsan_enable() : __lsan_disable();
 #else
   (void)on;
+#endif
+}
+
+static void KeepPluginsLoaded() {
+#if SOFTLAB_SANITIZE
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void*) {
+        const char* name = info->dlpi_name;
+        if (name != nullptr && std::strstr(name, "/mca_") != nullptr) {
+          dlopen(name, RTLD_LAZY | RTLD_NOLOAD);  // one more reference, never closed
+        }
+        return 0;
+      },
+      nullptr);
 #endif
 }
 
@@ -106,7 +125,10 @@ MpiPool::MpiPool() : impl_(std::make_unique<Impl>()) {
 MpiPool::~MpiPool() {
   int finalized = 0;
   MPI_Finalized(&finalized);
-  if (!finalized) MPI_Finalize();
+  if (!finalized) {
+    KeepPluginsLoaded();
+    MPI_Finalize();
+  }
   LeakChecks(true);
 }
 

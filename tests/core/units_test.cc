@@ -2,19 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include "common/input_error.h"
 #include "softlab/core/error.h"
 
 namespace softlab {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using softlab::testing::InputErrorOf;
 
 TEST(UnitsTest, ConvertsTypedQuantitiesToSi) {
   EXPECT_DOUBLE_EQ(ParseQuantity("10g", Dimension::kMass, "--load"), 0.01);
@@ -34,22 +28,22 @@ TEST(UnitsTest, PlainNumbersAreSi) {
 }
 
 TEST(UnitsTest, UnknownUnitNamesFlagUnitAndChoices) {
-  const std::string message = ErrorOf([] { ParseQuantity("10kN", Dimension::kMass, "--load"); });
+  const std::string message = InputErrorOf([] { ParseQuantity("10kN", Dimension::kMass, "--load"); });
   EXPECT_NE(message.find("--load"), std::string::npos) << message;
   EXPECT_NE(message.find("unknown unit 'kN'"), std::string::npos) << message;
   EXPECT_NE(message.find("kg, g, mg"), std::string::npos) << message;
   // A unit of the wrong dimension is unknown too.
-  EXPECT_NE(ErrorOf([] { ParseQuantity("5ms", Dimension::kLength, "--x"); }).find("'ms'"),
+  EXPECT_NE(InputErrorOf([] { ParseQuantity("5ms", Dimension::kLength, "--x"); }).find("'ms'"),
             std::string::npos);
 }
 
 TEST(UnitsTest, RejectsNonNumbersAndNonFinite) {
-  EXPECT_NE(ErrorOf([] { ParseQuantity("abc", Dimension::kMass, "--load"); })
+  EXPECT_NE(InputErrorOf([] { ParseQuantity("abc", Dimension::kMass, "--load"); })
                 .find("'abc' is not a number"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseQuantity("inf", Dimension::kMass, "--load"); }).find("not finite"),
+  EXPECT_NE(InputErrorOf([] { ParseQuantity("inf", Dimension::kMass, "--load"); }).find("not finite"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseQuantity("", Dimension::kMass, "--load"); }).find("not a number"),
+  EXPECT_NE(InputErrorOf([] { ParseQuantity("", Dimension::kMass, "--load"); }).find("not a number"),
             std::string::npos);
 }
 
@@ -66,13 +60,13 @@ TEST(UnitsTest, ParsesSpecimenWithSharedOrOwnUnits) {
 }
 
 TEST(UnitsTest, RejectsBadSpecimens) {
-  EXPECT_NE(ErrorOf([] { ParseSpecimen("0.5x5cm", "--specimen"); }).find("thickness x width"),
+  EXPECT_NE(InputErrorOf([] { ParseSpecimen("0.5x5cm", "--specimen"); }).find("thickness x width"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseSpecimen("0x5x20cm", "--specimen"); }).find("must be positive"),
+  EXPECT_NE(InputErrorOf([] { ParseSpecimen("0x5x20cm", "--specimen"); }).find("must be positive"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseSpecimen("-1x5x20cm", "--specimen"); }).find("must be positive"),
+  EXPECT_NE(InputErrorOf([] { ParseSpecimen("-1x5x20cm", "--specimen"); }).find("must be positive"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { ParseSpecimen("1x5x20in", "--specimen"); }).find("unknown unit 'in'"),
+  EXPECT_NE(InputErrorOf([] { ParseSpecimen("1x5x20in", "--specimen"); }).find("unknown unit 'in'"),
             std::string::npos);
 }
 

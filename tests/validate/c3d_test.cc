@@ -106,6 +106,20 @@ TEST(C3dTest, WrittenFilesReadBackInEveryProcessorAndDataFormat) {
   }
 }
 
+TEST(C3dTest, NonFiniteFloatCoordinatesAreGaps) {
+  std::string bytes = C3dBytes(Fixture(), C3dWriteOptions{C3dProcessor::kIntel, true, "mm"});
+  // Header word 9: the data's first 512-byte block; a frame is 3 markers x 4 float32.
+  const int block = static_cast<uint8_t>(bytes[16]) | static_cast<uint8_t>(bytes[17]) << 8;
+  const size_t frame3 = static_cast<size_t>(block - 1) * 512 + 3 * 48;
+  bytes.replace(frame3 + 4, 4, std::string("\x00\x00\xc0\x7f", 4));       // marker 0's Y: a quiet NaN
+  bytes.replace(frame3 + 16 + 8, 4, std::string("\x00\x00\x80\x7f", 4));  // marker 1's Z: +infinity
+  const MocapData read = ParseC3d(bytes, "nan.c3d");
+  EXPECT_TRUE(read.gap(3, 0));
+  EXPECT_TRUE(read.gap(3, 1));
+  EXPECT_FALSE(read.gap(3, 2));
+  EXPECT_FALSE(read.gap(4, 0));
+}
+
 TEST(C3dTest, AnalogOnlyFilesWithoutPointsAreAccepted) {
   MocapData analog;
   analog.rate_hz = 1000;

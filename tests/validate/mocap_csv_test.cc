@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "common/input_error.h"
 #include "softlab/core/error.h"
 #include "softlab/validate/mocap_files.h"
 
@@ -84,6 +85,19 @@ TEST(NexusCsvTest, BadFilesNameTheLine) {
     EXPECT_STREQ(e.what(), "cell.csv:6: cell 'x2' of marker 'A:B' is not a number");
   }
   EXPECT_THROW(ParseNexusCsv("Trajectories\nfast\n", "rate.csv"), InputError);
+}
+
+using softlab::testing::InputErrorOf;
+
+TEST(MocapCsvTest, FrameRatesBeyondAnyCaptureSystemAreRefused) {
+  // C3D keeps the rate as a float32: 1e113 Hz could not be written back.
+  EXPECT_EQ(InputErrorOf([] { ParseNexusCsv("Trajectories\n1e113\n,,A:B,,\n", "fast.csv"); }),
+            "fast.csv:2: the frame rate 1e+113 Hz is not within 0.001 Hz to 1e+06 Hz");
+  EXPECT_EQ(InputErrorOf([] { ParseTraceCsv("time_s,M1_x,M1_y,M1_z\n0,1,2,3\n9.5367431640625e-07,1,2,3\n", "t.csv"); }),
+            "t.csv:2: the frame rate 1048576 Hz is not within 0.001 Hz to 1e+06 Hz (a step of 9.5367431640625e-07 s)");
+  EXPECT_EQ(FrameRateProblem(kMaxFrameRateHz), "");
+  EXPECT_EQ(FrameRateProblem(kMinFrameRateHz), "");
+  EXPECT_NE(FrameRateProblem(NAN), "");
 }
 
 TEST(TraceCsvTest, ReplayTracesReadWithTheirRate) {

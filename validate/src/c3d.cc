@@ -166,7 +166,7 @@ class C3dReader {
       // An int16 past 32767 is read unsigned; long trials store a float.
       frames = p.type == 4 ? std::lround(Real(d, "POINT", "FRAMES")) : static_cast<uint16_t>(Integer(d, "POINT", "FRAMES"));
     }
-    if (!(rate > 0) || !std::isfinite(rate)) Fail(20, "the point rate " + FormatNumber(rate) + " is not positive");
+    if (const std::string problem = FrameRateProblem(rate); !problem.empty()) Fail(20, "POINT:RATE: " + problem);
     if (data_block < 1) Fail(16, "the data start block " + std::to_string(data_block) + " must be at least 1");
     data.rate_hz = rate;
     data.first_frame = first;
@@ -219,8 +219,11 @@ class C3dReader {
         }
         // A negative residual word marks a gap; its low byte is the residual in units of the scale.
         if (residual_word < 0) continue;
+        // A NaN or infinite coordinate is no measurement either: a gap too.
+        const Eigen::Vector3d position = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) * factor[i];
+        if (!position.allFinite()) continue;
         const size_t index = static_cast<size_t>(f) * points + i;
-        data.positions[index] = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) * factor[i];
+        data.positions[index] = position;
         data.residuals_m[index] = (residual_word & 0xff) * magnitude * factor[i];
       }
     }
@@ -384,6 +387,12 @@ std::string PaddedStrings(const std::vector<std::string>& values, size_t length)
 }
 
 }  // namespace
+
+std::string FrameRateProblem(double rate_hz) {
+  if (rate_hz >= kMinFrameRateHz && rate_hz <= kMaxFrameRateHz) return "";
+  return "the frame rate " + FormatNumber(rate_hz) + " Hz is not within " + FormatNumber(kMinFrameRateHz) + " Hz to " +
+         FormatNumber(kMaxFrameRateHz) + " Hz";
+}
 
 int MocapData::CountGaps(int marker) const {
   int gaps = 0;

@@ -151,6 +151,9 @@ MocapData ParseNexusCsv(const std::string& text, const std::string& origin) {
   if (!ParseNumber(rate[0], &data.rate_hz) || !(data.rate_hz > 0)) {
     throw InputError(Located(origin, line_of(at), "the frame rate '" + rate[0] + "' is not a positive number"));
   }
+  if (const std::string problem = FrameRateProblem(data.rate_hz); !problem.empty()) {
+    throw InputError(Located(origin, line_of(at), problem));
+  }
   const std::vector<std::string> names = next("the marker names");
   const size_t names_line = at;
   const std::vector<std::string> header = next("the Frame,Sub Frame,X,Y,Z header");
@@ -250,6 +253,9 @@ MocapData ParseTraceCsv(const std::string& text, const std::string& origin) {
     }
   }
   data.rate_hz = 1 / step;
+  if (const std::string problem = FrameRateProblem(data.rate_hz); !problem.empty()) {
+    throw InputError(Located(origin, 2, problem + " (a step of " + FormatNumber(step) + " s)"));
+  }
   data.first_frame = 0;
   return data;
 }

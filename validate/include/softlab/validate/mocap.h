@@ -42,6 +42,15 @@ struct MocapData {
   double time_s(int frame) const { return frame / rate_hz; }
 };
 
+/// Frame rates every motion-capture reader accepts, in Hz: one frame in 1000 s
+/// to a million a second (C3D stores the rate as a float32).
+constexpr double kMinFrameRateHz = 1e-3;
+constexpr double kMaxFrameRateHz = 1e6;
+
+/// Empty when `rate_hz` is within [kMinFrameRateHz, kMaxFrameRateHz], else
+/// what is wrong with it ("the frame rate 1e+113 Hz is not within 0.001 Hz to 1e+06 Hz").
+std::string FrameRateProblem(double rate_hz);
+
 enum class C3dProcessor { kIntel, kDec, kMips };
 
 struct C3dWriteOptions {
