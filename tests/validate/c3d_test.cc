@@ -164,5 +164,17 @@ TEST(C3dTest, CorruptFilesGetAnErrorWithTheOffset) {
       << ErrorOf(huge);
 }
 
+TEST(C3dTest, LabelsWithControlCharactersAreRefused) {
+  // They could not be written to a Nexus CSV and read back.
+  MocapData data = Fixture();
+  data.labels[1] = "ta\x06il";
+  const std::string message = ErrorOf(C3dBytes(data, {}));
+  EXPECT_EQ(message.rfind("bad.c3d: offset ", 0), 0u) << message;
+  EXPECT_NE(message.find(": POINT:LABELS: marker name 'ta\\x06il' holds control character 6"), std::string::npos) << message;
+  data.labels[1] = "two\nlines\r";
+  EXPECT_NE(ErrorOf(C3dBytes(data, {})).find("marker name 'two\\x0alines\\x0d' holds control character 10"), std::string::npos)
+      << ErrorOf(C3dBytes(data, {}));
+}
+
 }  // namespace
 }  // namespace softlab

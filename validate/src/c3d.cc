@@ -190,6 +190,9 @@ class C3dReader {
     data.descriptions = Strings("POINT", "DESCRIPTIONS", points);
     for (int i = 0; i < points; ++i) {
       if (data.labels[i].empty()) data.labels[i] = "point" + std::to_string(i + 1);
+      if (const std::string problem = MarkerNameProblem(data.labels[i]); !problem.empty()) {
+        Fail(params_.at("POINT:LABELS").data - bytes_, "POINT:LABELS: " + problem);
+      }
     }
     // POINT:UNITS: one for all, one per marker, or missing (metres).
     std::vector<std::string> units = Strings("POINT", "UNITS", 0);
@@ -387,6 +390,13 @@ std::string PaddedStrings(const std::vector<std::string>& values, size_t length)
 }
 
 }  // namespace
+
+std::string MarkerNameProblem(const std::string& name) {
+  for (unsigned char c : name) {
+    if (c < 0x20 || c == 0x7f) return "marker name '" + name + "' holds control character " + std::to_string(c);
+  }
+  return "";
+}
 
 std::string FrameRateProblem(double rate_hz) {
   if (rate_hz >= kMinFrameRateHz && rate_hz <= kMaxFrameRateHz) return "";

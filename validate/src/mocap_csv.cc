@@ -82,12 +82,7 @@ std::string Quoted(const std::string& cell) {
 
 // Exporters write marker names as printable text; a control character means a damaged file.
 void CheckMarkerName(const std::string& name, const std::string& origin, int line) {
-  for (unsigned char c : name) {
-    if (c < 0x20 || c == 0x7f) {
-      throw InputError(Located(origin, line, "marker name '" + name + "' holds control character " +
-                                                 std::to_string(static_cast<int>(c))));
-    }
-  }
+  if (const std::string problem = MarkerNameProblem(name); !problem.empty()) throw InputError(Located(origin, line, problem));
 }
 
 // Millimetres with 4 decimals, however large.

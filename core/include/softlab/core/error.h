@@ -15,10 +15,14 @@ class UsageError : public std::runtime_error {
   explicit UsageError(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// `text` on one line: control characters (bytes below 0x20 and 0x7f) as \xNN.
+std::string OneLine(const std::string& text);
+
 /// Input that cannot be used: a file, a value or a unit that is wrong. Exit code 1.
+/// The message is one line, whatever bytes of the input it quotes.
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(const std::string& what) : std::runtime_error(what) {}
+  explicit InputError(const std::string& what) : std::runtime_error(OneLine(what)) {}
 };
 
 /// A simulation that blew up (NaN, inverted element, unbounded growth). Exit code 1.

@@ -51,6 +51,10 @@ constexpr double kMaxFrameRateHz = 1e6;
 /// what is wrong with it ("the frame rate 1e+113 Hz is not within 0.001 Hz to 1e+06 Hz").
 std::string FrameRateProblem(double rate_hz);
 
+/// Empty when `name` can be a marker name in every format softlab reads and
+/// writes, else what is wrong with it: control characters are refused.
+std::string MarkerNameProblem(const std::string& name);
+
 enum class C3dProcessor { kIntel, kDec, kMips };
 
 struct C3dWriteOptions {
