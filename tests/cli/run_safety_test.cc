@@ -52,6 +52,16 @@ int Wait(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// Whether `path` exists within `limit`, looked for every 10 ms.
+bool AppearsWithin(const std::string& path, std::chrono::seconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (access(path.c_str(), F_OK) != 0) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
 std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
   args.insert(args.end(), more.begin(), more.end());
   return args;
@@ -98,7 +108,10 @@ TEST(RunSafetyTest, CtrlCStopsAfterACheckpointAndSaysHowToResume) {
   const std::string reference = Reference(folder, 6);
   const std::string dir = folder + "/stopped", log = folder + "/stopped.log";
   const pid_t pid = Start(With(kEvolve, {"--generations", "6", "-o", dir}), log);
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // inside generation 1 of 6
+  // The run is under way (its handler installed) once it has written its
+  // first generation; a fixed delay is not enough on a loaded machine, where
+  // an instrumented build may not yet have started.
+  ASSERT_TRUE(AppearsWithin(dir + "/log.csv", std::chrono::seconds(300))) << ReadText(log);
   kill(pid, SIGINT);
   EXPECT_EQ(Wait(pid), 130) << ReadText(log);
   const std::string said = ReadText(log);

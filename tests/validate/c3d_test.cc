@@ -130,6 +130,22 @@ TEST(C3dTest, AnalogOnlyFilesWithoutPointsAreAccepted) {
   EXPECT_DOUBLE_EQ(read.rate_hz, 1000.0);
 }
 
+TEST(C3dTest, NoPointsUsedMeansNoLabelsWhateverTheFileLists) {
+  // POINT:USED 0 beside a LABELS list of 3 (found by fuzzing): no markers,
+  // and no labels, descriptions or units left over for them.
+  std::string bytes = C3dBytes(Fixture(), {});
+  const size_t used = bytes.find("USED");  // POINT's comes first
+  ASSERT_NE(used, std::string::npos);
+  ASSERT_EQ(bytes[used - 1], 1) << "the POINT group";
+  bytes[used + 4 + 4] = 0;  // past the offset word, type and dimension count: the int16 value
+  bytes[used + 4 + 5] = 0;
+  const MocapData read = ParseC3d(bytes, "unused.c3d");
+  EXPECT_EQ(read.num_markers(), 0);
+  EXPECT_TRUE(read.labels.empty());
+  EXPECT_TRUE(read.descriptions.empty());
+  EXPECT_TRUE(read.units.empty());
+}
+
 std::string ErrorOf(const std::string& bytes) {
   try {
     ParseC3d(bytes, "bad.c3d");

@@ -195,7 +195,7 @@ class C3dReader {
       }
     }
     // POINT:UNITS: one for all, one per marker, or missing (metres).
-    std::vector<std::string> units = Strings("POINT", "UNITS", 0);
+    std::vector<std::string> units = Strings("POINT", "UNITS", -1);
     data.units.assign(points, units.empty() || units[0].empty() ? "m" : units[0]);
     if (static_cast<int>(units.size()) == points && points > 1) data.units = units;
     std::vector<double> factor(points);
@@ -324,8 +324,8 @@ class C3dReader {
   }
 
   // A character parameter [length, count] (also LABELS2, LABELS3, ... for
-  // more than 255 entries), trailing blanks removed; `count` entries
-  // (padded with "") when count > 0.
+  // more than 255 entries), trailing blanks removed: exactly `count` entries
+  // (padded with ""), or all there are when count < 0.
   std::vector<std::string> Strings(const std::string& group, const std::string& name, int count) const {
     std::vector<std::string> values;
     for (int part = 1;; ++part) {
@@ -340,9 +340,9 @@ class C3dReader {
         while (!text.empty() && (text.back() == ' ' || text.back() == '\0')) text.pop_back();
         values.push_back(text);
       }
-      if (count <= 0 || static_cast<int>(values.size()) >= count) break;
+      if (count < 0 || static_cast<int>(values.size()) >= count) break;
     }
-    if (count > 0) values.resize(count);
+    if (count >= 0) values.resize(count);
     return values;
   }
 
