@@ -28,6 +28,8 @@ run() {
   mkdir -p "$out/$name/corpus"
   local inputs=("$fuzz_dir/seeds/$name")
   [ -d "$fuzz_dir/regressions/$name" ] && inputs+=("$fuzz_dir/regressions/$name")
+  # Targets with JSON seeds get the JSON dictionary, as in fuzz_run.
+  compgen -G "$fuzz_dir/seeds/$name/*.json" > /dev/null && inputs=(-dict="$fuzz_dir/json.dict" "${inputs[@]}")
   "$build/tests/fuzz/fuzz_$name" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -print_final_stats=1 -artifact_prefix="$out/$name/" "$out/$name/corpus" "${inputs[@]}" \
     > "$out/$name/log.txt" 2>&1 || true
@@ -48,14 +50,16 @@ for name in "${targets[@]}"; do
   edges=$(sed -n 's/.*cov: \([0-9]*\).*/\1/p' <<< "$last")
   features=$(sed -n 's/.*ft: \([0-9]*\).*/\1/p' <<< "$last")
   corpus=$(sed -n 's/.*corp: \([0-9]*\).*/\1/p' <<< "$last")
-  # When the edge count last grew: libFuzzer's exec/s is executions so far
-  # over seconds so far, so a line's time is its execution count over it.
-  grown=$(grep -E '^#[0-9]+.*NEW.*cov: ' "$log" | awk '
+  # When the edge count last grew past what the loaded corpus reached
+  # (INITED): libFuzzer's exec/s is executions so far over seconds so far, so
+  # a line's time is its execution count over it.
+  grown=$(grep -E '^#[0-9]+.*(INITED|NEW|REDUCE).*cov: ' "$log" | awk '
     { split($1, a, "#"); n = a[2]; rate = 0
       for (i = 1; i <= NF; ++i) { if ($i == "cov:") c = $(i + 1); if ($i == "exec/s:") rate = $(i + 1) }
-      if (c > best) { best = c; at = rate > 0 ? n / rate : 0 } }
-    END { if (best > 0) printf "at %.0f s", at }')
+      if ($2 == "INITED") best = c
+      else if (c > best) { best = c; at = rate > 0 ? n / rate : 0; grew = 1 } }
+    END { if (grew) printf "at %.0f s", at }')
   found=$(ls "$out/$name" | grep -E '^(crash|leak|timeout|oom|slow-unit)-' | tr '\n' ' ' || true)
   printf '%-16s %12s %8s %8s %8s %18s  %s\n' "$name" "${execs:-?}" "${edges:-?}" "${features:-?}" "${corpus:-?}" \
-    "${grown:-never}" "${found:-none}"
+    "${grown:-not past its corpus}" "${found:-none}"
 done
