@@ -4,7 +4,7 @@
 # once broke the contract). With SOFTLAB_FUZZ (clang): fuzz_<name>, a
 # libFuzzer binary, and a ctest fuzz_run.<name> that fuzzes it from those
 # inputs for a fixed number of executions (run_fuzzer): about 30 s each on
-# this project's 2-core machine, the same inputs on every machine.
+# this project's 2-core machine, the same inputs on every rerun.
 
 # softlab_fuzz_target(<name> <source> <variant> <runs> <libraries...>)
 function(softlab_fuzz_target name source variant runs)
