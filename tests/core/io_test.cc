@@ -71,7 +71,6 @@ TEST(IoTest, MakeDirectoriesCreatesParents) {
   std::system(("rm -rf " + folder).c_str());
 }
 
-// FIPS 180-4 test vectors.
 TEST(ErrorTest, InputErrorsAreOneLineWhateverTheyQuote) {
   EXPECT_STREQ(InputError("a.csv:3: cell 'x\ny\r' is not a number").what(), "a.csv:3: cell 'x\\x0ay\\x0d' is not a number");
   EXPECT_STREQ(InputError(std::string("b.c3d: name '\x7f\x01\0'", 17)).what(), "b.c3d: name '\\x7f\\x01\\x00'");
@@ -79,6 +78,7 @@ TEST(ErrorTest, InputErrorsAreOneLineWhateverTheyQuote) {
   EXPECT_EQ(OneLine("caf\xc3\xa9"), "caf\xc3\xa9");  // UTF-8 passes
 }
 
+// FIPS 180-4 test vectors.
 TEST(Sha256Test, KnownAnswers) {
   EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
