@@ -1,12 +1,13 @@
 // The soft caterpillar (data/robots/caterpillar.json):
 //   1. size of the bundled mesh and of a finer one meshed here (CGAL, 4 mm);
 //   2. simulation steps per second of the position-based body at the
-//      material's 64 solver iterations and at fewer, and of the FEM body;
+//      material's 64 solver iterations and at fewer, of Bullet's FEM body
+//      and of softlab's;
 //   3. evaluations (3000 steps) per second on 1 and 2 threads, and the
 //      projected wall time of a paper-scale evolution (200 x 150, 10 elites);
 //   4. resolution: a short evolution on the bundled mesh, its final
 //      population re-scored on the finer mesh, and the rank correlation.
-// Run: build/bench/caterpillar_bench
+// Run: build/bench/caterpillar_bench [softlab-fem|pbd|fem] (the body of 3 and 4)
 
 #include <algorithm>
 #include <chrono>
@@ -60,7 +61,8 @@ double StepsPerSecond(const SoftRobotModel& model, const SoftSimOptions& options
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  const SoftBodyKind body = ParseSoftBodyKind(argc > 1 ? argv[1] : "softlab-fem");
   const std::string robot = std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json";
   const SoftRobotModel coarse = ReadSoftRobotFile(robot);
 
@@ -89,12 +91,23 @@ int main() {
   }
   SoftSimOptions fem;
   fem.body = SoftBodyKind::kFem;
-  std::printf("  fem, dt %.0f ms: %8.1f (bundled)\n", SoftStep(coarse, fem) * 1e3, StepsPerSecond(coarse, fem, 100));
+  const double fem_rate = StepsPerSecond(coarse, fem, 100);
+  std::printf("  fem, dt %.0f ms: %8.1f (bundled)\n", SoftStep(coarse, fem) * 1e3, fem_rate);
+  SoftSimOptions own;
+  own.body = SoftBodyKind::kSoftlabFem;
+  const double own_rate = StepsPerSecond(coarse, own, 600), own_fine = StepsPerSecond(fine, own, 300);
+  std::printf("  softlab-fem, dt %.0f ms: %8.1f (bundled)  %8.1f (fine)\n", SoftStep(coarse, own) * 1e3, own_rate,
+              own_fine);
+  std::printf("  simulated seconds per wall second: softlab-fem %.3f, fem %.3f (%.1fx)\n",
+              own_rate * SoftStep(coarse, own), fem_rate * SoftStep(coarse, fem),
+              own_rate * SoftStep(coarse, own) / (fem_rate * SoftStep(coarse, fem)));
 
   // 3. Evaluations per second: the same 8 random genomes on 1 and 2 threads.
   const SnnOptions snn = ModelSnnOptions(coarse);
   const std::vector<GeneSpec> specs = SnnGeneSpecs(coarse, snn);
-  const SoftGaitOptions scoring;
+  SoftGaitOptions scoring;
+  scoring.sim.body = body;
+  std::printf("\nevaluations and resolution on %s\n", SoftBodyKindName(body));
   Random random(7);
   std::vector<std::vector<double>> genomes(8);
   for (auto& genes : genomes) genes = RandomGenome(specs, &random);

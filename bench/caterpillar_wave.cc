@@ -6,8 +6,9 @@
 // gap contraction per wave (and the reverse wave move it back). Prints, for
 // each body, the leading edge's travel, the centre of mass's, the mean
 // contraction of a heated gap and that estimate.
-// Run: build/bench/caterpillar_wave [pbd|fem|both] [seconds]
+// Run: build/bench/caterpillar_wave [softlab-fem|fem|pbd|all] [seconds] [dt_s]
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +25,7 @@ using namespace softlab;
 
 struct WaveResult {
   double edge_m{0}, com_m{0}, contraction_m{0}, wall_s{0};
+  double iterations{0};  // softlab-fem: quasi-Newton iterations per step
   int waves{0};
   std::string health;
 };
@@ -64,36 +66,42 @@ WaveResult RunWave(const SoftRobotModel& model, const SoftSimOptions& options, i
   r.edge_m = world.LeadingEdgeX() - edge0;
   r.com_m = world.CenterOfMass().x() - com0;
   r.contraction_m = contraction_samples > 0 ? contraction_sum / contraction_samples : 0.0;
+  if (const FemTotals* totals = world.SolverTotals()) {
+    r.iterations = static_cast<double>(totals->iterations) / static_cast<double>(std::max(1L, totals->steps));
+  }
   return r;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string which = argc > 1 ? argv[1] : "both";
+  const std::string which = argc > 1 ? argv[1] : "all";
   const double seconds = argc > 2 ? std::atof(argv[2]) : 10.0;
+  const double dt_s = argc > 3 ? std::atof(argv[3]) : 0.0;  // 0: each body's default
   const double phase_s = 0.5;
   const SoftRobotModel model = ReadSoftRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
   std::printf("peristaltic wave, %.1f s per gap, %.0f s, friction %.1f, wire force limit %.2f N\n", phase_s, seconds,
               model.friction, model.sma.max_force_n);
-  std::printf("%-4s %-13s %6s %12s %11s %15s %14s %8s\n", "body", "wave", "waves", "edge (mm)", "com (mm)",
-              "contraction", "estimate (mm)", "wall (s)");
-  for (SoftBodyKind body : {SoftBodyKind::kPbd, SoftBodyKind::kFem}) {
-    if (which != "both" && which != SoftBodyKindName(body)) continue;
+  std::printf("%-11s %-13s %6s %12s %11s %15s %14s %8s %9s\n", "body", "wave", "waves", "edge (mm)", "com (mm)",
+              "contraction", "estimate (mm)", "wall (s)", "it/step");
+  for (SoftBodyKind body : {SoftBodyKind::kSoftlabFem, SoftBodyKind::kFem, SoftBodyKind::kPbd}) {
+    if (which != "all" && which != SoftBodyKindName(body)) continue;
     SoftSimOptions options;
     options.body = body;
+    if (dt_s > 0) options.dt_s = dt_s;
     for (int direction : {+1, -1}) {
       const WaveResult r = RunWave(model, options, direction, phase_s, seconds);
       // Each finished wave moves the body by one gap contraction, forward for
       // a tail-to-head wave.
-      std::printf("%-4s %-13s %6d %12.3f %11.3f %12.3f mm %14.3f %8.1f %s\n", SoftBodyKindName(body),
+      std::printf("%-11s %-13s %6d %12.3f %11.3f %12.3f mm %14.3f %8.1f %9.1f %s\n", SoftBodyKindName(body),
                   direction > 0 ? "tail to head" : "head to tail", r.waves, r.edge_m * 1e3, r.com_m * 1e3,
-                  r.contraction_m * 1e3, direction * r.waves * r.contraction_m * 1e3, r.wall_s, r.health.c_str());
+                  r.contraction_m * 1e3, direction * r.waves * r.contraction_m * 1e3, r.wall_s, r.iterations,
+                  r.health.c_str());
     }
   }
   // Whether the position-based body's travel is converged in its solver
   // iterations (the material's pbd block was calibrated at 64).
-  if (which == "fem") return 0;
+  if (which != "all" && which != "pbd") return 0;
   std::printf("\npbd, tail-to-head wave, by position-solver iterations:\n");
   for (int iterations : {64, 32, 16, 8}) {
     SoftSimOptions options;

@@ -1,7 +1,8 @@
-// The 0.5x5x20 cm / 10 g FEM stretch test: softlab against a plain loop written
-// the way Bullet's deformable examples are (default-constructed world and
-// solver, dt = 2 ms), on the same mesh, masses and material; then the sweep's
-// speed-up on 2 threads. Prints a table. Run: build/bench/stretch_compare
+// The 0.5x5x20 cm / 10 g FEM stretch test: softlab (Bullet's FEM, and
+// softlab's own FEM body) against a plain loop written the way Bullet's
+// deformable examples are (default-constructed world and solver, dt = 2 ms),
+// on the same mesh, masses and material; then the sweep's speed-up on 2
+// threads. Prints a table. Run: build/bench/stretch_compare
 
 #include <BulletSoftBody/btDeformableBodySolver.h>
 #include <BulletSoftBody/btDeformableGravityForce.h>
@@ -122,6 +123,19 @@ int main() {
   const softlab::StretchResult early = softlab::RunStretch(settled);
   Row("softlab, dt 5 ms, --until-settled", early.summary.wall_seconds, early.summary.elongation_m,
       theory, plain.wall_s);
+
+  // softlab's own FEM body on the same mesh, masses and material.
+  StretchOptions own = o;
+  own.model = softlab::StretchModel::kSoftlabFem;
+  const softlab::StretchResult own_full = softlab::RunStretch(own);
+  Row("softlab-fem, dt 5 ms, full 3 s", own_full.summary.wall_seconds, own_full.summary.elongation_m, theory,
+      plain.wall_s);
+  own.stop_when_settled = true;
+  const softlab::StretchResult own_early = softlab::RunStretch(own);
+  Row("softlab-fem, dt 5 ms, --until-settled", own_early.summary.wall_seconds, own_early.summary.elongation_m,
+      theory, plain.wall_s);
+  std::printf("softlab-fem: %.2f quasi-Newton iterations per step, %ld Newton fallbacks\n",
+              own_full.summary.iterations_per_step, own_full.summary.fallbacks);
 
   // Sweep speed-up: Figure 7 points (pbd, three sheets) on 1 and 2 threads.
   std::vector<StretchOptions> runs;

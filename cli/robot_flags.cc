@@ -43,7 +43,9 @@ void RobotFlags::Register(CLI::App* c) {
   c->add_option("--periods", periods, "scored gait periods (fitness = travel / periods)")->capture_default_str();
   const SoftGaitOptions soft;
   steps = soft.steps;
-  c->add_option("--model", body_model, "soft robots: pbd (position-based, the material's pbd block) or fem")
+  c->add_option("--model", body_model,
+                "soft robots: pbd (position-based, the material's pbd block), fem (Bullet's FEM) or softlab-fem "
+                "(softlab's FEM body)")
       ->capture_default_str();
   c->add_option("--steps", steps, "soft robots: scored steps (fitness = leading-edge travel over them)")
       ->capture_default_str();
@@ -86,7 +88,7 @@ SoftRobotModel RobotFlags::LoadSoftModel(std::string* material_name) const {
   soft.pbd_dt_s = m.pbd_dt_s;
   if (!soft.has_pbd && ParseSoftBodyKind(body_model) == SoftBodyKind::kPbd) {
     throw InputError(material + ": no simulators.pbd block, which --model pbd needs (calibrate with --sim pbd, "
-                     "or use --model fem)");
+                     "or use --model softlab-fem or fem)");
   }
   *material_name = m.name.empty() ? material : m.name;
   return WithSoftMaterial(model, soft);

@@ -47,7 +47,7 @@ CommandRunner AddStretchCommand(CLI::App* app) {
       PlotSeries series{"simulated length", result.curve.time_s, {}};
       for (double length : result.curve.length_m) series.y.push_back(length * 1e3);
       plot.series.push_back(series);
-      if (options.model == StretchModel::kFem) {
+      if (IsFiniteElement(options.model)) {
         const double rest = options.specimen.length_m + result.summary.analytic_elongation_m;
         plot.series.push_back({"linear theory (static)", {0.0, result.summary.simulated_s},
                                {rest * 1e3, rest * 1e3}, false, true});

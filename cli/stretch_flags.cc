@@ -12,7 +12,7 @@ void StretchFlags::Register(CLI::App* c) {
   c->add_option("--material", material,
                 "material.json from softlab calibrate: density, E, nu, damping and the pbd block; "
                 "flags given explicitly override it");
-  c->add_option("--model", model, "fem (Bullet FEM, SI units) or pbd (position-based links)")
+  c->add_option("--model", model, "fem (Bullet FEM, SI units), softlab-fem (softlab's FEM body, SI units) or pbd (position-based links)")
       ->capture_default_str();
   c->add_option("--specimen", specimen,
                 "sheet thickness x width x length, one unit for all (m, cm, mm)")

@@ -28,6 +28,7 @@ Json SoftGaitOptionsJson(const SoftGaitOptions& o) {
           {"dt_s", o.sim.dt_s},
           {"pbd_iterations", o.sim.pbd_iterations},
           {"fem_tolerance", o.sim.fem_tolerance},
+          {"softlab_fem_tolerance", o.sim.softlab_fem_tolerance},
           {"fem_iterations", o.sim.fem_iterations},
           {"max_speed_m_s", o.sim.max_speed_m_s},
           {"steps", o.steps},
@@ -45,6 +46,7 @@ SoftGaitOptions ParseSoftGaitOptions(const JsonField& field) {
   o.sim.dt_s = field.NumberOr("dt_s", o.sim.dt_s);
   if (field.Has("pbd_iterations")) o.sim.pbd_iterations = field["pbd_iterations"].Integer();
   o.sim.fem_tolerance = field.NumberOr("fem_tolerance", o.sim.fem_tolerance);
+  o.sim.softlab_fem_tolerance = field.NumberOr("softlab_fem_tolerance", o.sim.softlab_fem_tolerance);
   if (field.Has("fem_iterations")) o.sim.fem_iterations = field["fem_iterations"].Integer();
   o.sim.max_speed_m_s = field.NumberOr("max_speed_m_s", o.sim.max_speed_m_s);
   if (field.Has("steps")) o.steps = field["steps"].Integer();

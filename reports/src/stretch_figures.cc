@@ -12,7 +12,7 @@
 namespace softlab {
 namespace {
 
-bool IsFem(const StretchOptions& base) { return base.model == StretchModel::kFem; }
+bool IsFem(const StretchOptions& base) { return IsFiniteElement(base.model); }
 
 std::string ValueColumn(const StretchOptions& base) {
   return IsFem(base) ? "youngs_modulus_pa" : "stiffness";
@@ -60,12 +60,12 @@ std::vector<SpecimenSize> PaperSpecimens() {
 }
 
 std::vector<double> DefaultFigure6Values(StretchModel model) {
-  if (model == StretchModel::kFem) return {30e3, 69e3, 200e3};
+  if (IsFiniteElement(model)) return {30e3, 69e3, 200e3};
   return {0.1, 0.2, 0.5, 1.0};
 }
 
 std::vector<double> DefaultFigure7Values(StretchModel model) {
-  if (model == StretchModel::kFem) return {30e3, 50e3, 69e3, 100e3, 200e3, 500e3, 1e6};
+  if (IsFiniteElement(model)) return {30e3, 50e3, 69e3, 100e3, 200e3, 500e3, 1e6};
   std::vector<double> values;
   for (int i = 1; i <= 20; ++i) values.push_back(0.05 * i);
   return values;

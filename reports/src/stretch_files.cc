@@ -29,7 +29,7 @@ std::string StretchCurveCsv(const StretchResult& result) {
 
 std::string StretchSummaryJson(const StretchOptions& o, const StretchResult& result) {
   const StretchSummary& s = result.summary;
-  const bool fem = o.model == StretchModel::kFem;
+  const bool fem = IsFiniteElement(o.model);
   nlohmann::ordered_json inputs = {
       {"model", StretchModelName(o.model)},
       {"specimen_m", {o.specimen.thickness_m, o.specimen.width_m, o.specimen.length_m}},
@@ -74,6 +74,10 @@ std::string StretchSummaryJson(const StretchOptions& o, const StretchResult& res
       {"relative_error_vs_analytic",
        Number(fem ? s.elongation_m / s.analytic_elongation_m - 1.0 : NAN)},
       {"wall_seconds", s.wall_seconds}};
+  if (o.model == StretchModel::kSoftlabFem) {
+    json["iterations_per_step"] = s.iterations_per_step;
+    json["newton_fallbacks"] = s.fallbacks;
+  }
   return json.dump(2) + "\n";
 }
 

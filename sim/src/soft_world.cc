@@ -5,16 +5,25 @@
 
 #include "bullet_world.h"
 #include "softlab/core/error.h"
+#include "softlab/sim/fem_body.h"
 #include "softlab/core/io.h"
 
 namespace softlab {
 
-const char* SoftBodyKindName(SoftBodyKind kind) { return kind == SoftBodyKind::kPbd ? "pbd" : "fem"; }
+const char* SoftBodyKindName(SoftBodyKind kind) {
+  switch (kind) {
+    case SoftBodyKind::kPbd: return "pbd";
+    case SoftBodyKind::kFem: return "fem";
+    case SoftBodyKind::kSoftlabFem: return "softlab-fem";
+  }
+  return "?";
+}
 
 SoftBodyKind ParseSoftBodyKind(const std::string& name) {
   if (name == "pbd") return SoftBodyKind::kPbd;
   if (name == "fem") return SoftBodyKind::kFem;
-  throw InputError("unknown soft-body model '" + name + "' (expected pbd or fem)");
+  if (name == "softlab-fem") return SoftBodyKind::kSoftlabFem;
+  throw InputError("unknown soft-body model '" + name + "' (expected softlab-fem, fem or pbd)");
 }
 
 bool SoftSimOptions::IsValid(std::string* error) const {
@@ -26,6 +35,8 @@ bool SoftSimOptions::IsValid(std::string* error) const {
   } else if (!(fem_tolerance > 0 && fem_tolerance < 1) || fem_iterations < 1) {
     why << "FEM tolerance must be in (0, 1) and iterations positive (got " << fem_tolerance << ", "
         << fem_iterations << ")";
+  } else if (!(softlab_fem_tolerance > 0 && softlab_fem_tolerance < 1)) {
+    why << "softlab-fem tolerance must be in (0, 1) (got " << softlab_fem_tolerance << ")";
   } else if (!(max_speed_m_s > 0)) {
     why << "blow-up speed must be positive (got " << max_speed_m_s << " m/s)";
   }
@@ -36,6 +47,7 @@ bool SoftSimOptions::IsValid(std::string* error) const {
 double SoftStep(const SoftRobotModel& model, const SoftSimOptions& options) {
   if (options.dt_s > 0) return options.dt_s;
   if (options.body == SoftBodyKind::kFem) return 1e-3;
+  if (options.body == SoftBodyKind::kSoftlabFem) return 5e-3;
   return model.material.has_pbd ? model.material.pbd_dt_s : 0.0;
 }
 
@@ -79,7 +91,11 @@ struct SoftRobotWorld::Impl {
   std::unique_ptr<PositionBasedWorld> pbd;
   std::unique_ptr<DeformableWorld> fem;
   NodeForce* fem_force{nullptr};
-  btSoftBody* body{nullptr};
+  btSoftBody* body{nullptr};               // the Bullet bodies'
+  std::unique_ptr<FemBody> own;            // softlab-fem
+  Eigen::MatrixX3d pull;                   // #V by 3 muscle forces of the step (N), FEM bodies
+
+  Eigen::Vector3d X(int n) const { return own ? own->Position(n) : ToEigen(body->m_nodes[n].m_x); }
   std::vector<bool> on;
   std::vector<double> heat;
   std::vector<double> tension;
@@ -146,7 +162,7 @@ struct SoftRobotWorld::Impl {
     Eigen::Vector3d x = Eigen::Vector3d::Zero();
     *mass = 0.0;
     for (int n : nodes) {
-      x += model.node_mass_kg[n] * ToEigen(body->m_nodes[n].m_x);
+      x += model.node_mass_kg[n] * X(n);
       *mass += model.node_mass_kg[n];
     }
     return x / *mass;
@@ -163,8 +179,8 @@ struct SoftRobotWorld::Impl {
       const double target = on[i] ? 1.0 : 0.0;
       heat[i] = tau > 0 ? target + (heat[i] - target) * std::exp(-dt_s / tau) : target;
     }
-    if (fem_force == nullptr) return;
-    for (btVector3& f : fem_force->force()) f.setZero();
+    if (fem_force == nullptr && !own) return;
+    pull.setZero();
     for (size_t i = 0; i < model.muscles.size(); ++i) {
       const SoftMuscle& muscle = model.muscles[i];
       double ma = 0, mb = 0;
@@ -174,9 +190,11 @@ struct SoftRobotWorld::Impl {
       const double rest = muscle.rest_length_m * (1.0 - p.strain * heat[i]);
       const double t = length > rest ? p.max_force_n * heat[i] : 0.0;
       tension[i] = t;
-      for (int n : muscle.nodes_a) fem_force->force()[n] += ToBullet(t * (model.node_mass_kg[n] / ma) * u);
-      for (int n : muscle.nodes_b) fem_force->force()[n] -= ToBullet(t * (model.node_mass_kg[n] / mb) * u);
+      for (int n : muscle.nodes_a) pull.row(n) += (t * (model.node_mass_kg[n] / ma) * u).transpose();
+      for (int n : muscle.nodes_b) pull.row(n) -= (t * (model.node_mass_kg[n] / mb) * u).transpose();
     }
+    if (fem_force == nullptr) return;
+    for (int n = 0; n < pull.rows(); ++n) fem_force->force()[n] = ToBullet(pull.row(n).transpose());
   }
 
   // The position-based body's wires: links between every node of one anchor
@@ -235,8 +253,18 @@ SoftRobotWorld::SoftRobotWorld(const SoftRobotModel& model, const SoftSimOptions
   // The position-based body has no forces to report.
   w.tension.assign(model.muscles.size(), options.body == SoftBodyKind::kPbd ? NAN : 0.0);
   w.before.assign(n, btVector3(0, 0, 0));
+  w.pull = Eigen::MatrixX3d::Zero(n, 3);
   const double gravity = 9.80665;
-  if (options.body == SoftBodyKind::kPbd) {
+  if (options.body == SoftBodyKind::kSoftlabFem) {
+    FemBodyOptions fem;
+    fem.dt_s = w.dt_s;
+    fem.gravity_m_s2 = Eigen::Vector3d(0, 0, -gravity);
+    fem.ground = true;
+    fem.friction = model.friction;
+    fem.tolerance = options.softlab_fem_tolerance;
+    const FemMaterial material{m.bulk.youngs_modulus_pa, m.bulk.poisson_ratio, m.bulk.damping_s};
+    w.own = std::make_unique<FemBody>(MakeFemBodyModel(model.mesh, model.node_mass_kg, {}, material, fem));
+  } else if (options.body == SoftBodyKind::kPbd) {
     w.pbd = std::make_unique<PositionBasedWorld>(gravity);
     const int iterations = options.pbd_iterations > 0 ? options.pbd_iterations : m.pbd_iterations;
     w.body = w.pbd->AddBody(model.mesh, model.node_mass_kg, {}, m.pbd_stiffness, m.pbd_damping, iterations);
@@ -267,6 +295,11 @@ void SoftRobotWorld::SetMuscle(int m, bool on) { impl_->on.at(m) = on; }
 void SoftRobotWorld::Step() {
   Impl& w = *impl_;
   w.HeatAndPull();
+  if (w.own) {
+    w.own->Step(&w.pull);
+    ++w.steps;
+    return;
+  }
   for (int n = 0; n < w.body->m_nodes.size(); ++n) w.before[n] = w.body->m_nodes[n].m_x;
   if (w.pbd) {
     w.SetWireRestLengths();
@@ -296,7 +329,7 @@ bool SoftRobotWorld::MuscleOn(int m) const { return impl_->on.at(m); }
 
 Eigen::MatrixX3d SoftRobotWorld::NodePositions() const {
   Eigen::MatrixX3d x(num_nodes(), 3);
-  for (int n = 0; n < num_nodes(); ++n) x.row(n) = ToEigen(impl_->body->m_nodes[n].m_x).transpose();
+  for (int n = 0; n < num_nodes(); ++n) x.row(n) = impl_->X(n).transpose();
   return x;
 }
 
@@ -304,7 +337,7 @@ Eigen::Vector3d SoftRobotWorld::CenterOfMass() const {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   double mass = 0.0;
   for (int n = 0; n < num_nodes(); ++n) {
-    sum += impl_->model.node_mass_kg[n] * ToEigen(impl_->body->m_nodes[n].m_x);
+    sum += impl_->model.node_mass_kg[n] * impl_->X(n);
     mass += impl_->model.node_mass_kg[n];
   }
   return sum / mass;
@@ -312,35 +345,41 @@ Eigen::Vector3d SoftRobotWorld::CenterOfMass() const {
 
 double SoftRobotWorld::LeadingEdgeX() const {
   double sum = 0.0;
-  for (int n : impl_->model.leading_edge) sum += impl_->body->m_nodes[n].m_x.x();
+  for (int n : impl_->model.leading_edge) sum += impl_->X(n).x();
   return sum / static_cast<double>(impl_->model.leading_edge.size());
 }
 
 Eigen::Vector3d SoftRobotWorld::MarkerPosition(int k) const {
-  return ToEigen(impl_->body->m_nodes[impl_->model.markers.at(k).node].m_x);
+  return impl_->X(impl_->model.markers.at(k).node);
 }
 
 std::string SoftRobotWorld::CheckHealth() const {
-  const btSoftBody& body = *impl_->body;
+  const Impl& w = *impl_;
   std::ostringstream why;
-  for (int n = 0; n < body.m_nodes.size() && why.str().empty(); ++n) {
-    const btVector3& x = body.m_nodes[n].m_x;
-    const btVector3& v = body.m_nodes[n].m_v;
-    if (!std::isfinite(x.x()) || !std::isfinite(x.y()) || !std::isfinite(x.z())) {
+  for (int n = 0; n < num_nodes() && why.str().empty(); ++n) {
+    const Eigen::Vector3d x = w.X(n);
+    const Eigen::Vector3d v = w.own ? w.own->Velocity(n) : ToEigen(w.body->m_nodes[n].m_v);
+    if (!x.allFinite()) {
       why << "node " << n << " has a non-finite position";
-    } else if (!(v.length() <= impl_->options.max_speed_m_s)) {
-      why << "node " << n << " moves at " << v.length() << " m/s (limit " << impl_->options.max_speed_m_s << ")";
+    } else if (!(v.norm() <= w.options.max_speed_m_s)) {
+      why << "node " << n << " moves at " << v.norm() << " m/s (limit " << w.options.max_speed_m_s << ")";
     } else if (x.z() < -0.005) {
       why << "node " << n << " is " << -x.z() * 1e3 << " mm into the ground";
     }
   }
-  if (why.str().empty() && impl_->fem) {
-    const int inverted = FindInvertedTet(body);
-    if (inverted >= 0) why << "element " << inverted << " inverted";
+  if (why.str().empty() && (w.fem || w.own)) {
+    int count = 0;
+    const int inverted = w.own ? w.own->FirstInvertedTet(&count) : FindInvertedTet(*w.body);
+    if (inverted >= 0) {
+      why << "element " << inverted << " inverted";
+      if (count > 1) why << " (and " << count - 1 << " more)";
+    }
   }
   if (why.str().empty()) return "";
   return why.str() + " at t = " + FormatNumber(time_s()) + " s";
 }
+
+const FemTotals* SoftRobotWorld::SolverTotals() const { return impl_->own ? &impl_->own->totals() : nullptr; }
 
 void SoftSamples::Add(const SoftRobotModel& model, const SoftRobotWorld& world) {
   time_s.push_back(world.time_s());

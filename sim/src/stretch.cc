@@ -12,18 +12,27 @@
 
 #include "softlab/core/error.h"
 #include "bullet_world.h"
+#include "softlab/sim/fem_body.h"
 
 namespace softlab {
 
 const char* StretchModelName(StretchModel model) {
-  return model == StretchModel::kFem ? "fem" : "pbd";
+  switch (model) {
+    case StretchModel::kFem: return "fem";
+    case StretchModel::kPbd: return "pbd";
+    case StretchModel::kSoftlabFem: return "softlab-fem";
+  }
+  return "?";
 }
 
 StretchModel ParseStretchModel(const std::string& name) {
   if (name == "fem") return StretchModel::kFem;
   if (name == "pbd") return StretchModel::kPbd;
-  throw InputError("unknown model '" + name + "' (expected fem or pbd)");
+  if (name == "softlab-fem") return StretchModel::kSoftlabFem;
+  throw InputError("unknown model '" + name + "' (expected fem, softlab-fem or pbd)");
 }
+
+bool IsFiniteElement(StretchModel model) { return model != StretchModel::kPbd; }
 
 bool StretchOptions::IsValid(std::string* error) const {
   std::ostringstream why;
@@ -37,13 +46,13 @@ bool StretchOptions::IsValid(std::string* error) const {
     why << "density must be positive (got " << density_kg_m3 << " kg/m^3)";
   } else if (!(gravity_m_s2 >= 0) || !std::isfinite(gravity_m_s2)) {
     why << "gravity must be zero or positive (got " << gravity_m_s2 << " m/s^2)";
-  } else if (model == StretchModel::kFem && !(youngs_modulus_pa > 0)) {
+  } else if (IsFiniteElement(model) && !(youngs_modulus_pa > 0 && std::isfinite(youngs_modulus_pa))) {
     why << "Young's modulus must be positive (got " << youngs_modulus_pa << " Pa)";
-  } else if (model == StretchModel::kFem && !(poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
+  } else if (IsFiniteElement(model) && !(poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
     why << "Poisson ratio must be in (-1, 0.5) (got " << poisson_ratio << ")";
-  } else if (model == StretchModel::kFem && !(damping_s >= 0)) {
+  } else if (IsFiniteElement(model) && !(damping_s >= 0 && std::isfinite(damping_s))) {
     why << "damping must be zero or positive (got " << damping_s << " s)";
-  } else if (model == StretchModel::kFem &&
+  } else if (IsFiniteElement(model) &&
              !(solver_tolerance > 0 && solver_tolerance < 1 && solver_max_iterations > 0)) {
     why << "solver tolerance must be in (0, 1) and iterations positive (got " << solver_tolerance
         << ", " << solver_max_iterations << ")";
@@ -204,15 +213,14 @@ class LengthRecorder {
 }
 
 // Node heights, with the blow-up checks that apply to every model.
-std::vector<double> NodeHeights(const btSoftBody& body, const SheetModel& sheet,
+std::vector<double> NodeHeights(const Eigen::MatrixX3d& x, const SheetModel& sheet,
                                 const StretchOptions& o, double time_s) {
-  std::vector<double> z(body.m_nodes.size());
-  for (int n = 0; n < body.m_nodes.size(); ++n) {
-    const btVector3& x = body.m_nodes[n].m_x;
-    if (!std::isfinite(x.x()) || !std::isfinite(x.y()) || !std::isfinite(x.z())) {
+  std::vector<double> z(x.rows());
+  for (int n = 0; n < x.rows(); ++n) {
+    if (!x.row(n).allFinite()) {
       BlowUp(o, time_s, "node " + std::to_string(n) + " has a non-finite position");
     }
-    z[n] = x.z();
+    z[n] = x(n, 2);
   }
   const double length = SheetLength(sheet, z);
   if (length > 5.0 * sheet.rest_length_m) {
@@ -221,10 +229,21 @@ std::vector<double> NodeHeights(const btSoftBody& body, const SheetModel& sheet,
   return z;
 }
 
-// The time loop shared by both models: step, measure, check, stop when settled.
-template <typename StepFn>
-StretchResult RunTimeLoop(const StretchOptions& o, const SheetModel& sheet, btSoftBody* body,
-                          bool check_inversion, StepFn step) {
+Eigen::MatrixX3d BulletPositions(const btSoftBody& body) {
+  Eigen::MatrixX3d x(body.m_nodes.size(), 3);
+  for (int n = 0; n < body.m_nodes.size(); ++n) {
+    const btVector3& p = body.m_nodes[n].m_x;
+    x.row(n) << p.x(), p.y(), p.z();
+  }
+  return x;
+}
+
+// The time loop shared by every model: step, measure, check, stop when
+// settled. `positions()` gives the #V by 3 node positions, `inverted()` the
+// first inverted element or -1.
+template <typename StepFn, typename PositionsFn, typename InvertedFn>
+StretchResult RunTimeLoop(const StretchOptions& o, const SheetModel& sheet, StepFn step,
+                          PositionsFn positions, InvertedFn inverted) {
   const auto start = std::chrono::steady_clock::now();
   LengthRecorder recorder(o, sheet.rest_length_m);
   recorder.Add(0.0, sheet.rest_length_m);
@@ -234,11 +253,9 @@ StretchResult RunTimeLoop(const StretchOptions& o, const SheetModel& sheet, btSo
   for (s = 1; s <= total_steps; ++s) {
     step();
     const double time_s = s * o.dt_s;
-    const std::vector<double> z = NodeHeights(*body, sheet, o, time_s);
-    if (check_inversion) {
-      const int inverted = FindInvertedTet(*body);
-      if (inverted >= 0) BlowUp(o, time_s, "element " + std::to_string(inverted) + " inverted");
-    }
+    const std::vector<double> z = NodeHeights(positions(), sheet, o, time_s);
+    const int first_inverted = inverted();
+    if (first_inverted >= 0) BlowUp(o, time_s, "element " + std::to_string(first_inverted) + " inverted");
     recorder.Add(time_s, SheetLength(sheet, z));
     if (o.stop_when_settled && recorder.Settled()) {
       summary.stopped_early = s < total_steps;
@@ -257,12 +274,14 @@ StretchResult RunTimeLoop(const StretchOptions& o, const SheetModel& sheet, btSo
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.curve = recorder.curve();
   result.summary = summary;
-  result.final_positions.resize(body->m_nodes.size(), 3);
-  for (int n = 0; n < body->m_nodes.size(); ++n) {
-    const btVector3& x = body->m_nodes[n].m_x;
-    result.final_positions.row(n) << x.x(), x.y(), x.z();
-  }
+  result.final_positions = positions();
   return result;
+}
+
+void AddTheory(const StretchOptions& o, StretchResult* result) {
+  const HangingSheet theory = HangingSheetOf(o);
+  result->summary.analytic_elongation_m = LinearHangingElongation(theory);
+  result->summary.hyperelastic_elongation_m = HyperelasticHangingElongation(theory);
 }
 
 StretchResult RunFem(const StretchOptions& o, const SheetModel& sheet) {
@@ -275,11 +294,28 @@ StretchResult RunFem(const StretchOptions& o, const SheetModel& sheet) {
 
   btSoftBody* body = world.AddBody(sheet.mesh, sheet.node_mass_kg, sheet.clamped);
   world.AddNeoHookean(body, o.youngs_modulus_pa, o.poisson_ratio, o.damping_s);
-  StretchResult result = RunTimeLoop(o, sheet, body, /*check_inversion=*/true,
-                                     [&] { world.Step(o.dt_s); });
-  const HangingSheet theory = HangingSheetOf(o);
-  result.summary.analytic_elongation_m = LinearHangingElongation(theory);
-  result.summary.hyperelastic_elongation_m = HyperelasticHangingElongation(theory);
+  StretchResult result = RunTimeLoop(
+      o, sheet, [&] { world.Step(o.dt_s); }, [&] { return BulletPositions(*body); },
+      [&] { return FindInvertedTet(*body); });
+  AddTheory(o, &result);
+  return result;
+}
+
+// softlab's own FEM body on the same mesh, masses and clamp.
+StretchResult RunSoftlabFem(const StretchOptions& o, const SheetModel& sheet) {
+  FemBodyOptions options;
+  options.dt_s = o.dt_s;
+  options.gravity_m_s2 = Eigen::Vector3d(0, 0, -o.gravity_m_s2);
+  options.tolerance = o.solver_tolerance;
+  const FemMaterial material{o.youngs_modulus_pa, o.poisson_ratio, o.damping_s};
+  FemBody body(MakeFemBodyModel(sheet.mesh, sheet.node_mass_kg, sheet.clamped, material, options));
+  StretchResult result = RunTimeLoop(
+      o, sheet, [&] { body.Step(); }, [&] { return body.Positions(); },
+      [&] { return body.FirstInvertedTet(); });
+  AddTheory(o, &result);
+  const FemTotals& totals = body.totals();
+  result.summary.iterations_per_step = static_cast<double>(totals.iterations) / std::max(1L, totals.steps);
+  result.summary.fallbacks = totals.fallbacks;
   return result;
 }
 
@@ -287,8 +323,8 @@ StretchResult RunPbd(const StretchOptions& o, const SheetModel& sheet) {
   PositionBasedWorld world(o.gravity_m_s2);
   btSoftBody* body = world.AddBody(sheet.mesh, sheet.node_mass_kg, sheet.clamped, o.pbd_stiffness,
                                    o.pbd_damping, o.pbd_iterations);
-  StretchResult result = RunTimeLoop(o, sheet, body, /*check_inversion=*/false,
-                                     [&] { world.Step(o.dt_s); });
+  StretchResult result = RunTimeLoop(
+      o, sheet, [&] { world.Step(o.dt_s); }, [&] { return BulletPositions(*body); }, [] { return -1; });
   result.summary.links = body->m_links.size();
   return result;
 }
@@ -299,7 +335,12 @@ StretchResult RunStretch(const StretchOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("stretch: " + error);
   const SheetModel sheet = BuildSheetModel(options);
-  return options.model == StretchModel::kFem ? RunFem(options, sheet) : RunPbd(options, sheet);
+  switch (options.model) {
+    case StretchModel::kFem: return RunFem(options, sheet);
+    case StretchModel::kSoftlabFem: return RunSoftlabFem(options, sheet);
+    case StretchModel::kPbd: break;
+  }
+  return RunPbd(options, sheet);
 }
 
 }  // namespace softlab

@@ -77,7 +77,7 @@ TEST(CliTest, BadInputExitsOneNamingTheProblem) {
            {"--specimen 0x5x20cm", "--specimen: size '0cm' in '0x5x20cm' must be positive"},
            {"--density 0", "density must be positive (got 0 kg/m^3)"},
            {"--load -1g", "load must be zero or positive (got -0.001 kg)"},
-           {"--model abc", "unknown model 'abc' (expected fem or pbd)"},
+           {"--model abc", "unknown model 'abc' (expected fem, softlab-fem or pbd)"},
        }) {
     const Outcome run = Softlab("stretch " + c.flags + " -o " + out);
     EXPECT_EQ(run.exit_code, 1) << c.flags << ": " << run.out;

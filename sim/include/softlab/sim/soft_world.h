@@ -1,11 +1,13 @@
 #pragma once
-// One simulation of a SoftRobotModel on the ground: Bullet's position-based
-// soft body (links on the tet edges, with the material's calibrated pbd
-// block) or its FEM deformable body (Stable Neo-Hookean in SI units), with
-// the SMA muscles of soft_robot.h as forces on their anchor nodes, and the
-// ground z = 0 with Coulomb friction (by projection after each step). The world
-// owns its Bullet objects: worlds on different threads are independent, and
-// the same model, options and commands give bit-identical runs.
+// One simulation of a SoftRobotModel on the ground z = 0 with Coulomb
+// friction, in one of three bodies: softlab's own FEM body (fem_body.h,
+// Stable Neo-Hookean in SI units, contact and friction inside its implicit
+// step), Bullet's FEM deformable body (the same energy; ground by projection
+// after each step) or Bullet's position-based body (links on the tet edges,
+// with the material's calibrated pbd block). The SMA muscles of soft_robot.h
+// act as forces on their anchor nodes (links in pbd). The world owns its
+// objects: worlds on different threads are independent, and the same model,
+// options and commands give bit-identical runs.
 // Used by the caterpillar's controller (evolve/), replay and the tests.
 
 #include <Eigen/Core>
@@ -13,23 +15,26 @@
 #include <string>
 #include <vector>
 
+#include "softlab/sim/fem_body.h"
 #include "softlab/sim/soft_robot.h"
 
 namespace softlab {
 
-enum class SoftBodyKind { kPbd, kFem };
+enum class SoftBodyKind { kPbd, kFem, kSoftlabFem };
 
-/// "pbd" or "fem"; ParseSoftBodyKind throws InputError on anything else.
+/// "pbd", "fem" or "softlab-fem"; ParseSoftBodyKind throws InputError on anything else.
 const char* SoftBodyKindName(SoftBodyKind kind);
 SoftBodyKind ParseSoftBodyKind(const std::string& name);
 
 struct SoftSimOptions {
   SoftBodyKind body{SoftBodyKind::kPbd};
-  double dt_s{0.0};            // step (s); 0 = the pbd block's calibration step (pbd), 1 ms (fem)
+  double dt_s{0.0};            // step (s); 0 = the pbd block's calibration step (pbd), 1 ms (fem),
+                               // 5 ms (softlab-fem)
   int pbd_iterations{0};       // position-solver iterations; 0 = the pbd block's
   double fem_tolerance{1e-4};  // FEM: relative residual of each step's linear solve
   int fem_iterations{300};     // FEM: conjugate-gradient iterations per step (at most); fewer
                                // leave a residual that moves a free body's centre of mass
+  double softlab_fem_tolerance{1e-4};  // softlab-fem: FemBodyOptions::tolerance
   double max_speed_m_s{5.0};   // a node faster than this is a blow-up
 
   bool IsValid(std::string* error) const;
@@ -71,6 +76,9 @@ class SoftRobotWorld {
   /// non-finite position, a node faster than max_speed_m_s, a node 5 mm
   /// into the ground, or (FEM) an inverted element.
   std::string CheckHealth() const;
+
+  /// softlab-fem: the solver's running totals (iterations, fallbacks); else nullptr.
+  const FemTotals* SolverTotals() const;
 
  private:
   struct Impl;

@@ -2,9 +2,11 @@
 // The hanging-weight stretch test (Rieffel et al., Figures 6 and 7): a sheet is
 // clamped along its top edge, a weight hangs from its whole bottom edge, and its
 // length (clamp to the mean height of the bottom edge) is recorded over time.
-// Two Bullet models: `fem`, the FEM deformable world with the Stable Neo-Hookean
-// force in SI units, and `pbd`, the classic position-based soft body whose link
-// stiffness is a dimensionless number in (0, 1]. Self-weight is simulated.
+// Three bodies: `fem`, Bullet's FEM deformable world with the Stable Neo-Hookean
+// force in SI units; `softlab-fem`, softlab's own FEM body (fem_body.h) with the
+// same energy, Lame mapping and damping; and `pbd`, Bullet's classic
+// position-based soft body whose link stiffness is a dimensionless number in
+// (0, 1]. Self-weight is simulated.
 // Used by `softlab stretch`, `softlab sweep`, the tests and bench/.
 
 #include <string>
@@ -16,12 +18,14 @@
 
 namespace softlab {
 
-enum class StretchModel { kFem, kPbd };
+enum class StretchModel { kFem, kPbd, kSoftlabFem };
 
-/// "fem" or "pbd".
+/// "fem", "pbd" or "softlab-fem".
 const char* StretchModelName(StretchModel model);
 /// Inverse of StretchModelName; throws InputError on anything else.
 StretchModel ParseStretchModel(const std::string& name);
+/// True for the bodies with a material in SI units (fem, softlab-fem).
+bool IsFiniteElement(StretchModel model);
 
 /// Every input of one stretch run; each default is documented once, here.
 struct StretchOptions {
@@ -31,14 +35,16 @@ struct StretchOptions {
   double density_kg_m3{1070.0};      // sheet density (kg/m^3), silicone
   double gravity_m_s2{9.80665};      // standard gravity (m/s^2)
 
-  // fem: Bullet FEM deformable, Stable Neo-Hookean force.
+  // fem and softlab-fem: Stable Neo-Hookean force.
   double youngs_modulus_pa{69e3};    // small-strain Young's modulus (Pa)
   double poisson_ratio{0.45};        // small-strain Poisson ratio, in (-1, 0.5)
   double damping_s{0.02};            // stiffness-proportional (Rayleigh) damping time (s):
                                      // viscous stress = damping_s x elastic stress rate
-  double solver_tolerance{1e-3};     // relative residual of each step's linear solve
-                                     // (M^-1 norm); the static solution does not depend on it
-  int solver_max_iterations{50};     // conjugate-gradient iterations per step
+  double solver_tolerance{1e-3};     // fem: relative residual of each step's linear solve
+                                     // (M^-1 norm); softlab-fem: the step's last correction
+                                     // relative to its displacement (FemBodyOptions::tolerance);
+                                     // the static solution does not depend on it
+  int solver_max_iterations{50};     // fem: conjugate-gradient iterations per step
 
   // pbd: Bullet classic soft body (position-based links).
   double pbd_stiffness{0.5};         // link stiffness kLST, dimensionless, in (0, 1]
@@ -98,8 +104,10 @@ struct StretchSummary {
   int nodes{0};
   int tets{0};
   int links{0};                     // pbd links (0 for fem)
+  double iterations_per_step{0.0};  // softlab-fem: mean quasi-Newton iterations per step
+  long fallbacks{0};                // softlab-fem: steps solved by projected Newton
   double wall_seconds{0.0};         // measured, not part of determinism
-  // fem only (NaN for pbd):
+  // fem and softlab-fem (NaN for pbd):
   double analytic_elongation_m{0.0};      // linear-elastic bar theory
   double hyperelastic_elongation_m{0.0};  // the same bar with the Stable Neo-Hookean law
   /// One line: "fem 0.5x5x20cm: 204.3 mm (+4.31 mm), theory +4.21 mm, settled at 0.62 s".

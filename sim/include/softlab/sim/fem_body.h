@@ -1,0 +1,156 @@
+#pragma once
+// softlab's own FEM soft body (`--model softlab-fem`): linear tetrahedra with
+// the Stable Neo-Hookean energy (Smith, de Goes and Kim 2018) and the same
+// Lame mapping as Bullet's FEM body (elasticity.h), stiffness-proportional
+// damping on the Green strain rate, gravity, and the ground z = 0 with
+// Coulomb friction. Each step is backward Euler posed as the minimisation of
+// the incremental potential
+//   E(x) = |x - x_n - h v_n - h^2 g|_M^2 / (2 h^2) + sum_e V_e Psi(F_e)
+//          + damping(x - x_n) / h - f . x,
+// solved by L-BFGS whose initial inverse Hessian is a sparse Cholesky factor
+// (after Liu, Bouaziz and Kavan 2017), with a backtracking line search, to a
+// tolerance on the correction, and projected Newton when the quasi-Newton
+// iteration stalls. The initial Hessian is M / h^2 plus the rest
+// state's small-strain stiffness (exact for rigid motion; turned with the
+// body), factored again when the held coordinates change.
+// The ground is an active set inside the step: a node on it is held at
+// z = 0 while the ground pushes, a sticking node is held where it is, a
+// sliding node feels mu N against its slide, and the set is updated from
+// the solve's own reactions (Signorini and Coulomb); by default a change
+// takes effect from the next step (contact_passes re-solves within it). A
+// sticking node does not move.
+// A FemBodyModel is immutable and shared; a FemBody is one world's state.
+// Used by the soft robot (soft_world.h), the stretch test and the tests.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "softlab/meshing/tet_mesh.h"
+
+namespace softlab {
+
+struct FemMaterial {
+  double youngs_modulus_pa{69e3};  // small-strain Young's modulus (Pa)
+  double poisson_ratio{0.45};      // small-strain Poisson ratio, in (-1, 0.5)
+  double damping_s{0.0};           // viscous stress = damping_s x the elastic stress of the strain rate (s)
+};
+
+struct FemBodyOptions {
+  double dt_s{0.005};                           // step (s)
+  Eigen::Vector3d gravity_m_s2{0, 0, -9.80665};  // (m/s^2)
+  bool ground{false};                           // the plane z = 0, bodies above it
+  double friction{0.8};                         // Coulomb coefficient with the ground
+  double tolerance{1e-4};      // converged when the next correction is below tolerance x the
+                               // step's displacement (infinity norms), or 1e-7 of the mean edge
+  int max_iterations{60};      // quasi-Newton iterations per solve before projected Newton takes over
+  int history{8};              // L-BFGS correction pairs
+  int max_newton_iterations{30};
+  int contact_passes{1};       // solves per step while the contact set changes; a change after
+                               // the last takes effect from the next step
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Stable Neo-Hookean energy density (J/m^3, zero at F = I) of Bullet's
+/// parameterisation (mu, lambda from BulletNeoHookeanParameters):
+///   Psi = mu/2 (I_C - 3) + lambda/2 (J - alpha)^2 - mu/2 log(I_C + 1),
+/// alpha = 1 + 3/4 mu / lambda; and, if `stress` is given, the first Piola
+/// stress P = mu (1 - 1/(I_C + 1)) F + lambda (J - alpha) cof F (Pa).
+/// Defined for any F, inverted ones included.
+double StableNeoHookeanEnergy(double mu_pa, double lambda_pa, const Eigen::Matrix3d& F, Eigen::Matrix3d* stress);
+
+/// dP/dF (9 by 9, vec column-major: entry i + 3 j is F(i, j)) of the same energy (Pa).
+Eigen::Matrix<double, 9, 9> StableNeoHookeanStressDerivative(double mu_pa, double lambda_pa, const Eigen::Matrix3d& F);
+
+/// The immutable part: mesh, rest shape operators, masses, material, and the
+/// options; shared by any number of FemBody worlds on any threads.
+struct FemBodyModel {
+  int num_nodes{0};
+  Eigen::MatrixX4i T;                                    // #T by 4 node indices
+  Eigen::MatrixX3d rest;                                 // #V by 3 rest positions (m)
+  std::vector<Eigen::Matrix<double, 4, 3>> gradients;    // #T: row a = grad of node a's shape function (1/m)
+  std::vector<double> volume_m3;                         // #T rest volumes
+  Eigen::VectorXd mass_kg;                               // #V lumped masses
+  std::vector<bool> fixed;                               // #V: held at rest (clamped)
+  double mu_pa{0}, lambda_pa{0};                         // Stable Neo-Hookean parameters (Bullet's mapping)
+  double mu0_pa{0}, lambda0_pa{0};                       // small-strain Lame parameters (damping)
+  double mean_edge_m{0};
+  FemMaterial material;
+  FemBodyOptions options;
+};
+
+/// Checks the mesh, masses and material and precomputes the rest operators.
+/// Throws InputError, quoting the value, on a tet that is inverted or flat,
+/// a non-finite node, a non-positive mass of a free node, E <= 0, nu outside
+/// (-1, 0.5), a negative damping time, or invalid options.
+std::shared_ptr<const FemBodyModel> MakeFemBodyModel(const TetMesh& mesh, const std::vector<double>& node_mass_kg,
+                                                     const std::vector<int>& fixed, const FemMaterial& material,
+                                                     const FemBodyOptions& options);
+
+/// What the last step cost and what the contact set did.
+struct FemStepStats {
+  int iterations{0};         // quasi-Newton iterations, all passes
+  int newton_iterations{0};  // projected Newton iterations (fallback), all passes
+  int refactorizations{0};   // initial-Hessian factors recomputed (nodes near the ground changed)
+  int contacts{0};           // nodes on the ground at the end of the step
+  int sticking{0};           // ... of them sticking
+  bool converged{true};
+};
+
+/// Running totals over a FemBody's life.
+struct FemTotals {
+  long steps{0};
+  long iterations{0};
+  long newton_iterations{0};
+  long fallbacks{0};         // steps that needed projected Newton
+  long refactorizations{0};
+  long unconverged{0};       // steps that ended above the tolerance
+};
+
+class FemBody {
+ public:
+  explicit FemBody(std::shared_ptr<const FemBodyModel> model);
+  ~FemBody();
+  FemBody(const FemBody&) = delete;
+  FemBody& operator=(const FemBody&) = delete;
+
+  /// One backward Euler step with `force` (#V by 3, N) acting on the nodes
+  /// over it; nullptr for none.
+  void Step(const Eigen::MatrixX3d* force = nullptr);
+
+  const FemBodyModel& model() const { return *model_; }
+  Eigen::MatrixX3d Positions() const;   // #V by 3 (m)
+  Eigen::MatrixX3d Velocities() const;  // #V by 3 (m/s)
+  Eigen::Vector3d Position(int node) const;
+  Eigen::Vector3d Velocity(int node) const;
+  /// Replaces the state (#V by 3 each); contact states are reset.
+  void SetState(const Eigen::MatrixX3d& positions, const Eigen::MatrixX3d& velocities);
+
+  double ElasticEnergy() const;  // sum V Psi(F) (J)
+  double KineticEnergy() const;  // (J)
+  /// Elastic + kinetic + gravitational (J), the energy damping may only lower.
+  double TotalEnergy() const;
+  /// The first element with det F <= 0, or -1; and how many there are.
+  int FirstInvertedTet(int* count = nullptr) const;
+  bool OnGround(int node) const;
+  bool Sticking(int node) const;
+  double NormalForce(int node) const;  // the ground's push at the end of the last step (N)
+
+  const FemStepStats& last_step() const { return last_; }
+  const FemTotals& totals() const { return totals_; }
+
+  /// One step solved by projected Newton alone to a relative correction of
+  /// `tolerance` (the tests' converged reference); contact as in Step.
+  void StepNewton(double tolerance, const Eigen::MatrixX3d* force = nullptr);
+
+ private:
+  struct Impl;
+  std::shared_ptr<const FemBodyModel> model_;
+  std::unique_ptr<Impl> impl_;
+  FemStepStats last_;
+  FemTotals totals_;
+};
+
+}  // namespace softlab

@@ -1,0 +1,783 @@
+#include "softlab/sim/fem_body.h"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <sstream>
+
+#include "softlab/core/error.h"
+#include "softlab/sim/elasticity.h"
+
+namespace softlab {
+
+bool FemBodyOptions::IsValid(std::string* error) const {
+  std::ostringstream why;
+  if (!(dt_s > 0) || !std::isfinite(dt_s)) {
+    why << "the step must be positive (got " << dt_s << " s)";
+  } else if (!gravity_m_s2.allFinite()) {
+    why << "gravity must be finite";
+  } else if (!(friction >= 0) || !std::isfinite(friction)) {
+    why << "friction must be zero or positive (got " << friction << ")";
+  } else if (!(tolerance > 0 && tolerance < 1)) {
+    why << "solver tolerance must be in (0, 1) (got " << tolerance << ")";
+  } else if (max_iterations < 1 || history < 1 || max_newton_iterations < 1 || contact_passes < 1) {
+    why << "iteration limits, history and contact passes must be at least 1";
+  }
+  if (error != nullptr) *error = why.str();
+  return why.str().empty();
+}
+
+namespace {
+
+using Mat3 = Eigen::Matrix3d;
+using Vec3 = Eigen::Vector3d;
+using Mat9 = Eigen::Matrix<double, 9, 9>;
+using Vec9 = Eigen::Matrix<double, 9, 1>;
+using Grad = Eigen::Matrix<double, 4, 3>;
+using SparseMatrix = Eigen::SparseMatrix<double>;
+
+[[noreturn]] void Refuse(const std::string& what) { throw InputError("softlab-fem: " + what); }
+
+void CheckMaterial(const FemMaterial& m) {
+  std::ostringstream why;
+  if (!(m.youngs_modulus_pa > 0) || !std::isfinite(m.youngs_modulus_pa)) {
+    why << "Young's modulus must be positive and finite (got " << m.youngs_modulus_pa << " Pa)";
+  } else if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5)) {
+    why << "Poisson ratio must be in (-1, 0.5) (got " << m.poisson_ratio << ")";
+  } else if (!(m.damping_s >= 0) || !std::isfinite(m.damping_s)) {
+    why << "damping time must be zero or positive (got " << m.damping_s << " s)";
+  }
+  if (!why.str().empty()) Refuse(why.str());
+}
+
+Mat3 Cofactor(const Mat3& f) {
+  Mat3 c;
+  c.col(0) = f.col(1).cross(f.col(2));
+  c.col(1) = f.col(2).cross(f.col(0));
+  c.col(2) = f.col(0).cross(f.col(1));
+  return c;
+}
+
+Mat3 Cross(const Vec3& v) {
+  Mat3 m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+Mat9 ProjectToPositive(const Mat9& h) {
+  Eigen::SelfAdjointEigenSolver<Mat9> eigen(0.5 * (h + h.transpose()));
+  const Vec9 values = eigen.eigenvalues().cwiseMax(0.0);
+  return eigen.eigenvectors() * values.asDiagonal() * eigen.eigenvectors().transpose();
+}
+
+// The viscous stress of the step dF = F - F_n: damping_s / h x F_n (2 mu0 S +
+// lambda0 tr S I), S = sym(F_n^T dF), the Green strain rate with F_n lagged.
+Mat3 ViscousStress(const FemBodyModel& m, const Mat3& fn, const Mat3& df, double* energy_density) {
+  const Mat3 a = fn.transpose() * df;
+  const Mat3 s = 0.5 * (a + a.transpose());
+  const double c = m.material.damping_s / m.options.dt_s, tr = s.trace();
+  if (energy_density != nullptr) *energy_density = 0.5 * c * (2.0 * m.mu0_pa * s.squaredNorm() + m.lambda0_pa * tr * tr);
+  return c * fn * (2.0 * m.mu0_pa * s + m.lambda0_pa * tr * Mat3::Identity());
+}
+
+}  // namespace
+
+// alpha = 1 + 3/4 mu / lambda puts the rest state at F = I.
+double StableNeoHookeanEnergy(double mu_pa, double lambda_pa, const Eigen::Matrix3d& f, Eigen::Matrix3d* stress) {
+  const double ic = f.squaredNorm(), j = f.determinant();
+  const double alpha = 1.0 + 0.75 * mu_pa / lambda_pa;
+  const double rest = 0.5 * lambda_pa * (1 - alpha) * (1 - alpha) - 0.5 * mu_pa * std::log(4.0);
+  if (stress != nullptr) *stress = mu_pa * (1.0 - 1.0 / (ic + 1.0)) * f + lambda_pa * (j - alpha) * Cofactor(f);
+  return 0.5 * mu_pa * (ic - 3.0) + 0.5 * lambda_pa * (j - alpha) * (j - alpha) - 0.5 * mu_pa * std::log(ic + 1.0) -
+         rest;
+}
+
+Eigen::Matrix<double, 9, 9> StableNeoHookeanStressDerivative(double mu_pa, double lambda_pa, const Eigen::Matrix3d& f) {
+  const double ic = f.squaredNorm(), j = f.determinant();
+  const double alpha = 1.0 + 0.75 * mu_pa / lambda_pa;
+  const Mat3 cof = Cofactor(f);
+  const Eigen::Map<const Vec9> vf(f.data()), vc(cof.data());
+  Mat9 h = mu_pa * (1.0 - 1.0 / (ic + 1.0)) * Mat9::Identity();
+  h += 2.0 * mu_pa / ((ic + 1.0) * (ic + 1.0)) * vf * vf.transpose();
+  h += lambda_pa * vc * vc.transpose();
+  // The Hessian of det F: blocks of cross-product matrices of F's columns.
+  const double s = lambda_pa * (j - alpha);
+  const Mat3 c0 = Cross(f.col(0)), c1 = Cross(f.col(1)), c2 = Cross(f.col(2));
+  h.block<3, 3>(0, 3) -= s * c2;
+  h.block<3, 3>(0, 6) += s * c1;
+  h.block<3, 3>(3, 0) += s * c2;
+  h.block<3, 3>(3, 6) -= s * c0;
+  h.block<3, 3>(6, 0) -= s * c1;
+  h.block<3, 3>(6, 3) += s * c0;
+  return h;
+}
+
+namespace {
+
+double StableNeoHookean(const FemBodyModel& m, const Mat3& f, Mat3* stress) {
+  return StableNeoHookeanEnergy(m.mu_pa, m.lambda_pa, f, stress);
+}
+
+Mat9 StableNeoHookeanHessian(const FemBodyModel& m, const Mat3& f) {
+  return StableNeoHookeanStressDerivative(m.mu_pa, m.lambda_pa, f);
+}
+
+}  // namespace
+
+std::shared_ptr<const FemBodyModel> MakeFemBodyModel(const TetMesh& mesh, const std::vector<double>& node_mass_kg,
+                                                     const std::vector<int>& fixed, const FemMaterial& material,
+                                                     const FemBodyOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) Refuse(error);
+  CheckMaterial(material);
+  auto model = std::make_shared<FemBodyModel>();
+  FemBodyModel& m = *model;
+  m.num_nodes = static_cast<int>(mesh.V.rows());
+  m.T = mesh.T;
+  m.rest = mesh.V;
+  m.material = material;
+  m.options = options;
+  if (m.num_nodes == 0 || mesh.T.rows() == 0) Refuse("the mesh has no tetrahedra");
+  if (!mesh.V.allFinite()) Refuse("the mesh has a non-finite node position");
+  if (static_cast<int>(node_mass_kg.size()) != m.num_nodes) {
+    Refuse("expected " + std::to_string(m.num_nodes) + " node masses, got " + std::to_string(node_mass_kg.size()));
+  }
+  m.fixed.assign(m.num_nodes, false);
+  for (int n : fixed) {
+    if (n < 0 || n >= m.num_nodes) Refuse("fixed node " + std::to_string(n) + " is not in the mesh");
+    m.fixed[n] = true;
+  }
+  m.mass_kg.resize(m.num_nodes);
+  for (int n = 0; n < m.num_nodes; ++n) {
+    m.mass_kg[n] = node_mass_kg[n];
+    if (!m.fixed[n] && !(node_mass_kg[n] > 0 && std::isfinite(node_mass_kg[n]))) {
+      std::ostringstream what;
+      what << "node " << n << " has mass " << node_mass_kg[n] << " kg (must be positive)";
+      Refuse(what.str());
+    }
+  }
+
+  const LameParameters snh = BulletNeoHookeanParameters(material.youngs_modulus_pa, material.poisson_ratio);
+  const LameParameters small = LameFromYoungs(material.youngs_modulus_pa, material.poisson_ratio);
+  m.mu_pa = snh.mu_pa;
+  m.lambda_pa = snh.lambda_pa;
+  m.mu0_pa = small.mu_pa;
+  m.lambda0_pa = small.lambda_pa;
+
+  // Rest shape operators; inverted, flat and degenerate elements are refused.
+  const int num_tets = static_cast<int>(mesh.T.rows());
+  m.gradients.resize(num_tets);
+  m.volume_m3.resize(num_tets);
+  for (int t = 0; t < num_tets; ++t) {
+    Vec3 x[4];
+    for (int a = 0; a < 4; ++a) {
+      const int n = mesh.T(t, a);
+      if (n < 0 || n >= m.num_nodes) Refuse("tetrahedron " + std::to_string(t) + " names node " + std::to_string(n));
+      x[a] = mesh.V.row(n).transpose();
+    }
+    Mat3 dm;
+    double longest = 0.0;
+    for (int a = 1; a < 4; ++a) dm.col(a - 1) = x[a] - x[0];
+    for (int a = 0; a < 4; ++a) {
+      for (int b = a + 1; b < 4; ++b) longest = std::max(longest, (x[a] - x[b]).norm());
+    }
+    const double volume = dm.determinant() / 6.0;
+    if (!(volume > 1e-9 * longest * longest * longest)) {
+      std::ostringstream what;
+      what << "tetrahedron " << t << " is " << (volume < 0 ? "inverted" : "flat") << " (volume " << volume
+           << " m^3, longest edge " << longest << " m)";
+      Refuse(what.str());
+    }
+    const Mat3 inverse = dm.inverse();
+    Grad g;
+    g.row(0) = -inverse.colwise().sum();
+    g.bottomRows<3>() = inverse;
+    m.gradients[t] = g;
+    m.volume_m3[t] = volume;
+  }
+  double edges = 0.0;
+  const auto edge_list = TetEdges(mesh.T);
+  for (const auto& [a, b] : edge_list) edges += (mesh.V.row(a) - mesh.V.row(b)).norm();
+  m.mean_edge_m = edges / static_cast<double>(edge_list.size());
+  return model;
+}
+
+struct FemBody::Impl {
+  const FemBodyModel& m;
+  const int n;                   // nodes
+  Eigen::VectorXd x, v;          // 3n, node-major (m, m/s)
+  Eigen::VectorXd acceleration;  // of the last step, for the next step's guess
+  Eigen::VectorXd x_n, target, force, mask;
+  std::vector<Mat3> f_n;  // #T deformation gradients at the start of the step
+
+  // Ground contact, per node: free, sticking (held where it is) or sliding
+  // (z held at 0; x and y free under mu N against its slide). The set is
+  // updated from the solve's own reactions (Signorini and Coulomb).
+  enum Contact : char { kFree, kStick, kSlip };
+  std::vector<Contact> contact;
+  std::vector<Eigen::Vector2d> anchor;     // sticking: where the node is held (x, y)
+  std::vector<Eigen::Vector2d> direction;  // sliding: unit direction of the slide
+  std::vector<double> normal_force;        // the ground's push (N), from the last solve
+  std::vector<char> released, kept;        // let go in this step; let go and taken again (held to the end)
+  Eigen::VectorXd external;                // this step's applied forces (N), friction apart
+
+  // The initial inverse Hessian: a Cholesky factor of M / h^2 + (1 +
+  // damping_s / h) K + k (nodes near the ground), K the rest state's
+  // small-strain stiffness (free of infinitesimal rigid motion), used in the
+  // frame of the body's present rotation; clamped nodes' rows decoupled.
+  SparseMatrix base;
+  Eigen::SimplicialLLT<SparseMatrix> factor;
+  Eigen::VectorXd factored_mask;  // the mask the factor was made with
+  bool factored{false};
+  int refactorizations{0};
+  Mat3 rotation{Mat3::Identity()};
+
+  // L-BFGS memory.
+  std::deque<Eigen::VectorXd> s_hist, y_hist;
+  std::deque<double> rho_hist;
+
+  explicit Impl(const FemBodyModel& model) : m(model), n(model.num_nodes) {
+    x.resize(3 * n);
+    for (int i = 0; i < n; ++i) x.segment<3>(3 * i) = m.rest.row(i).transpose();
+    v = Eigen::VectorXd::Zero(3 * n);
+    acceleration = Eigen::VectorXd::Zero(3 * n);
+    f_n.assign(m.T.rows(), Mat3::Identity());
+    force = Eigen::VectorXd::Zero(3 * n);
+    mask = Eigen::VectorXd::Ones(3 * n);
+    for (int i = 0; i < n; ++i) {
+      if (m.fixed[i]) mask.segment<3>(3 * i).setZero();
+    }
+    BuildBase();
+    factor.analyzePattern(base);
+    ResetContact();
+  }
+
+  void ResetContact() {
+    contact.assign(n, kFree);
+    anchor.assign(n, Eigen::Vector2d::Zero());
+    direction.assign(n, Eigen::Vector2d::Zero());
+    normal_force.assign(n, 0.0);
+    released.assign(n, 0);
+    kept.assign(n, 0);
+    if (!m.options.ground) return;
+    for (int i = 0; i < n; ++i) {
+      if (!m.fixed[i] && x[3 * i + 2] <= 0.0) {
+        contact[i] = m.options.friction > 0 ? kStick : kSlip;
+        anchor[i] = x.segment<2>(3 * i);
+      }
+    }
+  }
+
+  bool Held(int i, int c) const {
+    if (m.fixed[i] || contact[i] == kStick) return true;
+    return contact[i] == kSlip && c == 2;
+  }
+
+  // The mask of free coordinates.
+  void UpdateMask() {
+    for (int i = 0; i < n; ++i) {
+      for (int c = 0; c < 3; ++c) mask[3 * i + c] = Held(i, c) ? 0.0 : 1.0;
+    }
+  }
+
+  Eigen::VectorXd stiffness_diagonal;  // 3n, of (1 + damping_s / h) K
+
+  void BuildBase() {
+    const double h = m.options.dt_s;
+    const double scale = 1.0 + m.material.damping_s / h;
+    const Mat9 c = StableNeoHookeanHessian(m, Mat3::Identity());  // the small-strain moduli
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(m.T.rows() * 144 + 3 * n);
+    stiffness_diagonal = Eigen::VectorXd::Zero(3 * n);
+    for (int i = 0; i < 3 * n; ++i) entries.emplace_back(i, i, m.mass_kg[i / 3] / (h * h));
+    for (int t = 0; t < m.T.rows(); ++t) {
+      const Eigen::Matrix<double, 12, 12> ke = scale * ElementStiffness(t, c);
+      for (int a = 0; a < 12; ++a) {
+        const int row = 3 * m.T(t, a / 3) + a % 3;
+        stiffness_diagonal[row] += ke(a, a);
+        for (int b = 0; b < 12; ++b) entries.emplace_back(row, 3 * m.T(t, b / 3) + b % 3, ke(a, b));
+      }
+    }
+    base.resize(3 * n, 3 * n);
+    base.setFromTriplets(entries.begin(), entries.end());
+    // Clamped coordinates: decoupled rows (the mask keeps them still).
+    for (int col = 0; col < base.outerSize(); ++col) {
+      for (SparseMatrix::InnerIterator it(base, col); it; ++it) {
+        if ((!mask[it.row()] || !mask[it.col()]) && it.row() != it.col()) it.valueRef() = 0.0;
+      }
+    }
+  }
+
+  // V B^T D B, B taking the element's 12 coordinates (node-major) to vec(F).
+  Eigen::Matrix<double, 12, 12> ElementStiffness(int t, const Mat9& d) const {
+    const Grad& g = m.gradients[t];
+    Eigen::Matrix<double, 9, 12> b = Eigen::Matrix<double, 9, 12>::Zero();
+    for (int a = 0; a < 4; ++a) {
+      for (int j = 0; j < 3; ++j) {
+        for (int k = 0; k < 3; ++k) b(k + 3 * j, 3 * a + k) = g(a, j);
+      }
+    }
+    return m.volume_m3[t] * b.transpose() * d * b;
+  }
+
+  // Refactors when the held coordinates changed: their rows decoupled.
+  void UpdatePreconditioner() {
+    if (factored && factored_mask == mask) return;
+    factored_mask = mask;
+    SparseMatrix a = base;
+    for (int col = 0; col < a.outerSize(); ++col) {
+      for (SparseMatrix::InnerIterator it(a, col); it; ++it) {
+        if ((mask[it.row()] == 0.0 || mask[it.col()] == 0.0) && it.row() != it.col()) it.valueRef() = 0.0;
+      }
+    }
+    factor.factorize(a);
+    factored = true;
+    ++refactorizations;
+  }
+
+  // H0^-1 q on the free coordinates.
+  Eigen::VectorXd Precondition(const Eigen::VectorXd& q) const {
+    Eigen::VectorXd local(3 * n);
+    for (int i = 0; i < n; ++i) local.segment<3>(3 * i) = rotation.transpose() * q.segment<3>(3 * i);
+    const Eigen::VectorXd solved = factor.solve(local);
+    Eigen::VectorXd r(3 * n);
+    for (int i = 0; i < n; ++i) r.segment<3>(3 * i) = rotation * solved.segment<3>(3 * i);
+    return r.cwiseProduct(mask);
+  }
+
+  // The incremental potential at y and, if asked, its gradient (all coordinates).
+  double Evaluate(const Eigen::VectorXd& y, Eigen::VectorXd* grad) const {
+    const double h = m.options.dt_s, inv_h2 = 1.0 / (h * h);
+    const bool damped = m.material.damping_s > 0;
+    double e = 0.0;
+    if (grad != nullptr) *grad = -force;
+    e -= force.dot(y);
+    for (int i = 0; i < n; ++i) {
+      if (m.fixed[i]) continue;
+      const Vec3 d = y.segment<3>(3 * i) - target.segment<3>(3 * i);
+      e += 0.5 * m.mass_kg[i] * inv_h2 * d.squaredNorm();
+      if (grad != nullptr) grad->segment<3>(3 * i) += m.mass_kg[i] * inv_h2 * d;
+    }
+    for (int t = 0; t < m.T.rows(); ++t) {
+      const Grad& g = m.gradients[t];
+      Mat3 f = Mat3::Zero();
+      for (int a = 0; a < 4; ++a) f += y.segment<3>(3 * m.T(t, a)) * g.row(a);
+      Mat3 p;
+      double density = StableNeoHookean(m, f, grad != nullptr ? &p : nullptr);
+      if (damped) {
+        double viscous = 0.0;
+        const Mat3 pv = ViscousStress(m, f_n[t], f - f_n[t], &viscous);
+        density += viscous;
+        if (grad != nullptr) p += pv;
+      }
+      e += m.volume_m3[t] * density;
+      if (grad != nullptr) {
+        const Eigen::Matrix<double, 3, 4> nodal = m.volume_m3[t] * p * g.transpose();
+        for (int a = 0; a < 4; ++a) grad->segment<3>(3 * m.T(t, a)) += nodal.col(a);
+      }
+    }
+    return e;
+  }
+
+  // Converged when `step`, the correction of the preconditioned residual
+  // (exact for rigid motion, close for small-strain modes), is below the
+  // tolerance times the step's displacement (infinity norms), or 1e-7 of the
+  // mean edge.
+  bool Converged(const Eigen::VectorXd& y, const Eigen::VectorXd& step, double tolerance) const {
+    return step.lpNorm<Eigen::Infinity>() <= tolerance * (y - x_n).lpNorm<Eigen::Infinity>() + 1e-7 * m.mean_edge_m;
+  }
+
+  // Backtracking (Armijo) along d from y; false if no decrease was found.
+  bool LineSearch(Eigen::VectorXd* y, double* e, Eigen::VectorXd* g, const Eigen::VectorXd& d) const {
+    const double slope = g->dot(d);
+    double step = 1.0;
+    for (int tries = 0; tries < 40; ++tries, step *= 0.5) {
+      const Eigen::VectorXd trial = *y + step * d;
+      Eigen::VectorXd trial_g;
+      const double trial_e = Evaluate(trial, &trial_g);
+      if (trial_e <= *e + 1e-4 * step * slope + 1e-12 * std::abs(*e)) {
+        *y = trial;
+        *e = trial_e;
+        *g = trial_g.cwiseProduct(mask);
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // L-BFGS on the free coordinates from y; iterations counted into *count.
+  bool SolveQuasiNewton(Eigen::VectorXd* y, int* count) {
+    s_hist.clear();
+    y_hist.clear();
+    rho_hist.clear();
+    Eigen::VectorXd g;
+    double e = Evaluate(*y, &g);
+    g = g.cwiseProduct(mask);
+    std::vector<double> alpha(m.options.history);
+    for (int k = 0; k < m.options.max_iterations; ++k) {
+      // Two-loop recursion.
+      Eigen::VectorXd q = g;
+      const int pairs = static_cast<int>(s_hist.size());
+      for (int i = pairs - 1; i >= 0; --i) {
+        alpha[i] = rho_hist[i] * s_hist[i].dot(q);
+        q -= alpha[i] * y_hist[i];
+      }
+      Eigen::VectorXd d = Precondition(q);
+      for (int i = 0; i < pairs; ++i) {
+        const double beta = rho_hist[i] * y_hist[i].dot(d);
+        d += (alpha[i] - beta) * s_hist[i];
+      }
+      d = -d;
+      if (Converged(*y, pairs == 0 ? d : Eigen::VectorXd(-Precondition(g)), m.options.tolerance)) return true;
+      if (!(g.dot(d) < 0)) {
+        s_hist.clear();
+        y_hist.clear();
+        rho_hist.clear();
+        d = -Precondition(g);
+      }
+      const Eigen::VectorXd y_old = *y, g_old = g;
+      if (!LineSearch(y, &e, &g, d)) return false;
+      ++*count;
+      const Eigen::VectorXd s = *y - y_old, dy = g - g_old;
+      const double sy = s.dot(dy);
+      if (sy > 1e-14 * s.norm() * dy.norm()) {
+        if (static_cast<int>(s_hist.size()) == m.options.history) {
+          s_hist.pop_front();
+          y_hist.pop_front();
+          rho_hist.pop_front();
+        }
+        s_hist.push_back(s);
+        y_hist.push_back(dy);
+        rho_hist.push_back(1.0 / sy);
+      }
+    }
+    return false;
+  }
+
+  // The projected Hessian of the incremental potential, clamped coordinates
+  // decoupled.
+  SparseMatrix AssembleHessian(const Eigen::VectorXd& y) const {
+    const double h = m.options.dt_s, inv_h2 = 1.0 / (h * h);
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(m.T.rows() * 144 + 5 * n);
+    for (int i = 0; i < 3 * n; ++i) entries.emplace_back(i, i, mask[i] == 0.0 ? 1.0 : m.mass_kg[i / 3] * inv_h2);
+    for (int t = 0; t < m.T.rows(); ++t) {
+      const Grad& g = m.gradients[t];
+      Mat3 f = Mat3::Zero();
+      for (int a = 0; a < 4; ++a) f += y.segment<3>(3 * m.T(t, a)) * g.row(a);
+      Mat9 d = ProjectToPositive(StableNeoHookeanHessian(m, f));
+      if (m.material.damping_s > 0) {
+        // The viscous stress is linear in dF: its matrix column by column.
+        for (int col = 0; col < 9; ++col) {
+          Mat3 unit = Mat3::Zero();
+          unit.data()[col] = 1.0;
+          const Mat3 p = ViscousStress(m, f_n[t], unit, nullptr);
+          d.col(col) += Eigen::Map<const Vec9>(p.data());
+        }
+      }
+      const Eigen::Matrix<double, 12, 12> ke = ElementStiffness(t, d);
+      for (int a = 0; a < 12; ++a) {
+        const int row = 3 * m.T(t, a / 3) + a % 3;
+        if (mask[row] == 0.0) continue;
+        for (int c = 0; c < 12; ++c) {
+          const int col = 3 * m.T(t, c / 3) + c % 3;
+          if (mask[col] != 0.0) entries.emplace_back(row, col, ke(a, c));
+        }
+      }
+    }
+    SparseMatrix hessian(3 * n, 3 * n);
+    hessian.setFromTriplets(entries.begin(), entries.end());
+    return hessian;
+  }
+
+  // Projected Newton from y to a correction below `tolerance` x the step's
+  // displacement; iterations counted into *count.
+  bool SolveNewton(Eigen::VectorXd* y, double tolerance, int max_iterations, int* count) {
+    Eigen::VectorXd g;
+    double e = Evaluate(*y, &g);
+    g = g.cwiseProduct(mask);
+    Eigen::SimplicialLDLT<SparseMatrix> solver;
+    for (int k = 0; k < max_iterations; ++k) {
+      solver.compute(AssembleHessian(*y));
+      if (solver.info() != Eigen::Success) return false;
+      const Eigen::VectorXd d = (-solver.solve(g)).cwiseProduct(mask);
+      if (Converged(*y, d, tolerance)) return true;
+      if (!LineSearch(y, &e, &g, d)) return false;
+      ++*count;
+    }
+    return false;
+  }
+
+  // Starts a step: inertial target, lagged deformation gradients, forces,
+  // the preconditioner's frame and contact set.
+  void BeginStep(const Eigen::MatrixX3d* f) {
+    const double h = m.options.dt_s;
+    for (int i = 0; i < n; ++i) {
+      if (contact[i] != kFree && x[3 * i + 2] < 0) x[3 * i + 2] = 0.0;  // taken below the ground
+      if (contact[i] == kStick) anchor[i] = x.segment<2>(3 * i);        // held where the step finds it
+    }
+    x_n = x;
+    rotation = BodyRotation();
+    std::fill(released.begin(), released.end(), 0);
+    std::fill(kept.begin(), kept.end(), 0);
+    target = x + h * v;
+    for (int i = 0; i < n; ++i) target.segment<3>(3 * i) += h * h * m.options.gravity_m_s2;
+    external.setZero(3 * n);
+    if (f != nullptr) {
+      for (int i = 0; i < n; ++i) external.segment<3>(3 * i) = f->row(i).transpose();
+    }
+    for (int t = 0; t < m.T.rows(); ++t) {
+      Mat3 fe = Mat3::Zero();
+      for (int a = 0; a < 4; ++a) fe += x.segment<3>(3 * m.T(t, a)) * m.gradients[t].row(a);
+      f_n[t] = fe;
+    }
+  }
+
+  // The rotation that best maps the rest shape onto the present one
+  // (mass-weighted, Kabsch); about z alone on the ground.
+  Mat3 BodyRotation() const {
+    Vec3 c = Vec3::Zero(), c0 = Vec3::Zero();
+    double total = 0.0;
+    for (int i = 0; i < n; ++i) {
+      c += m.mass_kg[i] * x.segment<3>(3 * i);
+      c0 += m.mass_kg[i] * m.rest.row(i).transpose();
+      total += m.mass_kg[i];
+    }
+    c /= total;
+    c0 /= total;
+    Mat3 cov = Mat3::Zero();
+    for (int i = 0; i < n; ++i) {
+      cov += m.mass_kg[i] * (x.segment<3>(3 * i) - c) * (m.rest.row(i).transpose() - c0).transpose();
+    }
+    if (m.options.ground) {
+      const double yaw = std::atan2(cov(1, 0) - cov(0, 1), cov(0, 0) + cov(1, 1));
+      return Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+    }
+    Eigen::JacobiSVD<Mat3> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Mat3 u = svd.matrixU();
+    if ((u * svd.matrixV().transpose()).determinant() < 0) u.col(2) = -u.col(2);
+    return u * svd.matrixV().transpose();
+  }
+
+  // The first guess: the last step's motion continued (a body at rest or in
+  // free fall starts converged), clamped nodes in place.
+  Eigen::VectorXd Guess() const {
+    const double h = m.options.dt_s;
+    Eigen::VectorXd y = x_n + h * v + h * h * acceleration;
+    PlaceHeld(&y);
+    return y;
+  }
+
+  void PlaceHeld(Eigen::VectorXd* y) const {
+    for (int i = 0; i < n; ++i) {
+      if (m.fixed[i]) y->segment<3>(3 * i) = x_n.segment<3>(3 * i);
+      if (contact[i] != kFree) (*y)[3 * i + 2] = 0.0;
+      if (contact[i] == kStick) y->segment<2>(3 * i) = anchor[i];
+    }
+  }
+
+  // Holds, factor and friction for the next solve.
+  void Prepare() {
+    UpdateMask();
+    UpdatePreconditioner();
+    force = external;
+    for (int i = 0; i < n; ++i) {
+      if (contact[i] == kSlip) force.segment<2>(3 * i) -= m.options.friction * normal_force[i] * direction[i];
+    }
+  }
+
+  // Signorini and Coulomb from the solve's reactions (the gradient a hold
+  // takes is the ground's force on the node): a held node the ground would
+  // have to pull is let go, a free node below the ground is taken (sticking);
+  // a sticking node the ground would have to push sideways harder than mu N
+  // slides against that push; a sliding node that stopped or turned back
+  // sticks. True if a node changed state. A node let go and then found below
+  // the ground again is taken back and kept to the end of the step, so the
+  // passes end.
+  bool UpdateContact(const Eigen::VectorXd& y) {
+    if (!m.options.ground) return false;
+    Eigen::VectorXd g;
+    Evaluate(y, &g);
+    bool changed = false;
+    const double mu = m.options.friction;
+    for (int i = 0; i < n; ++i) {
+      if (m.fixed[i]) continue;
+      const Eigen::Vector2d start = x_n.segment<2>(3 * i);
+      if (contact[i] == kFree) {
+        if (y[3 * i + 2] < 0) {
+          contact[i] = mu > 0 ? kStick : kSlip;
+          anchor[i] = start;
+          direction[i].setZero();
+          kept[i] = released[i];
+          changed = true;
+        }
+        continue;
+      }
+      const double push = g[3 * i + 2];
+      if (push < 0 && !kept[i]) {
+        contact[i] = kFree;
+        released[i] = 1;
+        normal_force[i] = 0.0;
+        changed = true;
+        continue;
+      }
+      normal_force[i] = std::max(push, 0.0);
+      if (mu == 0) continue;
+      if (contact[i] == kStick) {
+        const Eigen::Vector2d reaction = g.segment<2>(3 * i);
+        if (reaction.norm() > mu * normal_force[i]) {
+          contact[i] = kSlip;
+          direction[i] = -reaction.normalized();
+          changed = true;
+        }
+        continue;
+      }
+      const Eigen::Vector2d moved = y.segment<2>(3 * i) - start;
+      if (!(moved.dot(direction[i]) > 0)) {
+        contact[i] = kStick;
+        anchor[i] = start;
+        changed = true;
+      } else {
+        direction[i] = moved.normalized();
+      }
+    }
+    return changed;
+  }
+
+  // Ends a step: velocities.
+  void EndStep(const Eigen::VectorXd& y) {
+    const Eigen::VectorXd v_new = (y - x_n) / m.options.dt_s;
+    acceleration = (v_new - v) / m.options.dt_s;
+    v = v_new;
+    x = y;
+  }
+};
+
+FemBody::FemBody(std::shared_ptr<const FemBodyModel> model)
+    : model_(std::move(model)), impl_(std::make_unique<Impl>(*model_)) {}
+
+FemBody::~FemBody() = default;
+
+void FemBody::Step(const Eigen::MatrixX3d* force) {
+  Impl& w = *impl_;
+  const int refactorizations = w.refactorizations;
+  w.BeginStep(force);
+  Eigen::VectorXd y = w.Guess();
+  last_ = FemStepStats();
+  bool fell_back = false;
+  for (int pass = 0; pass < model_->options.contact_passes; ++pass) {
+    w.Prepare();
+    if (pass > 0) w.PlaceHeld(&y);
+    last_.converged = w.SolveQuasiNewton(&y, &last_.iterations);
+    if (!last_.converged) {
+      fell_back = true;
+      last_.converged =
+          w.SolveNewton(&y, model_->options.tolerance, model_->options.max_newton_iterations, &last_.newton_iterations);
+    }
+    // What changes after the last pass takes effect from the next step.
+    if (!w.UpdateContact(y)) break;
+  }
+  w.EndStep(y);
+  for (int i = 0; i < model_->num_nodes; ++i) {
+    last_.contacts += w.contact[i] != Impl::kFree;
+    last_.sticking += w.contact[i] == Impl::kStick;
+  }
+  last_.refactorizations = w.refactorizations - refactorizations;
+  ++totals_.steps;
+  totals_.iterations += last_.iterations;
+  totals_.newton_iterations += last_.newton_iterations;
+  totals_.fallbacks += fell_back;
+  totals_.refactorizations += last_.refactorizations;
+  totals_.unconverged += !last_.converged;
+}
+
+void FemBody::StepNewton(double tolerance, const Eigen::MatrixX3d* force) {
+  Impl& w = *impl_;
+  w.BeginStep(force);
+  Eigen::VectorXd y = w.Guess();
+  last_ = FemStepStats();
+  for (int pass = 0; pass < model_->options.contact_passes; ++pass) {
+    w.Prepare();
+    if (pass > 0) w.PlaceHeld(&y);
+    last_.converged = w.SolveNewton(&y, tolerance, 100, &last_.newton_iterations);
+    if (!w.UpdateContact(y)) break;
+  }
+  w.EndStep(y);
+  ++totals_.steps;
+}
+
+Eigen::MatrixX3d FemBody::Positions() const {
+  Eigen::MatrixX3d p(model_->num_nodes, 3);
+  for (int i = 0; i < model_->num_nodes; ++i) p.row(i) = impl_->x.segment<3>(3 * i).transpose();
+  return p;
+}
+
+Eigen::MatrixX3d FemBody::Velocities() const {
+  Eigen::MatrixX3d p(model_->num_nodes, 3);
+  for (int i = 0; i < model_->num_nodes; ++i) p.row(i) = impl_->v.segment<3>(3 * i).transpose();
+  return p;
+}
+
+Eigen::Vector3d FemBody::Position(int node) const { return impl_->x.segment<3>(3 * node); }
+Eigen::Vector3d FemBody::Velocity(int node) const { return impl_->v.segment<3>(3 * node); }
+
+void FemBody::SetState(const Eigen::MatrixX3d& positions, const Eigen::MatrixX3d& velocities) {
+  for (int i = 0; i < model_->num_nodes; ++i) {
+    impl_->x.segment<3>(3 * i) = positions.row(i).transpose();
+    impl_->v.segment<3>(3 * i) = velocities.row(i).transpose();
+  }
+  impl_->acceleration.setZero();
+  impl_->ResetContact();
+}
+
+double FemBody::ElasticEnergy() const {
+  double e = 0.0;
+  const FemBodyModel& m = *model_;
+  for (int t = 0; t < m.T.rows(); ++t) {
+    Mat3 f = Mat3::Zero();
+    for (int a = 0; a < 4; ++a) f += impl_->x.segment<3>(3 * m.T(t, a)) * m.gradients[t].row(a);
+    e += m.volume_m3[t] * StableNeoHookean(m, f, nullptr);
+  }
+  return e;
+}
+
+double FemBody::KineticEnergy() const {
+  double e = 0.0;
+  for (int i = 0; i < model_->num_nodes; ++i) {
+    if (!model_->fixed[i]) e += 0.5 * model_->mass_kg[i] * impl_->v.segment<3>(3 * i).squaredNorm();
+  }
+  return e;
+}
+
+double FemBody::TotalEnergy() const {
+  double potential = 0.0;
+  for (int i = 0; i < model_->num_nodes; ++i) {
+    if (!model_->fixed[i]) potential -= model_->mass_kg[i] * model_->options.gravity_m_s2.dot(impl_->x.segment<3>(3 * i));
+  }
+  return ElasticEnergy() + KineticEnergy() + potential;
+}
+
+int FemBody::FirstInvertedTet(int* count) const {
+  const FemBodyModel& m = *model_;
+  int first = -1, inverted = 0;
+  for (int t = 0; t < m.T.rows(); ++t) {
+    const Vec3 x0 = impl_->x.segment<3>(3 * m.T(t, 0));
+    Mat3 ds;
+    for (int a = 1; a < 4; ++a) ds.col(a - 1) = impl_->x.segment<3>(3 * m.T(t, a)) - x0;
+    if (!(ds.determinant() > 0)) {
+      if (first < 0) first = t;
+      ++inverted;
+    }
+  }
+  if (count != nullptr) *count = inverted;
+  return first;
+}
+
+bool FemBody::OnGround(int node) const { return impl_->contact.at(node) != Impl::kFree; }
+bool FemBody::Sticking(int node) const { return impl_->contact.at(node) == Impl::kStick; }
+double FemBody::NormalForce(int node) const { return impl_->normal_force.at(node); }
+
+}  // namespace softlab
