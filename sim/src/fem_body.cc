@@ -225,9 +225,9 @@ struct FemBody::Impl {
   Eigen::VectorXd external;                // this step's applied forces (N), friction apart
 
   // The initial inverse Hessian: a Cholesky factor of M / h^2 + (1 +
-  // damping_s / h) K + k (nodes near the ground), K the rest state's
-  // small-strain stiffness (free of infinitesimal rigid motion), used in the
-  // frame of the body's present rotation; clamped nodes' rows decoupled.
+  // damping_s / h) K, K the rest state's small-strain stiffness (free of
+  // infinitesimal rigid motion), used in the frame of the body's present
+  // rotation, with the rows of held coordinates decoupled.
   SparseMatrix base;
   Eigen::SimplicialLLT<SparseMatrix> factor;
   Eigen::VectorXd factored_mask;  // the mask the factor was made with
@@ -283,21 +283,17 @@ struct FemBody::Impl {
     }
   }
 
-  Eigen::VectorXd stiffness_diagonal;  // 3n, of (1 + damping_s / h) K
-
   void BuildBase() {
     const double h = m.options.dt_s;
     const double scale = 1.0 + m.material.damping_s / h;
     const Mat9 c = StableNeoHookeanHessian(m, Mat3::Identity());  // the small-strain moduli
     std::vector<Eigen::Triplet<double>> entries;
     entries.reserve(m.T.rows() * 144 + 3 * n);
-    stiffness_diagonal = Eigen::VectorXd::Zero(3 * n);
     for (int i = 0; i < 3 * n; ++i) entries.emplace_back(i, i, m.mass_kg[i / 3] / (h * h));
     for (int t = 0; t < m.T.rows(); ++t) {
       const Eigen::Matrix<double, 12, 12> ke = scale * ElementStiffness(t, c);
       for (int a = 0; a < 12; ++a) {
         const int row = 3 * m.T(t, a / 3) + a % 3;
-        stiffness_diagonal[row] += ke(a, a);
         for (int b = 0; b < 12; ++b) entries.emplace_back(row, 3 * m.T(t, b / 3) + b % 3, ke(a, b));
       }
     }
