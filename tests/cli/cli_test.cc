@@ -109,6 +109,25 @@ TEST(CliTest, StretchWritesCurveSummaryAndPlot) {
   std::system(("rm -rf " + folder).c_str());
 }
 
+// softlab's FEM body through the command line: the same sheet as Bullet's
+// FEM to 1% (tests/sim/fem_body_test.cc holds the physics), with its solver
+// statistics in the summary.
+TEST(CliTest, StretchOnSoftlabFemAgreesWithBulletFem) {
+  const std::string folder = TempFolder();
+  double elongation[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string model = k == 0 ? "softlab-fem" : "fem";
+    const Outcome run = Softlab("stretch --model " + model + " --resolution 4 --until-settled -o " + folder + "/" +
+                                model + ".csv --summary " + folder + "/" + model + ".json");
+    ASSERT_EQ(run.exit_code, 0) << run.out;
+    const nlohmann::json summary = nlohmann::json::parse(softlab::testing::ReadText(folder + "/" + model + ".json"));
+    elongation[k] = summary["elongation_m"].get<double>();
+    EXPECT_EQ(summary.contains("iterations_per_step"), k == 0);
+  }
+  EXPECT_NEAR(elongation[0] / elongation[1], 1.0, 0.01);
+  std::system(("rm -rf " + folder).c_str());
+}
+
 TEST(CliTest, BlownUpRunWritesNothing) {
   const std::string folder = TempFolder();
   const Outcome run = Softlab("stretch --youngs 1kPa --load 20kg --dt 20ms --duration 1s -o " +
