@@ -5,7 +5,6 @@
 
 #include "bullet_world.h"
 #include "softlab/core/error.h"
-#include "softlab/sim/fem_body.h"
 #include "softlab/core/io.h"
 
 namespace softlab {
