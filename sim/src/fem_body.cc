@@ -125,6 +125,13 @@ Mat9 StableNeoHookeanHessian(const FemBodyModel& m, const Mat3& f) {
   return StableNeoHookeanStressDerivative(m.mu_pa, m.lambda_pa, f);
 }
 
+// F of tet t at positions y (3 #V, node-major).
+Mat3 DeformationGradient(const FemBodyModel& m, const Eigen::VectorXd& y, int t) {
+  Mat3 f = Mat3::Zero();
+  for (int a = 0; a < 4; ++a) f += y.segment<3>(3 * m.T(t, a)) * m.gradients[t].row(a);
+  return f;
+}
+
 }  // namespace
 
 std::shared_ptr<const FemBodyModel> MakeFemBodyModel(const TetMesh& mesh, const std::vector<double>& node_mass_kg,
@@ -235,6 +242,10 @@ struct FemBody::Impl {
   int refactorizations{0};
   Mat3 rotation{Mat3::Identity()};
 
+  // The full gradient (held coordinates too) at the solve's last point: the
+  // forces the holds take, read by UpdateContact.
+  Eigen::VectorXd gradient;
+
   // L-BFGS memory.
   std::deque<Eigen::VectorXd> s_hist, y_hist;
   std::deque<double> rho_hist;
@@ -299,12 +310,6 @@ struct FemBody::Impl {
     }
     base.resize(3 * n, 3 * n);
     base.setFromTriplets(entries.begin(), entries.end());
-    // Clamped coordinates: decoupled rows (the mask keeps them still).
-    for (int col = 0; col < base.outerSize(); ++col) {
-      for (SparseMatrix::InnerIterator it(base, col); it; ++it) {
-        if ((!mask[it.row()] || !mask[it.col()]) && it.row() != it.col()) it.valueRef() = 0.0;
-      }
-    }
   }
 
   // V B^T D B, B taking the element's 12 coordinates (node-major) to vec(F).
@@ -359,8 +364,7 @@ struct FemBody::Impl {
     }
     for (int t = 0; t < m.T.rows(); ++t) {
       const Grad& g = m.gradients[t];
-      Mat3 f = Mat3::Zero();
-      for (int a = 0; a < 4; ++a) f += y.segment<3>(3 * m.T(t, a)) * g.row(a);
+      const Mat3 f = DeformationGradient(m, y, t);
       Mat3 p;
       double density = StableNeoHookean(m, f, grad != nullptr ? &p : nullptr);
       if (damped) {
@@ -387,7 +391,7 @@ struct FemBody::Impl {
   }
 
   // Backtracking (Armijo) along d from y; false if no decrease was found.
-  bool LineSearch(Eigen::VectorXd* y, double* e, Eigen::VectorXd* g, const Eigen::VectorXd& d) const {
+  bool LineSearch(Eigen::VectorXd* y, double* e, Eigen::VectorXd* g, const Eigen::VectorXd& d) {
     const double slope = g->dot(d);
     double step = 1.0;
     for (int tries = 0; tries < 40; ++tries, step *= 0.5) {
@@ -397,6 +401,7 @@ struct FemBody::Impl {
       if (trial_e <= *e + 1e-4 * step * slope + 1e-12 * std::abs(*e)) {
         *y = trial;
         *e = trial_e;
+        gradient = trial_g;
         *g = trial_g.cwiseProduct(mask);
         return true;
       }
@@ -409,9 +414,8 @@ struct FemBody::Impl {
     s_hist.clear();
     y_hist.clear();
     rho_hist.clear();
-    Eigen::VectorXd g;
-    double e = Evaluate(*y, &g);
-    g = g.cwiseProduct(mask);
+    double e = Evaluate(*y, &gradient);
+    Eigen::VectorXd g = gradient.cwiseProduct(mask);
     std::vector<double> alpha(m.options.history);
     for (int k = 0; k < m.options.max_iterations; ++k) {
       // Two-loop recursion.
@@ -461,9 +465,7 @@ struct FemBody::Impl {
     entries.reserve(m.T.rows() * 144 + 5 * n);
     for (int i = 0; i < 3 * n; ++i) entries.emplace_back(i, i, mask[i] == 0.0 ? 1.0 : m.mass_kg[i / 3] * inv_h2);
     for (int t = 0; t < m.T.rows(); ++t) {
-      const Grad& g = m.gradients[t];
-      Mat3 f = Mat3::Zero();
-      for (int a = 0; a < 4; ++a) f += y.segment<3>(3 * m.T(t, a)) * g.row(a);
+      const Mat3 f = DeformationGradient(m, y, t);
       Mat9 d = ProjectToPositive(StableNeoHookeanHessian(m, f));
       if (m.material.damping_s > 0) {
         // The viscous stress is linear in dF: its matrix column by column.
@@ -492,9 +494,8 @@ struct FemBody::Impl {
   // Projected Newton from y to a correction below `tolerance` x the step's
   // displacement; iterations counted into *count.
   bool SolveNewton(Eigen::VectorXd* y, double tolerance, int max_iterations, int* count) {
-    Eigen::VectorXd g;
-    double e = Evaluate(*y, &g);
-    g = g.cwiseProduct(mask);
+    double e = Evaluate(*y, &gradient);
+    Eigen::VectorXd g = gradient.cwiseProduct(mask);
     Eigen::SimplicialLDLT<SparseMatrix> solver;
     for (int k = 0; k < max_iterations; ++k) {
       solver.compute(AssembleHessian(*y));
@@ -525,11 +526,7 @@ struct FemBody::Impl {
     if (f != nullptr) {
       for (int i = 0; i < n; ++i) external.segment<3>(3 * i) = f->row(i).transpose();
     }
-    for (int t = 0; t < m.T.rows(); ++t) {
-      Mat3 fe = Mat3::Zero();
-      for (int a = 0; a < 4; ++a) fe += x.segment<3>(3 * m.T(t, a)) * m.gradients[t].row(a);
-      f_n[t] = fe;
-    }
+    for (int t = 0; t < m.T.rows(); ++t) f_n[t] = DeformationGradient(m, x, t);
   }
 
   // The rotation that best maps the rest shape onto the present one
@@ -595,8 +592,7 @@ struct FemBody::Impl {
   // passes end.
   bool UpdateContact(const Eigen::VectorXd& y) {
     if (!m.options.ground) return false;
-    Eigen::VectorXd g;
-    Evaluate(y, &g);
+    const Eigen::VectorXd& g = gradient;
     bool changed = false;
     const double mu = m.options.friction;
     for (int i = 0; i < n; ++i) {
@@ -650,6 +646,27 @@ struct FemBody::Impl {
     v = v_new;
     x = y;
   }
+
+  // One step: solves with `solve` (true if converged), re-solving while the
+  // contact set changes (up to contact_passes); counts into *stats.
+  template <typename Solve>
+  void StepWith(const Eigen::MatrixX3d* f, FemStepStats* stats, Solve solve) {
+    BeginStep(f);
+    Eigen::VectorXd y = Guess();
+    *stats = FemStepStats();
+    for (int pass = 0; pass < m.options.contact_passes; ++pass) {
+      Prepare();
+      if (pass > 0) PlaceHeld(&y);
+      stats->converged = solve(&y);
+      // What changes after the last pass takes effect from the next step.
+      if (!UpdateContact(y)) break;
+    }
+    EndStep(y);
+    for (int i = 0; i < n; ++i) {
+      stats->contacts += contact[i] != kFree;
+      stats->sticking += contact[i] == kStick;
+    }
+  }
 };
 
 FemBody::FemBody(std::shared_ptr<const FemBodyModel> model)
@@ -659,28 +676,14 @@ FemBody::~FemBody() = default;
 
 void FemBody::Step(const Eigen::MatrixX3d* force) {
   Impl& w = *impl_;
+  const FemBodyOptions& o = model_->options;
   const int refactorizations = w.refactorizations;
-  w.BeginStep(force);
-  Eigen::VectorXd y = w.Guess();
-  last_ = FemStepStats();
   bool fell_back = false;
-  for (int pass = 0; pass < model_->options.contact_passes; ++pass) {
-    w.Prepare();
-    if (pass > 0) w.PlaceHeld(&y);
-    last_.converged = w.SolveQuasiNewton(&y, &last_.iterations);
-    if (!last_.converged) {
-      fell_back = true;
-      last_.converged =
-          w.SolveNewton(&y, model_->options.tolerance, model_->options.max_newton_iterations, &last_.newton_iterations);
-    }
-    // What changes after the last pass takes effect from the next step.
-    if (!w.UpdateContact(y)) break;
-  }
-  w.EndStep(y);
-  for (int i = 0; i < model_->num_nodes; ++i) {
-    last_.contacts += w.contact[i] != Impl::kFree;
-    last_.sticking += w.contact[i] == Impl::kStick;
-  }
+  w.StepWith(force, &last_, [&](Eigen::VectorXd* y) {
+    if (w.SolveQuasiNewton(y, &last_.iterations)) return true;
+    fell_back = true;
+    return w.SolveNewton(y, o.tolerance, o.max_newton_iterations, &last_.newton_iterations);
+  });
   last_.refactorizations = w.refactorizations - refactorizations;
   ++totals_.steps;
   totals_.iterations += last_.iterations;
@@ -692,16 +695,8 @@ void FemBody::Step(const Eigen::MatrixX3d* force) {
 
 void FemBody::StepNewton(double tolerance, const Eigen::MatrixX3d* force) {
   Impl& w = *impl_;
-  w.BeginStep(force);
-  Eigen::VectorXd y = w.Guess();
-  last_ = FemStepStats();
-  for (int pass = 0; pass < model_->options.contact_passes; ++pass) {
-    w.Prepare();
-    if (pass > 0) w.PlaceHeld(&y);
-    last_.converged = w.SolveNewton(&y, tolerance, 100, &last_.newton_iterations);
-    if (!w.UpdateContact(y)) break;
-  }
-  w.EndStep(y);
+  w.StepWith(force, &last_,
+             [&](Eigen::VectorXd* y) { return w.SolveNewton(y, tolerance, 100, &last_.newton_iterations); });
   ++totals_.steps;
 }
 
@@ -732,11 +727,7 @@ void FemBody::SetState(const Eigen::MatrixX3d& positions, const Eigen::MatrixX3d
 double FemBody::ElasticEnergy() const {
   double e = 0.0;
   const FemBodyModel& m = *model_;
-  for (int t = 0; t < m.T.rows(); ++t) {
-    Mat3 f = Mat3::Zero();
-    for (int a = 0; a < 4; ++a) f += impl_->x.segment<3>(3 * m.T(t, a)) * m.gradients[t].row(a);
-    e += m.volume_m3[t] * StableNeoHookean(m, f, nullptr);
-  }
+  for (int t = 0; t < m.T.rows(); ++t) e += m.volume_m3[t] * StableNeoHookean(m, DeformationGradient(m, impl_->x, t), nullptr);
   return e;
 }
 
