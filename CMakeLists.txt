@@ -58,6 +58,12 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+# CHOLMOD (SuiteSparse): the FEM body's factor, updated row by row.
+find_path(SOFTLAB_CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(SOFTLAB_CHOLMOD_LIB NAMES cholmod REQUIRED)
+add_library(softlab_cholmod INTERFACE)
+target_include_directories(softlab_cholmod SYSTEM INTERFACE ${SOFTLAB_CHOLMOD_INCLUDE_DIR})
+target_link_libraries(softlab_cholmod INTERFACE ${SOFTLAB_CHOLMOD_LIB})
 
 # Bullet in double precision: Debian ships the float64 build beside the float one.
 find_package(Bullet REQUIRED CONFIG CONFIGS BulletConfig-float64.cmake)

@@ -26,6 +26,7 @@ using namespace softlab;
 struct WaveResult {
   double edge_m{0}, com_m{0}, contraction_m{0}, wall_s{0};
   double iterations{0};  // softlab-fem: quasi-Newton iterations per step
+  double updates{0}, factorizations{0};  // softlab-fem: factor row updates and factorizations per step
   int waves{0};
   std::string health;
 };
@@ -67,7 +68,10 @@ WaveResult RunWave(const SoftRobotModel& model, const SoftSimOptions& options, i
   r.com_m = world.CenterOfMass().x() - com0;
   r.contraction_m = contraction_samples > 0 ? contraction_sum / contraction_samples : 0.0;
   if (const FemTotals* totals = world.SolverTotals()) {
-    r.iterations = static_cast<double>(totals->iterations) / static_cast<double>(std::max(1L, totals->steps));
+    const double steps = static_cast<double>(std::max(1L, totals->steps));
+    r.iterations = static_cast<double>(totals->iterations) / steps;
+    r.updates = static_cast<double>(totals->factor_updates) / steps;
+    r.factorizations = static_cast<double>(totals->refactorizations) / steps;
   }
   return r;
 }
@@ -82,8 +86,8 @@ int main(int argc, char** argv) {
   const SoftRobotModel model = ReadSoftRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
   std::printf("peristaltic wave, %.1f s per gap, %.0f s, friction %.1f, wire force limit %.2f N\n", phase_s, seconds,
               model.friction, model.sma.max_force_n);
-  std::printf("%-11s %-13s %6s %12s %11s %15s %14s %8s %9s\n", "body", "wave", "waves", "edge (mm)", "com (mm)",
-              "contraction", "estimate (mm)", "wall (s)", "it/step");
+  std::printf("%-11s %-13s %6s %12s %11s %15s %14s %8s %9s %10s %10s\n", "body", "wave", "waves", "edge (mm)",
+              "com (mm)", "contraction", "estimate (mm)", "wall (s)", "it/step", "rows/step", "facts/step");
   for (SoftBodyKind body : {SoftBodyKind::kSoftlabFem, SoftBodyKind::kFem, SoftBodyKind::kPbd}) {
     if (which != "all" && which != SoftBodyKindName(body)) continue;
     SoftSimOptions options;
@@ -93,10 +97,10 @@ int main(int argc, char** argv) {
       const WaveResult r = RunWave(model, options, direction, phase_s, seconds);
       // Each finished wave moves the body by one gap contraction, forward for
       // a tail-to-head wave.
-      std::printf("%-11s %-13s %6d %12.3f %11.3f %12.3f mm %14.3f %8.1f %9.1f %s\n", SoftBodyKindName(body),
-                  direction > 0 ? "tail to head" : "head to tail", r.waves, r.edge_m * 1e3, r.com_m * 1e3,
-                  r.contraction_m * 1e3, direction * r.waves * r.contraction_m * 1e3, r.wall_s, r.iterations,
-                  r.health.c_str());
+      std::printf("%-11s %-13s %6d %12.3f %11.3f %12.3f mm %14.3f %8.1f %9.1f %10.1f %10.3f %s\n",
+                  SoftBodyKindName(body), direction > 0 ? "tail to head" : "head to tail", r.waves, r.edge_m * 1e3,
+                  r.com_m * 1e3, r.contraction_m * 1e3, direction * r.waves * r.contraction_m * 1e3, r.wall_s,
+                  r.iterations, r.updates, r.factorizations, r.health.c_str());
     }
   }
   // Whether the position-based body's travel is converged in its solver

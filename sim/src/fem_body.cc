@@ -3,11 +3,13 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
+#include <memory>
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <sstream>
 
+#include "softlab/sim/held_factor.h"
 #include "softlab/core/error.h"
 #include "softlab/sim/elasticity.h"
 
@@ -115,7 +117,35 @@ Eigen::Matrix<double, 9, 9> StableNeoHookeanStressDerivative(double mu_pa, doubl
   return h;
 }
 
+double FemTendon::Tension(double length_m) const {
+  const double stretch = length_m - rest_length_m;
+  return stretch > 0 ? std::min(max_tension_n, stiffness_n_m * stretch) : 0.0;
+}
+
 namespace {
+
+// A tendon's weighted centroids at y, their distance and its potential
+// (the integral of the tension: quadratic, then linear past full tension).
+struct TendonState {
+  Vec3 a{Vec3::Zero()}, b{Vec3::Zero()}, u{Vec3::Zero()};
+  double length{0}, tension{0}, energy{0};
+};
+
+TendonState EvaluateTendon(const FemTendon& t, const Eigen::VectorXd& y) {
+  TendonState s;
+  for (size_t k = 0; k < t.nodes_a.size(); ++k) s.a += t.weights_a[k] * y.segment<3>(3 * t.nodes_a[k]);
+  for (size_t k = 0; k < t.nodes_b.size(); ++k) s.b += t.weights_b[k] * y.segment<3>(3 * t.nodes_b[k]);
+  s.length = (s.b - s.a).norm();
+  if (s.length > 0) s.u = (s.b - s.a) / s.length;
+  const double stretch = s.length - t.rest_length_m;
+  s.tension = t.Tension(s.length);
+  if (stretch > 0 && t.stiffness_n_m > 0) {
+    const double full = t.max_tension_n / t.stiffness_n_m;  // stretch at full tension
+    s.energy = stretch <= full ? 0.5 * t.stiffness_n_m * stretch * stretch
+                               : t.max_tension_n * (stretch - 0.5 * full);
+  }
+  return s;
+}
 
 double StableNeoHookean(const FemBodyModel& m, const Mat3& f, Mat3* stress) {
   return StableNeoHookeanEnergy(m.mu_pa, m.lambda_pa, f, stress);
@@ -230,16 +260,16 @@ struct FemBody::Impl {
   std::vector<double> normal_force;        // the ground's push (N), from the last solve
   std::vector<char> released, kept;        // let go in this step; let go and taken again (held to the end)
   Eigen::VectorXd external;                // this step's applied forces (N), friction apart
+  const std::vector<FemTendon>* tendons{nullptr};  // this step's wires
 
   // The initial inverse Hessian: a Cholesky factor of M / h^2 + (1 +
   // damping_s / h) K, K the rest state's small-strain stiffness (free of
   // infinitesimal rigid motion), used in the frame of the body's present
-  // rotation, with the rows of held coordinates decoupled.
-  SparseMatrix base;
-  Eigen::SimplicialLLT<SparseMatrix> factor;
-  Eigen::VectorXd factored_mask;  // the mask the factor was made with
-  bool factored{false};
-  int refactorizations{0};
+  // rotation, with the rows of held coordinates decoupled (row updates as
+  // nodes are held and freed). A held node holds all three coordinates, or
+  // z alone on the ground, where the frame turns about z only, so the mask
+  // is the same in the body's frame.
+  std::unique_ptr<HeldFactor> factor;
   Mat3 rotation{Mat3::Identity()};
 
   // The full gradient (held coordinates too) at the solve's last point: the
@@ -261,8 +291,8 @@ struct FemBody::Impl {
     for (int i = 0; i < n; ++i) {
       if (m.fixed[i]) mask.segment<3>(3 * i).setZero();
     }
-    BuildBase();
-    factor.analyzePattern(base);
+    const SparseMatrix base = BuildBase();
+    factor = std::make_unique<HeldFactor>(base);
     ResetContact();
   }
 
@@ -294,7 +324,7 @@ struct FemBody::Impl {
     }
   }
 
-  void BuildBase() {
+  SparseMatrix BuildBase() const {
     const double h = m.options.dt_s;
     const double scale = 1.0 + m.material.damping_s / h;
     const Mat9 c = StableNeoHookeanHessian(m, Mat3::Identity());  // the small-strain moduli
@@ -308,8 +338,9 @@ struct FemBody::Impl {
         for (int b = 0; b < 12; ++b) entries.emplace_back(row, 3 * m.T(t, b / 3) + b % 3, ke(a, b));
       }
     }
-    base.resize(3 * n, 3 * n);
+    SparseMatrix base(3 * n, 3 * n);
     base.setFromTriplets(entries.begin(), entries.end());
+    return base;
   }
 
   // V B^T D B, B taking the element's 12 coordinates (node-major) to vec(F).
@@ -324,26 +355,49 @@ struct FemBody::Impl {
     return m.volume_m3[t] * b.transpose() * d * b;
   }
 
-  // Refactors when the held coordinates changed: their rows decoupled.
-  void UpdatePreconditioner() {
-    if (factored && factored_mask == mask) return;
-    factored_mask = mask;
-    SparseMatrix a = base;
-    for (int col = 0; col < a.outerSize(); ++col) {
-      for (SparseMatrix::InnerIterator it(a, col); it; ++it) {
-        if ((mask[it.row()] == 0.0 || mask[it.col()] == 0.0) && it.row() != it.col()) it.valueRef() = 0.0;
-      }
+  // The stiff wires' part of the initial Hessian, k g g^T for each wire on
+  // its spring's rise (g the gradient of its length), by Woodbury: with Z =
+  // A^-1 G and S = K^-1 + G^T Z, H0^-1 = A^-1 - Z S^-1 Z^T. Set per solve.
+  Eigen::MatrixXd wire_z;
+  Eigen::LDLT<Eigen::MatrixXd> wire_s;
+
+  void PrepareWires(const Eigen::VectorXd& y) {
+    wire_z.resize(3 * n, 0);
+    if (tendons == nullptr) return;
+    std::vector<Eigen::VectorXd> g;
+    std::vector<double> k;
+    for (const FemTendon& tendon : *tendons) {
+      const TendonState s = EvaluateTendon(tendon, y);
+      if (!(s.tension > 0 && s.tension < tendon.max_tension_n)) continue;
+      Eigen::VectorXd gj = Eigen::VectorXd::Zero(3 * n);
+      for (size_t a = 0; a < tendon.nodes_a.size(); ++a) gj.segment<3>(3 * tendon.nodes_a[a]) -= tendon.weights_a[a] * s.u;
+      for (size_t b = 0; b < tendon.nodes_b.size(); ++b) gj.segment<3>(3 * tendon.nodes_b[b]) += tendon.weights_b[b] * s.u;
+      g.push_back(gj.cwiseProduct(mask));
+      k.push_back(tendon.stiffness_n_m);
     }
-    factor.factorize(a);
-    factored = true;
-    ++refactorizations;
+    const int count = static_cast<int>(g.size());
+    if (count == 0) return;
+    wire_z.resize(3 * n, count);
+    for (int j = 0; j < count; ++j) wire_z.col(j) = SolveBase(g[j]);
+    Eigen::MatrixXd s(count, count);
+    for (int i = 0; i < count; ++i) {
+      for (int j = 0; j < count; ++j) s(i, j) = g[i].dot(wire_z.col(j)) + (i == j ? 1.0 / k[i] : 0.0);
+    }
+    wire_s.compute(s);
   }
 
   // H0^-1 q on the free coordinates.
   Eigen::VectorXd Precondition(const Eigen::VectorXd& q) const {
+    Eigen::VectorXd r = SolveBase(q);
+    if (wire_z.cols() > 0) r -= wire_z * wire_s.solve(wire_z.transpose() * q);
+    return r;
+  }
+
+  // A^-1 q on the free coordinates, A the factored matrix turned with the body.
+  Eigen::VectorXd SolveBase(const Eigen::VectorXd& q) const {
     Eigen::VectorXd local(3 * n);
     for (int i = 0; i < n; ++i) local.segment<3>(3 * i) = rotation.transpose() * q.segment<3>(3 * i);
-    const Eigen::VectorXd solved = factor.solve(local);
+    const Eigen::VectorXd solved = factor->Solve(local);
     Eigen::VectorXd r(3 * n);
     for (int i = 0; i < n; ++i) r.segment<3>(3 * i) = rotation * solved.segment<3>(3 * i);
     return r.cwiseProduct(mask);
@@ -377,6 +431,16 @@ struct FemBody::Impl {
       if (grad != nullptr) {
         const Eigen::Matrix<double, 3, 4> nodal = m.volume_m3[t] * p * g.transpose();
         for (int a = 0; a < 4; ++a) grad->segment<3>(3 * m.T(t, a)) += nodal.col(a);
+      }
+    }
+    if (tendons != nullptr) {
+      for (const FemTendon& tendon : *tendons) {
+        const TendonState s = EvaluateTendon(tendon, y);
+        e += s.energy;
+        if (grad == nullptr || s.tension == 0) continue;
+        const Vec3 pull = s.tension * s.u;
+        for (size_t k = 0; k < tendon.nodes_a.size(); ++k) grad->segment<3>(3 * tendon.nodes_a[k]) -= tendon.weights_a[k] * pull;
+        for (size_t k = 0; k < tendon.nodes_b.size(); ++k) grad->segment<3>(3 * tendon.nodes_b[k]) += tendon.weights_b[k] * pull;
       }
     }
     return e;
@@ -486,6 +550,29 @@ struct FemBody::Impl {
         }
       }
     }
+    if (tendons != nullptr) {
+      // d2E/dc2 for c = b - a: k u u^T on the spring's rise, and T / L (I -
+      // u u^T) (both positive semidefinite); c is linear in the nodes.
+      for (const FemTendon& tendon : *tendons) {
+        const TendonState s = EvaluateTendon(tendon, y);
+        if (s.tension == 0 || s.length == 0) continue;
+        Mat3 d = s.tension / s.length * (Mat3::Identity() - s.u * s.u.transpose());
+        if (s.tension < tendon.max_tension_n) d += tendon.stiffness_n_m * s.u * s.u.transpose();
+        std::vector<std::pair<int, double>> weights;  // node, dc/dx
+        for (size_t k = 0; k < tendon.nodes_a.size(); ++k) weights.emplace_back(tendon.nodes_a[k], -tendon.weights_a[k]);
+        for (size_t k = 0; k < tendon.nodes_b.size(); ++k) weights.emplace_back(tendon.nodes_b[k], tendon.weights_b[k]);
+        for (const auto& [i, wi] : weights) {
+          for (const auto& [j, wj] : weights) {
+            for (int r = 0; r < 3; ++r) {
+              if (mask[3 * i + r] == 0.0) continue;
+              for (int c = 0; c < 3; ++c) {
+                if (mask[3 * j + c] != 0.0) entries.emplace_back(3 * i + r, 3 * j + c, wi * wj * d(r, c));
+              }
+            }
+          }
+        }
+      }
+    }
     SparseMatrix hessian(3 * n, 3 * n);
     hessian.setFromTriplets(entries.begin(), entries.end());
     return hessian;
@@ -510,7 +597,8 @@ struct FemBody::Impl {
 
   // Starts a step: inertial target, lagged deformation gradients, forces,
   // the preconditioner's frame and contact set.
-  void BeginStep(const Eigen::MatrixX3d* f) {
+  void BeginStep(const Eigen::MatrixX3d* f, const std::vector<FemTendon>* wires) {
+    tendons = wires;
     const double h = m.options.dt_s;
     for (int i = 0; i < n; ++i) {
       if (contact[i] != kFree && x[3 * i + 2] < 0) x[3 * i + 2] = 0.0;  // taken below the ground
@@ -575,7 +663,7 @@ struct FemBody::Impl {
   // Holds, factor and friction for the next solve.
   void Prepare() {
     UpdateMask();
-    UpdatePreconditioner();
+    factor->SetFree(mask);
     force = external;
     for (int i = 0; i < n; ++i) {
       if (contact[i] == kSlip) force.segment<2>(3 * i) -= m.options.friction * normal_force[i] * direction[i];
@@ -650,18 +738,20 @@ struct FemBody::Impl {
   // One step: solves with `solve` (true if converged), re-solving while the
   // contact set changes (up to contact_passes); counts into *stats.
   template <typename Solve>
-  void StepWith(const Eigen::MatrixX3d* f, FemStepStats* stats, Solve solve) {
-    BeginStep(f);
+  void StepWith(const Eigen::MatrixX3d* f, const std::vector<FemTendon>* wires, FemStepStats* stats, Solve solve) {
+    BeginStep(f, wires);
     Eigen::VectorXd y = Guess();
     *stats = FemStepStats();
     for (int pass = 0; pass < m.options.contact_passes; ++pass) {
       Prepare();
       if (pass > 0) PlaceHeld(&y);
+      PrepareWires(y);
       stats->converged = solve(&y);
       // What changes after the last pass takes effect from the next step.
       if (!UpdateContact(y)) break;
     }
     EndStep(y);
+    tendons = nullptr;
     for (int i = 0; i < n; ++i) {
       stats->contacts += contact[i] != kFree;
       stats->sticking += contact[i] == kStick;
@@ -674,28 +764,30 @@ FemBody::FemBody(std::shared_ptr<const FemBodyModel> model)
 
 FemBody::~FemBody() = default;
 
-void FemBody::Step(const Eigen::MatrixX3d* force) {
+void FemBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendon>* tendons) {
   Impl& w = *impl_;
   const FemBodyOptions& o = model_->options;
-  const int refactorizations = w.refactorizations;
+  const long factorizations = w.factor->factorizations(), updates = w.factor->updates();
   bool fell_back = false;
-  w.StepWith(force, &last_, [&](Eigen::VectorXd* y) {
+  w.StepWith(force, tendons, &last_, [&](Eigen::VectorXd* y) {
     if (w.SolveQuasiNewton(y, &last_.iterations)) return true;
     fell_back = true;
     return w.SolveNewton(y, o.tolerance, o.max_newton_iterations, &last_.newton_iterations);
   });
-  last_.refactorizations = w.refactorizations - refactorizations;
+  last_.refactorizations = static_cast<int>(w.factor->factorizations() - factorizations);
+  last_.factor_updates = static_cast<int>(w.factor->updates() - updates);
   ++totals_.steps;
   totals_.iterations += last_.iterations;
   totals_.newton_iterations += last_.newton_iterations;
   totals_.fallbacks += fell_back;
   totals_.refactorizations += last_.refactorizations;
+  totals_.factor_updates += last_.factor_updates;
   totals_.unconverged += !last_.converged;
 }
 
-void FemBody::StepNewton(double tolerance, const Eigen::MatrixX3d* force) {
+void FemBody::StepNewton(double tolerance, const Eigen::MatrixX3d* force, const std::vector<FemTendon>* tendons) {
   Impl& w = *impl_;
-  w.StepWith(force, &last_,
+  w.StepWith(force, tendons, &last_,
              [&](Eigen::VectorXd* y) { return w.SolveNewton(y, tolerance, 100, &last_.newton_iterations); });
   ++totals_.steps;
 }

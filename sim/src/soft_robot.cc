@@ -22,6 +22,8 @@ bool SmaParameters::IsValid(std::string* error) const {
     why << "wire force limit must be positive (got " << max_force_n << " N)";
   } else if (!(heating_s >= 0 && cooling_s >= 0) || !std::isfinite(heating_s + cooling_s)) {
     why << "heating and cooling times must be zero or positive (got " << heating_s << ", " << cooling_s << " s)";
+  } else if (!(ramp > 0 && ramp <= 1)) {
+    why << "wire ramp must be in (0, 1] (got " << ramp << ")";
   }
   if (error != nullptr) *error = why.str();
   return why.str().empty();
@@ -92,6 +94,7 @@ SmaParameters ParseSma(const JsonField& field) {
   p.max_force_n = field.NumberOr("max_force_n", p.max_force_n);
   p.heating_s = field.NumberOr("heating_s", p.heating_s);
   p.cooling_s = field.NumberOr("cooling_s", p.cooling_s);
+  p.ramp = field.NumberOr("ramp", p.ramp);
   std::string error;
   if (!p.IsValid(&error)) field.Fail(error);
   return p;
@@ -370,7 +373,8 @@ Json CaterpillarRobotJson(const CaterpillarShape& s, const std::string& mesh_fil
   robot["sma"] = {{"strain", sma.strain},
                   {"max_force_n", sma.max_force_n},
                   {"heating_s", sma.heating_s},
-                  {"cooling_s", sma.cooling_s}};
+                  {"cooling_s", sma.cooling_s},
+                  {"ramp", sma.ramp}};
   robot["ground"] = {{"friction", 0.8}};
   robot["muscles"] = muscles;
   robot["markers"] = markers;

@@ -167,10 +167,12 @@ struct SoftRobotWorld::Impl {
     return x / *mass;
   }
 
-  // Heat lags, then on the FEM body each hot wire's pull: max_force_n x h
-  // while the wire is longer than its rest length, spread over its anchors
-  // by mass (a force with no stiffness of its own: the implicit body carries
-  // the stiffness, and nothing stiff is integrated explicitly).
+  // Heat lags, then each hot wire: a spring whose pull rises to max_force_n
+  // x h over sma.ramp of its contraction past its heated rest length,
+  // spread over its anchors by mass. softlab-fem takes the wires into its
+  // implicit step (tendons); Bullet's FEM body takes their pull at the
+  // step's start as a force.
+  std::vector<FemTendon> tendons;  // softlab-fem: this step's wires
   void HeatAndPull() {
     const SmaParameters& p = model.sma;
     for (size_t i = 0; i < model.muscles.size(); ++i) {
@@ -179,6 +181,25 @@ struct SoftRobotWorld::Impl {
       heat[i] = tau > 0 ? target + (heat[i] - target) * std::exp(-dt_s / tau) : target;
     }
     if (fem_force == nullptr && !own) return;
+    if (tendons.empty()) {
+      for (const SoftMuscle& muscle : model.muscles) {
+        FemTendon t;
+        t.nodes_a = muscle.nodes_a;
+        t.nodes_b = muscle.nodes_b;
+        double ma = 0, mb = 0;
+        for (int n : muscle.nodes_a) ma += model.node_mass_kg[n];
+        for (int n : muscle.nodes_b) mb += model.node_mass_kg[n];
+        for (int n : muscle.nodes_a) t.weights_a.push_back(model.node_mass_kg[n] / ma);
+        for (int n : muscle.nodes_b) t.weights_b.push_back(model.node_mass_kg[n] / mb);
+        t.stiffness_n_m = p.max_force_n / (p.ramp * p.strain * muscle.rest_length_m);
+        tendons.push_back(std::move(t));
+      }
+    }
+    for (size_t i = 0; i < model.muscles.size(); ++i) {
+      tendons[i].rest_length_m = model.muscles[i].rest_length_m * (1.0 - p.strain * heat[i]);
+      tendons[i].max_tension_n = p.max_force_n * heat[i];
+    }
+    if (own) return;
     pull.setZero();
     for (size_t i = 0; i < model.muscles.size(); ++i) {
       const SoftMuscle& muscle = model.muscles[i];
@@ -186,8 +207,7 @@ struct SoftRobotWorld::Impl {
       const Eigen::Vector3d xa = Centroid(muscle.nodes_a, &ma), xb = Centroid(muscle.nodes_b, &mb);
       const double length = (xb - xa).norm();
       const Eigen::Vector3d u = (xb - xa) / length;
-      const double rest = muscle.rest_length_m * (1.0 - p.strain * heat[i]);
-      const double t = length > rest ? p.max_force_n * heat[i] : 0.0;
+      const double t = tendons[i].Tension(length);
       tension[i] = t;
       for (int n : muscle.nodes_a) pull.row(n) += (t * (model.node_mass_kg[n] / ma) * u).transpose();
       for (int n : muscle.nodes_b) pull.row(n) -= (t * (model.node_mass_kg[n] / mb) * u).transpose();
@@ -295,7 +315,9 @@ void SoftRobotWorld::Step() {
   Impl& w = *impl_;
   w.HeatAndPull();
   if (w.own) {
-    w.own->Step(&w.pull);
+    w.own->Step(nullptr, &w.tendons);
+    // The tension each wire ended the step with.
+    for (size_t m = 0; m < w.tendons.size(); ++m) w.tension[m] = w.tendons[m].Tension(MuscleLength(static_cast<int>(m)));
     ++w.steps;
     return;
   }

@@ -29,6 +29,10 @@ constexpr double kBulletTolerance = 0.01;
 constexpr double kNewtonTolerance = 0.01;
 // Sliding down a slope: the Coulomb acceleration g (sin t - mu cos t).
 constexpr double kSlideTolerance = 0.02;
+// A wire squeezing a cube: the series-spring shortening (the coarse mesh
+// and a load spread by mass, not uniform) and its change with the step.
+constexpr double kTendonTolerance = 0.05;
+constexpr double kTendonStepTolerance = 1e-3;
 
 void ExpectInputError(const std::function<void()>& call, const std::string& part) {
   const std::string message = testing::InputErrorOf(call);
@@ -254,6 +258,68 @@ TEST(FemBodyTest, RestingBodySagsByItsSelfWeightAndStaysPut) {
     EXPECT_EQ(body.totals().unconverged, 0);
    }
   }
+}
+
+// A wire from the bottom face of a free cube to its top, shorter than the
+// cube, squeezes it until the wire's spring tension k (L - rest) equals the
+// cube's uniaxial stiffness E a times the shortening s:
+// s = k (L0 - rest) / (E a + k), a the edge. The wire is in the implicit step, so the
+// cube comes to rest (no switching) at the same length whatever the step.
+TEST(FemBodyTest, TendonSqueezesACubeToTheSeriesSpringLengthAtAnyStep) {
+  const double edge = 0.02, youngs = 20e3, k = 400.0, slack = 2e-4;
+  std::vector<double> lengths;
+  double initial = 0;
+  for (double dt_s : {0.005, 0.001}) {
+    FemBodyOptions options;
+    options.dt_s = dt_s;
+    options.gravity_m_s2.setZero();
+    const auto model = CubeModel(options, FemMaterial{youngs, 0.45, 0.005}, edge, 3);
+    FemTendon wire;
+    double bottom = 0, top = 0;
+    for (int i = 0; i < model->num_nodes; ++i) {
+      const double z = model->rest(i, 2);
+      if (z < 1e-9) {
+        wire.nodes_a.push_back(i);
+        wire.weights_a.push_back(model->mass_kg[i]);
+        bottom += model->mass_kg[i];
+      } else if (z > edge - 1e-9) {
+        wire.nodes_b.push_back(i);
+        wire.weights_b.push_back(model->mass_kg[i]);
+        top += model->mass_kg[i];
+      }
+    }
+    for (double& w : wire.weights_a) w /= bottom;
+    for (double& w : wire.weights_b) w /= top;
+    wire.max_tension_n = 1.0;
+    wire.stiffness_n_m = k;
+    FemBody body(model);
+    auto length = [&] {
+      const Eigen::MatrixX3d x = body.Positions();
+      Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+      for (size_t i = 0; i < wire.nodes_a.size(); ++i) a += wire.weights_a[i] * x.row(wire.nodes_a[i]).transpose();
+      for (size_t i = 0; i < wire.nodes_b.size(); ++i) b += wire.weights_b[i] * x.row(wire.nodes_b[i]).transpose();
+      return (b - a).norm();
+    };
+    const long steps = std::lround(2.0 / dt_s);
+    // The centroids are not quite above each other (the lumped masses of
+    // the mesh are not symmetric): the wire runs a little slanted.
+    initial = length();
+    wire.rest_length_m = initial - slack;
+    const std::vector<FemTendon> wires = {wire};
+    double settled = 0;
+    for (long s = 0; s < steps; ++s) {
+      body.Step(nullptr, &wires);
+      if (s + 1 == steps / 2) settled = length();
+    }
+    EXPECT_LT(std::abs(length() - settled), 1e-9) << "dt " << dt_s << ": still changing";
+    EXPECT_EQ(body.totals().unconverged, 0);
+    lengths.push_back(length());
+  }
+  const double shortening = k * slack / (youngs * edge + k);
+  for (double l : lengths) {
+    EXPECT_NEAR((initial - l) / shortening, 1.0, kTendonTolerance) << "length " << l << " m, from " << initial;
+  }
+  EXPECT_NEAR(lengths[0], lengths[1], kTendonStepTolerance * shortening);
 }
 
 Eigen::Vector3d LinearMomentum(const FemBody& body) {

@@ -89,11 +89,25 @@ std::shared_ptr<const FemBodyModel> MakeFemBodyModel(const TetMesh& mesh, const 
                                                      const std::vector<int>& fixed, const FemMaterial& material,
                                                      const FemBodyOptions& options);
 
+/// A wire between two groups of nodes, part of the step's implicit
+/// potential: with L the distance of the groups' weighted centroids, its
+/// tension is stiffness x (L - rest) up to max_tension, and 0 when L <= rest.
+struct FemTendon {
+  std::vector<int> nodes_a, nodes_b;
+  std::vector<double> weights_a, weights_b;  // each group's sum to 1
+  double rest_length_m{0};
+  double max_tension_n{0};
+  double stiffness_n_m{0};
+  /// The tension at length L (N).
+  double Tension(double length_m) const;
+};
+
 /// What the last step cost and what the contact set did.
 struct FemStepStats {
   int iterations{0};         // quasi-Newton iterations, all passes
   int newton_iterations{0};  // projected Newton iterations (fallback), all passes
-  int refactorizations{0};   // initial-Hessian factors recomputed (nodes near the ground changed)
+  int refactorizations{0};   // initial-Hessian factors computed afresh (many held coordinates changed)
+  int factor_updates{0};     // coordinates held or freed in the factor one at a time
   int contacts{0};           // nodes on the ground at the end of the step
   int sticking{0};           // ... of them sticking
   bool converged{true};
@@ -106,6 +120,7 @@ struct FemTotals {
   long newton_iterations{0};
   long fallbacks{0};         // steps that needed projected Newton
   long refactorizations{0};
+  long factor_updates{0};
   long unconverged{0};       // steps that ended above the tolerance
 };
 
@@ -117,8 +132,8 @@ class FemBody {
   FemBody& operator=(const FemBody&) = delete;
 
   /// One backward Euler step with `force` (#V by 3, N) acting on the nodes
-  /// over it; nullptr for none.
-  void Step(const Eigen::MatrixX3d* force = nullptr);
+  /// over it and `tendons` pulling implicitly; nullptr for none.
+  void Step(const Eigen::MatrixX3d* force = nullptr, const std::vector<FemTendon>* tendons = nullptr);
 
   const FemBodyModel& model() const { return *model_; }
   Eigen::MatrixX3d Positions() const;   // #V by 3 (m)
@@ -143,7 +158,8 @@ class FemBody {
 
   /// One step solved by projected Newton alone to a relative correction of
   /// `tolerance` (the tests' converged reference); contact as in Step.
-  void StepNewton(double tolerance, const Eigen::MatrixX3d* force = nullptr);
+  void StepNewton(double tolerance, const Eigen::MatrixX3d* force = nullptr,
+                  const std::vector<FemTendon>* tendons = nullptr);
 
  private:
   struct Impl;

@@ -52,6 +52,12 @@ struct SmaParameters {
   double max_force_n{0.3};
   double heating_s{0.1};       // heating time constant (s)
   double cooling_s{0.4};       // cooling time constant (s)
+  // A taut wire is a spring whose pull rises from 0 to its limit over this
+  // fraction of the recoverable contraction (strain x L0) past its heated
+  // rest length: the pull is continuous in the length, so a wire that has
+  // shortened to its rest length holds there instead of switching on and
+  // off from step to step.
+  double ramp{0.05};
 
   bool IsValid(std::string* error) const;
 };

@@ -1,0 +1,177 @@
+#include "softlab/sim/held_factor.h"
+
+#include <cholmod.h>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace softlab {
+namespace {
+
+// Past this many changed coordinates one numeric factorization is cheaper
+// than updating row by row (measured on the caterpillar: 0.017 ms a row,
+// 2.9 ms a factorization).
+constexpr int kMostUpdates = 150;
+// Row updates between factorizations from scratch, so rounding cannot build
+// up (50 x 21 updates moved a solve by 2e-13, measured).
+constexpr long kUpdatesPerRefresh = 20000;
+
+}  // namespace
+
+struct HeldFactor::Impl {
+  mutable cholmod_common common;  // CHOLMOD's settings, status and workspace
+  Eigen::SparseMatrix<double> a;      // both triangles, column-major
+  cholmod_factor* symbolic{nullptr};  // the ordering and pattern of A's factor
+  cholmod_factor* factor{nullptr};
+  std::vector<int> permuted;          // permuted[j]: where coordinate j sits in the factor
+  Eigen::VectorXd free;
+  long since_refresh{0};
+  // cholmod_solve2's reused workspace.
+  mutable cholmod_dense *x{nullptr}, *y{nullptr}, *e{nullptr};
+  mutable cholmod_dense* b{nullptr};
+
+  void Check(bool ok, const char* what) const {
+    if (!ok || common.status < CHOLMOD_OK) {
+      throw std::runtime_error(std::string("held factor: CHOLMOD ") + what + " failed (status " +
+                               std::to_string(common.status) + ")");
+    }
+  }
+
+  // The upper triangle of A with the held rows and columns decoupled, in
+  // A's own pattern (zeros kept), so the symbolic factor fits.
+  cholmod_sparse* Masked() {
+    const int n = static_cast<int>(a.rows());
+    cholmod_sparse* m = cholmod_allocate_sparse(n, n, a.nonZeros(), 1, 1, 1, CHOLMOD_REAL, &common);
+    Check(m != nullptr, "allocate");
+    int* p = static_cast<int*>(m->p);
+    int* i = static_cast<int*>(m->i);
+    double* v = static_cast<double*>(m->x);
+    int k = 0;
+    for (int col = 0; col < n; ++col) {
+      p[col] = k;
+      for (Eigen::SparseMatrix<double>::InnerIterator it(a, col); it; ++it) {
+        if (it.row() > col) continue;
+        i[k] = static_cast<int>(it.row());
+        v[k] = (it.row() == col || (free[it.row()] != 0.0 && free[col] != 0.0)) ? it.value() : 0.0;
+        ++k;
+      }
+    }
+    p[n] = k;
+    return m;
+  }
+
+  void Factorize() {
+    cholmod_sparse* m = Masked();
+    if (factor != nullptr) cholmod_free_factor(&factor, &common);
+    factor = cholmod_copy_factor(symbolic, &common);
+    const bool ok = factor != nullptr && cholmod_factorize(m, factor, &common);
+    cholmod_free_sparse(&m, &common);
+    Check(ok && common.status == CHOLMOD_OK, "factorize");
+    since_refresh = 0;
+  }
+
+  // Coordinate j's column of the matrix to factor, free couplings only, in
+  // the factor's order.
+  void Free(int j) {
+    const int n = static_cast<int>(a.rows());
+    cholmod_sparse* r = cholmod_allocate_sparse(n, 1, a.col(j).nonZeros(), 0, 1, 0, CHOLMOD_REAL, &common);
+    Check(r != nullptr, "allocate");
+    int* i = static_cast<int*>(r->i);
+    double* v = static_cast<double*>(r->x);
+    int k = 0;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(a, j); it; ++it) {
+      if (it.row() != j && free[it.row()] == 0.0) continue;
+      i[k] = permuted[it.row()];
+      v[k] = it.value();
+      ++k;
+    }
+    static_cast<int*>(r->p)[0] = 0;
+    static_cast<int*>(r->p)[1] = k;
+    const bool ok = cholmod_rowadd(permuted[j], r, factor, &common);
+    cholmod_free_sparse(&r, &common);
+    Check(ok, "rowadd");
+  }
+
+  void Hold(int j) { Check(cholmod_rowdel(permuted[j], nullptr, factor, &common), "rowdel"); }
+};
+
+HeldFactor::HeldFactor(const Eigen::SparseMatrix<double>& a) : impl_(std::make_unique<Impl>()) {
+  Impl& w = *impl_;
+  cholmod_start(&w.common);
+  w.common.supernodal = CHOLMOD_SIMPLICIAL;  // row updates need simplicial LDL'; faster here too
+  w.common.final_ll = 0;
+  w.common.nmethods = 1;
+  w.common.method[0].ordering = CHOLMOD_AMD;
+  w.common.postorder = 1;
+  w.common.print = 0;
+  w.a = a;
+  w.a.makeCompressed();
+  w.free = Eigen::VectorXd::Ones(a.rows());
+  cholmod_sparse* m = w.Masked();
+  w.symbolic = cholmod_analyze(m, &w.common);
+  cholmod_free_sparse(&m, &w.common);
+  w.Check(w.symbolic != nullptr, "analyze");
+  w.permuted.resize(a.rows());
+  const int* perm = static_cast<const int*>(w.symbolic->Perm);
+  for (int k = 0; k < static_cast<int>(a.rows()); ++k) w.permuted[perm[k]] = k;
+  w.Factorize();
+  ++factorizations_;
+}
+
+HeldFactor::~HeldFactor() {
+  Impl& w = *impl_;
+  cholmod_free_factor(&w.factor, &w.common);
+  cholmod_free_factor(&w.symbolic, &w.common);
+  cholmod_free_dense(&w.x, &w.common);
+  cholmod_free_dense(&w.y, &w.common);
+  cholmod_free_dense(&w.e, &w.common);
+  cholmod_free_dense(&w.b, &w.common);
+  cholmod_finish(&w.common);
+}
+
+void HeldFactor::SetFree(const Eigen::VectorXd& free) {
+  Impl& w = *impl_;
+  const int n = static_cast<int>(w.a.rows());
+  int changes = 0;
+  for (int j = 0; j < n; ++j) changes += (free[j] != 0.0) != (w.free[j] != 0.0);
+  if (changes == 0) return;
+
+  if (changes > kMostUpdates || w.since_refresh + changes > kUpdatesPerRefresh) {
+    w.free = free;
+    w.Factorize();
+    ++factorizations_;
+    return;
+  }
+  // Holds first, so a freed coordinate's column couples only to free ones.
+  for (int j = 0; j < n; ++j) {
+    if (free[j] == 0.0 && w.free[j] != 0.0) {
+      w.free[j] = 0.0;
+      w.Hold(j);
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    if (free[j] != 0.0 && w.free[j] == 0.0) {
+      w.free[j] = 1.0;
+      w.Free(j);
+    }
+  }
+  w.since_refresh += changes;
+  updates_ += changes;
+}
+
+Eigen::VectorXd HeldFactor::Solve(const Eigen::VectorXd& rhs) const {
+  Impl& w = *impl_;
+  const int n = static_cast<int>(w.a.rows());
+  if (w.b == nullptr) w.b = cholmod_allocate_dense(n, 1, n, CHOLMOD_REAL, &w.common);
+  w.Check(w.b != nullptr, "allocate");
+  double* b = static_cast<double*>(w.b->x);
+  for (int j = 0; j < n; ++j) b[j] = w.free[j] != 0.0 ? rhs[j] : 0.0;
+  w.Check(cholmod_solve2(CHOLMOD_A, w.factor, w.b, nullptr, &w.x, nullptr, &w.y, &w.e, &w.common), "solve");
+  const double* x = static_cast<const double*>(w.x->x);
+  Eigen::VectorXd out(n);
+  for (int j = 0; j < n; ++j) out[j] = w.free[j] != 0.0 ? x[j] : 0.0;
+  return out;
+}
+
+}  // namespace softlab

@@ -1,0 +1,110 @@
+// The held factor (sim/held_factor.h) against a dense solve of the free
+// coordinates' own system, after sequences of holds and releases taken one
+// row at a time and all at once.
+
+#include "softlab/sim/held_factor.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+#include <vector>
+
+namespace softlab {
+namespace {
+
+// A solve agrees with the dense reference to rounding.
+constexpr double kSolveTolerance = 1e-10;
+
+// A 3D grid Laplacian with 3 coordinates a node, coupled, plus a mass term:
+// symmetric positive definite with the fill of a mesh.
+Eigen::SparseMatrix<double> GridMatrix(int side) {
+  const int nodes = side * side * side, n = 3 * nodes;
+  auto index = [&](int i, int j, int k) { return (i * side + j) * side + k; };
+  std::vector<Eigen::Triplet<double>> entries;
+  for (int c = 0; c < n; ++c) entries.emplace_back(c, c, 0.5);
+  for (int i = 0; i < side; ++i) {
+    for (int j = 0; j < side; ++j) {
+      for (int k = 0; k < side; ++k) {
+        const int a = index(i, j, k);
+        const int neighbours[3] = {i + 1 < side ? index(i + 1, j, k) : -1, j + 1 < side ? index(i, j + 1, k) : -1,
+                                   k + 1 < side ? index(i, j, k + 1) : -1};
+        for (int b : neighbours) {
+          if (b < 0) continue;
+          // An edge spring 1 along every axis and 0.3 between axes.
+          for (int r = 0; r < 3; ++r) {
+            for (int s = 0; s < 3; ++s) {
+              const double w = r == s ? 1.0 : 0.3;
+              entries.emplace_back(3 * a + r, 3 * a + s, w);
+              entries.emplace_back(3 * b + r, 3 * b + s, w);
+              entries.emplace_back(3 * a + r, 3 * b + s, -w);
+              entries.emplace_back(3 * b + r, 3 * a + s, -w);
+            }
+          }
+        }
+      }
+    }
+  }
+  Eigen::SparseMatrix<double> a(n, n);
+  a.setFromTriplets(entries.begin(), entries.end());
+  return a;
+}
+
+// x_f = A_ff^-1 b_f, 0 at held coordinates.
+Eigen::VectorXd DenseSolve(const Eigen::SparseMatrix<double>& a, const Eigen::VectorXd& free, const Eigen::VectorXd& b) {
+  std::vector<int> f;
+  for (int i = 0; i < free.size(); ++i) {
+    if (free[i] != 0.0) f.push_back(i);
+  }
+  const Eigen::MatrixXd dense(a);
+  Eigen::MatrixXd aff(f.size(), f.size());
+  Eigen::VectorXd bf(f.size());
+  for (size_t i = 0; i < f.size(); ++i) {
+    bf[i] = b[f[i]];
+    for (size_t j = 0; j < f.size(); ++j) aff(i, j) = dense(f[i], f[j]);
+  }
+  const Eigen::VectorXd xf = aff.llt().solve(bf);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(free.size());
+  for (size_t i = 0; i < f.size(); ++i) x[f[i]] = xf[i];
+  return x;
+}
+
+TEST(HeldFactorTest, SolvesTheFreeSystemAfterHoldsAndReleases) {
+  const Eigen::SparseMatrix<double> a = GridMatrix(5);  // 375 coordinates
+  const int n = static_cast<int>(a.rows());
+  HeldFactor factor(a);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  Eigen::VectorXd free = Eigen::VectorXd::Ones(n), b(n);
+  for (int round = 0; round < 40; ++round) {
+    // Mostly a few coordinates change (row updates); every tenth round about
+    // half of them (one factorization).
+    const int changes = round % 10 == 9 ? 2 * n / 3 : 1 + round % 7;
+    for (int c = 0; c < changes; ++c) {
+      const int j = static_cast<int>(random() % n);
+      free[j] = free[j] != 0.0 ? 0.0 : 1.0;
+    }
+    factor.SetFree(free);
+    for (int i = 0; i < n; ++i) b[i] = uniform(random);
+    const Eigen::VectorXd x = factor.Solve(b), reference = DenseSolve(a, free, b);
+    EXPECT_LT((x - reference).norm(), kSolveTolerance * reference.norm()) << "round " << round;
+  }
+  EXPECT_GT(factor.updates(), 0);
+  EXPECT_GT(factor.factorizations(), 1);
+}
+
+TEST(HeldFactorTest, SameMasksGiveBitIdenticalSolves) {
+  const Eigen::SparseMatrix<double> a = GridMatrix(4);
+  const int n = static_cast<int>(a.rows());
+  HeldFactor one(a), two(a);
+  Eigen::VectorXd free = Eigen::VectorXd::Ones(n), b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  for (int j = 0; j < n; j += 5) {
+    free[j] = 0.0;
+    one.SetFree(free);
+    two.SetFree(free);
+  }
+  EXPECT_EQ(one.Solve(b), two.Solve(b));
+}
+
+}  // namespace
+}  // namespace softlab
