@@ -12,7 +12,9 @@
 // tolerance on the correction, and projected Newton when the quasi-Newton
 // iteration stalls. The initial Hessian is M / h^2 plus the rest
 // state's small-strain stiffness (exact for rigid motion; turned with the
-// body), factored again when the held coordinates change.
+// body), updated row by row as coordinates are held and freed
+// (held_factor.h), plus the stiffness of the wires on their spring's rise
+// (Woodbury). Wires (FemTendon) are part of the potential.
 // The ground is an active set inside the step: a node on it is held at
 // z = 0 while the ground pushes, a sticking node is held where it is, a
 // sliding node feels mu N against its slide, and the set is updated from
