@@ -147,6 +147,13 @@ TendonState EvaluateTendon(const FemTendon& t, const Eigen::VectorXd& y) {
   return s;
 }
 
+// Adds (dc/dy)^T v to *out, c = b - a the difference of a tendon's centroids:
+// -w v on each node of group a, +w v on each of group b.
+void AddOverTendon(const FemTendon& t, const Vec3& v, Eigen::VectorXd* out) {
+  for (size_t k = 0; k < t.nodes_a.size(); ++k) out->segment<3>(3 * t.nodes_a[k]) -= t.weights_a[k] * v;
+  for (size_t k = 0; k < t.nodes_b.size(); ++k) out->segment<3>(3 * t.nodes_b[k]) += t.weights_b[k] * v;
+}
+
 double StableNeoHookean(const FemBodyModel& m, const Mat3& f, Mat3* stress) {
   return StableNeoHookeanEnergy(m.mu_pa, m.lambda_pa, f, stress);
 }
@@ -370,8 +377,7 @@ struct FemBody::Impl {
       const TendonState s = EvaluateTendon(tendon, y);
       if (!(s.tension > 0 && s.tension < tendon.max_tension_n)) continue;
       Eigen::VectorXd gj = Eigen::VectorXd::Zero(3 * n);
-      for (size_t a = 0; a < tendon.nodes_a.size(); ++a) gj.segment<3>(3 * tendon.nodes_a[a]) -= tendon.weights_a[a] * s.u;
-      for (size_t b = 0; b < tendon.nodes_b.size(); ++b) gj.segment<3>(3 * tendon.nodes_b[b]) += tendon.weights_b[b] * s.u;
+      AddOverTendon(tendon, s.u, &gj);
       g.push_back(gj.cwiseProduct(mask));
       k.push_back(tendon.stiffness_n_m);
     }
@@ -438,9 +444,7 @@ struct FemBody::Impl {
         const TendonState s = EvaluateTendon(tendon, y);
         e += s.energy;
         if (grad == nullptr || s.tension == 0) continue;
-        const Vec3 pull = s.tension * s.u;
-        for (size_t k = 0; k < tendon.nodes_a.size(); ++k) grad->segment<3>(3 * tendon.nodes_a[k]) -= tendon.weights_a[k] * pull;
-        for (size_t k = 0; k < tendon.nodes_b.size(); ++k) grad->segment<3>(3 * tendon.nodes_b[k]) += tendon.weights_b[k] * pull;
+        AddOverTendon(tendon, s.tension * s.u, grad);
       }
     }
     return e;
@@ -559,7 +563,9 @@ struct FemBody::Impl {
         Mat3 d = s.tension / s.length * (Mat3::Identity() - s.u * s.u.transpose());
         if (s.tension < tendon.max_tension_n) d += tendon.stiffness_n_m * s.u * s.u.transpose();
         std::vector<std::pair<int, double>> weights;  // node, dc/dx
-        for (size_t k = 0; k < tendon.nodes_a.size(); ++k) weights.emplace_back(tendon.nodes_a[k], -tendon.weights_a[k]);
+        for (size_t k = 0; k < tendon.nodes_a.size(); ++k) {
+          weights.emplace_back(tendon.nodes_a[k], -tendon.weights_a[k]);
+        }
         for (size_t k = 0; k < tendon.nodes_b.size(); ++k) weights.emplace_back(tendon.nodes_b[k], tendon.weights_b[k]);
         for (const auto& [i, wi] : weights) {
           for (const auto& [j, wj] : weights) {

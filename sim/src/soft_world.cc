@@ -207,10 +207,12 @@ struct SoftRobotWorld::Impl {
       const Eigen::Vector3d xa = Centroid(muscle.nodes_a, &ma), xb = Centroid(muscle.nodes_b, &mb);
       const double length = (xb - xa).norm();
       const Eigen::Vector3d u = (xb - xa) / length;
-      const double t = tendons[i].Tension(length);
+      const FemTendon& wire = tendons[i];
+      const double t = wire.Tension(length);
       tension[i] = t;
-      for (int n : muscle.nodes_a) pull.row(n) += (t * (model.node_mass_kg[n] / ma) * u).transpose();
-      for (int n : muscle.nodes_b) pull.row(n) -= (t * (model.node_mass_kg[n] / mb) * u).transpose();
+      const Eigen::RowVector3d f = t * u.transpose();
+      for (size_t k = 0; k < wire.nodes_a.size(); ++k) pull.row(wire.nodes_a[k]) += wire.weights_a[k] * f;
+      for (size_t k = 0; k < wire.nodes_b.size(); ++k) pull.row(wire.nodes_b[k]) -= wire.weights_b[k] * f;
     }
     if (fem_force == nullptr) return;
     for (int n = 0; n < pull.rows(); ++n) fem_force->force()[n] = ToBullet(pull.row(n).transpose());
@@ -317,7 +319,9 @@ void SoftRobotWorld::Step() {
   if (w.own) {
     w.own->Step(nullptr, &w.tendons);
     // The tension each wire ended the step with.
-    for (size_t m = 0; m < w.tendons.size(); ++m) w.tension[m] = w.tendons[m].Tension(MuscleLength(static_cast<int>(m)));
+    for (size_t m = 0; m < w.tendons.size(); ++m) {
+      w.tension[m] = w.tendons[m].Tension(MuscleLength(static_cast<int>(m)));
+    }
     ++w.steps;
     return;
   }

@@ -51,7 +51,8 @@ Eigen::SparseMatrix<double> GridMatrix(int side) {
 }
 
 // x_f = A_ff^-1 b_f, 0 at held coordinates.
-Eigen::VectorXd DenseSolve(const Eigen::SparseMatrix<double>& a, const Eigen::VectorXd& free, const Eigen::VectorXd& b) {
+Eigen::VectorXd DenseSolve(const Eigen::SparseMatrix<double>& a, const Eigen::VectorXd& free,
+                           const Eigen::VectorXd& b) {
   std::vector<int> f;
   for (int i = 0; i < free.size(); ++i) {
     if (free[i] != 0.0) f.push_back(i);
