@@ -5,8 +5,11 @@
 // body, so a wave from tail to head should advance the robot by about one
 // gap contraction per wave (and the reverse wave move it back). Prints, for
 // each body, the leading edge's travel, the centre of mass's, the mean
-// contraction of a heated gap and that estimate.
-// Run: build/bench/caterpillar_wave [softlab-fem|fem|pbd|all] [seconds] [dt_s]
+// contraction of a heated gap and that estimate. `ramp` overrides the
+// robot's sma.ramp (the share of the contraction over which a wire's pull
+// rises): Bullet's fem body resolves a wire within its one Newton step at
+// 0.5, not at the bundled 0.05.
+// Run: build/bench/caterpillar_wave [softlab-fem|fem|pbd|all] [seconds] [dt_s] [ramp]
 
 #include <algorithm>
 #include <chrono>
@@ -83,9 +86,14 @@ int main(int argc, char** argv) {
   const double seconds = argc > 2 ? std::atof(argv[2]) : 10.0;
   const double dt_s = argc > 3 ? std::atof(argv[3]) : 0.0;  // 0: each body's default
   const double phase_s = 0.5;
-  const SoftRobotModel model = ReadSoftRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
-  std::printf("peristaltic wave, %.1f s per gap, %.0f s, friction %.1f, wire force limit %.2f N\n", phase_s, seconds,
-              model.friction, model.sma.max_force_n);
+  SoftRobotModel model = ReadSoftRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
+  if (argc > 4) model.sma.ramp = std::atof(argv[4]);
+  if (std::string why; !model.sma.IsValid(&why)) {
+    std::fprintf(stderr, "caterpillar_wave: %s\n", why.c_str());
+    return 1;
+  }
+  std::printf("peristaltic wave, %.1f s per gap, %.0f s, friction %.1f, wire force limit %.2f N, ramp %.2f\n", phase_s,
+              seconds, model.friction, model.sma.max_force_n, model.sma.ramp);
   std::printf("%-11s %-13s %6s %12s %11s %15s %14s %8s %9s %10s %10s\n", "body", "wave", "waves", "edge (mm)",
               "com (mm)", "contraction", "estimate (mm)", "wall (s)", "it/step", "rows/step", "facts/step");
   for (SoftBodyKind body : {SoftBodyKind::kSoftlabFem, SoftBodyKind::kFem, SoftBodyKind::kPbd}) {

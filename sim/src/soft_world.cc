@@ -52,33 +52,74 @@ double SoftStep(const SoftRobotModel& model, const SoftSimOptions& options) {
 
 namespace {
 
-// The muscles' pulls as a per-node force, for the FEM solver: explicit (no
-// force differential), set before each step.
-class NodeForce : public btDeformableLagrangianForce {
+// The SMA wires (FemTendon, the law softlab-fem solves) as a Bullet force:
+// evaluated where Bullet evaluates its elastic forces (the nodes' m_q), with
+// the wire's stiffness as its force differential (k u u^T on the pull's rise,
+// T / L (I - u u^T) across), so Bullet's implicit step takes the wires
+// implicitly, as it takes the material (taken at the step's start, a wire of
+// ~1e4 N/m on a few grams chatters between slack and its limit at 1 ms).
+// Bullet's step is one Newton iteration from an explicit predictor: it
+// resolves a wire whose pull rises over half its contraction (sma.ramp 0.5),
+// not the bundled 5%, where the predictor carries the anchors past the
+// wire's rest length and the slack wire cannot pull them back.
+class WireForce : public btDeformableLagrangianForce {
  public:
-  explicit NodeForce(int num_nodes) : force_(num_nodes, btVector3(0, 0, 0)) {}
-  std::vector<btVector3>& force() { return force_; }
+  explicit WireForce(const std::vector<FemTendon>* wires) : wires_(wires) {}
 
   void addScaledForces(btScalar scale, TVStack& force) override { addScaledExplicitForce(scale, force); }
   void addScaledExplicitForce(btScalar scale, TVStack& force) override {
-    for (int b = 0; b < m_softBodies.size(); ++b) {
-      const btSoftBody* body = m_softBodies[b];
-      for (int n = 0; n < body->m_nodes.size(); ++n) force[body->m_nodes[n].index] += scale * force_[n];
-    }
+    ForEachWire([&](const FemTendon& w, const btVector3& u, double length) {
+      const btVector3 f = scale * w.Tension(length) * u;
+      Spread(w, f, &force);
+    });
+  }
+  void addScaledElasticForceDifferential(btScalar scale, const TVStack& dx, TVStack& df) override {
+    ForEachWire([&](const FemTendon& w, const btVector3& u, double length) {
+      const double t = w.Tension(length);
+      if (!(t > 0)) return;
+      const btVector3 dd = Centroid(w.nodes_b, w.weights_b, dx) - Centroid(w.nodes_a, w.weights_a, dx);
+      const double along = u.dot(dd);
+      const double rise = t < w.max_tension_n ? w.stiffness_n_m : 0.0;
+      Spread(w, scale * (rise * along * u + t / length * (dd - along * u)), &df);
+    });
   }
   void addScaledDampingForce(btScalar, TVStack&) override {}
-  void addScaledElasticForceDifferential(btScalar, const TVStack&, TVStack&) override {}
   void addScaledDampingForceDifferential(btScalar, const TVStack&, TVStack&) override {}
   void buildDampingForceDifferentialDiagonal(btScalar, TVStack&) override {}
   // Not gravity and not picking: Bullet treats this type as a plain force.
   btDeformableLagrangianForceType getForceType() override { return BT_MASSSPRING_FORCE; }
 
  private:
-  std::vector<btVector3> force_;
+  // f on side a (towards b), -f on side b, by the anchors' weights.
+  void Spread(const FemTendon& w, const btVector3& f, TVStack* out) const {
+    const btSoftBody* body = m_softBodies[0];
+    for (size_t k = 0; k < w.nodes_a.size(); ++k) (*out)[body->m_nodes[w.nodes_a[k]].index] += w.weights_a[k] * f;
+    for (size_t k = 0; k < w.nodes_b.size(); ++k) (*out)[body->m_nodes[w.nodes_b[k]].index] -= w.weights_b[k] * f;
+  }
+  btVector3 Centroid(const std::vector<int>& nodes, const std::vector<double>& weights, const TVStack& v) const {
+    const btSoftBody* body = m_softBodies[0];
+    btVector3 c(0, 0, 0);
+    for (size_t k = 0; k < nodes.size(); ++k) c += weights[k] * v[body->m_nodes[nodes[k]].index];
+    return c;
+  }
+  // Calls visit(wire, u, length) with u the unit vector from a to b at m_q.
+  template <typename Visit>
+  void ForEachWire(Visit visit) const {
+    if (m_softBodies.size() == 0) return;
+    const btSoftBody* body = m_softBodies[0];
+    for (const FemTendon& w : *wires_) {
+      btVector3 a(0, 0, 0), b(0, 0, 0);
+      for (size_t k = 0; k < w.nodes_a.size(); ++k) a += w.weights_a[k] * body->m_nodes[w.nodes_a[k]].m_q;
+      for (size_t k = 0; k < w.nodes_b.size(); ++k) b += w.weights_b[k] * body->m_nodes[w.nodes_b[k]].m_q;
+      const double length = (b - a).norm();
+      if (length > 0) visit(w, (b - a) / length, length);
+    }
+  }
+
+  const std::vector<FemTendon>* wires_;
 };
 
 Eigen::Vector3d ToEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
-btVector3 ToBullet(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 
 }  // namespace
 
@@ -89,10 +130,9 @@ struct SoftRobotWorld::Impl {
   long steps{0};
   std::unique_ptr<PositionBasedWorld> pbd;
   std::unique_ptr<DeformableWorld> fem;
-  NodeForce* fem_force{nullptr};
+  bool fem_wires{false};  // Bullet's FEM body takes the wires as a WireForce
   btSoftBody* body{nullptr};               // the Bullet bodies'
   std::unique_ptr<FemBody> own;            // softlab-fem
-  Eigen::MatrixX3d pull;                   // #V by 3 muscle forces of the step (N), FEM bodies
 
   Eigen::Vector3d X(int n) const { return own ? own->Position(n) : ToEigen(body->m_nodes[n].m_x); }
   std::vector<bool> on;
@@ -169,10 +209,9 @@ struct SoftRobotWorld::Impl {
 
   // Heat lags, then each hot wire: a spring whose pull rises to max_force_n
   // x h over sma.ramp of its contraction past its heated rest length,
-  // spread over its anchors by mass. softlab-fem takes the wires into its
-  // implicit step (tendons); Bullet's FEM body takes their pull at the
-  // step's start as a force.
-  std::vector<FemTendon> tendons;  // softlab-fem: this step's wires
+  // spread over its anchors by mass. Both FEM bodies take the wires into
+  // their implicit steps: softlab-fem as tendons, Bullet's as a WireForce.
+  std::vector<FemTendon> tendons;  // this step's wires, FEM bodies
   void HeatAndPull() {
     const SmaParameters& p = model.sma;
     for (size_t i = 0; i < model.muscles.size(); ++i) {
@@ -180,7 +219,7 @@ struct SoftRobotWorld::Impl {
       const double target = on[i] ? 1.0 : 0.0;
       heat[i] = tau > 0 ? target + (heat[i] - target) * std::exp(-dt_s / tau) : target;
     }
-    if (fem_force == nullptr && !own) return;
+    if (!fem_wires && !own) return;
     if (tendons.empty()) {
       for (const SoftMuscle& muscle : model.muscles) {
         FemTendon t;
@@ -200,22 +239,12 @@ struct SoftRobotWorld::Impl {
       tendons[i].max_tension_n = p.max_force_n * heat[i];
     }
     if (own) return;
-    pull.setZero();
+    // Bullet's FEM body: the tension at the step's start, as reported.
     for (size_t i = 0; i < model.muscles.size(); ++i) {
-      const SoftMuscle& muscle = model.muscles[i];
       double ma = 0, mb = 0;
-      const Eigen::Vector3d xa = Centroid(muscle.nodes_a, &ma), xb = Centroid(muscle.nodes_b, &mb);
-      const double length = (xb - xa).norm();
-      const Eigen::Vector3d u = (xb - xa) / length;
-      const FemTendon& wire = tendons[i];
-      const double t = wire.Tension(length);
-      tension[i] = t;
-      const Eigen::RowVector3d f = t * u.transpose();
-      for (size_t k = 0; k < wire.nodes_a.size(); ++k) pull.row(wire.nodes_a[k]) += wire.weights_a[k] * f;
-      for (size_t k = 0; k < wire.nodes_b.size(); ++k) pull.row(wire.nodes_b[k]) -= wire.weights_b[k] * f;
+      const SoftMuscle& muscle = model.muscles[i];
+      tension[i] = tendons[i].Tension((Centroid(muscle.nodes_b, &mb) - Centroid(muscle.nodes_a, &ma)).norm());
     }
-    if (fem_force == nullptr) return;
-    for (int n = 0; n < pull.rows(); ++n) fem_force->force()[n] = ToBullet(pull.row(n).transpose());
   }
 
   // The position-based body's wires: links between every node of one anchor
@@ -274,7 +303,6 @@ SoftRobotWorld::SoftRobotWorld(const SoftRobotModel& model, const SoftSimOptions
   // The position-based body has no forces to report.
   w.tension.assign(model.muscles.size(), options.body == SoftBodyKind::kPbd ? NAN : 0.0);
   w.before.assign(n, btVector3(0, 0, 0));
-  w.pull = Eigen::MatrixX3d::Zero(n, 3);
   const double gravity = 9.80665;
   if (options.body == SoftBodyKind::kSoftlabFem) {
     FemBodyOptions fem;
@@ -303,8 +331,8 @@ SoftRobotWorld::SoftRobotWorld(const SoftRobotModel& model, const SoftSimOptions
     // Neo-Hookean damping term together with the projected ground contact
     // diverges within 0.3 s at damping_s = 5 ms (measured on the caterpillar).
     w.fem->AddNeoHookean(w.body, m.bulk.youngs_modulus_pa, m.bulk.poisson_ratio, 0.0);
-    auto force = std::make_unique<NodeForce>(n);
-    w.fem_force = force.get();
+    auto force = std::make_unique<WireForce>(&w.tendons);
+    w.fem_wires = true;
     w.fem->AddForce(w.body, std::move(force));
   }
 }

@@ -195,6 +195,55 @@ TEST(SoftWorldTest, FemBodyBendsTheSameWay) {
   EXPECT_GT(left.head_y_m, 2e-4);
 }
 
+// Gap 1's four wires heated for 0.2 s on frictionless ground: their mean
+// shortening (m) and tension (N).
+struct GapPull {
+  double shortening_m, tension_n, heat;
+};
+GapPull HeatGapOne(const SoftRobotModel& model, const SoftSimOptions& options) {
+  SoftRobotWorld world(model, options);
+  const long settle = std::lround(0.1 / world.dt_s()), steps = std::lround(0.2 / world.dt_s());
+  for (long s = 0; s < settle; ++s) world.Step();
+  const std::vector<int>& gap = model.groups[0];
+  std::vector<double> rest;
+  for (int m : gap) rest.push_back(world.MuscleLength(m));
+  for (int m : gap) world.SetMuscle(m, true);
+  for (long s = 0; s < steps; ++s) world.Step();
+  EXPECT_EQ(world.CheckHealth(), "");
+  GapPull r{0, 0, world.MuscleHeat(gap[0])};
+  for (size_t k = 0; k < gap.size(); ++k) {
+    r.shortening_m += (rest[k] - world.MuscleLength(gap[k])) / gap.size();
+    r.tension_n += world.MuscleTension(gap[k]) / gap.size();
+  }
+  return r;
+}
+
+// Both FEM bodies solve the wires inside their implicit steps (softlab-fem
+// as tendons, Bullet's as a force with its stiffness as the differential),
+// so a gap's contraction is the balance of one wire law against one
+// material and must agree. With the pull rising over half the contraction
+// (sma.ramp 0.5) Bullet's single Newton step resolves the spring: 0.4435
+// against 0.4439 mm (measured). The wire never pulls below its heated rest
+// length, so neither body shortens it by more than strain x heat.
+TEST(SoftWorldTest, BothFemBodiesContractAGapAlike) {
+  constexpr double kWireAgreement = 0.01;  // relative
+  SoftRobotModel model = Caterpillar();
+  model.friction = 0.0;
+  model.sma.ramp = 0.5;
+  SoftSimOptions own, bullet;
+  own.body = SoftBodyKind::kSoftlabFem;
+  bullet.body = SoftBodyKind::kFem;
+  const GapPull a = HeatGapOne(model, own), b = HeatGapOne(model, bullet);
+  EXPECT_NEAR(a.shortening_m, b.shortening_m, kWireAgreement * b.shortening_m);
+  EXPECT_NEAR(a.tension_n, b.tension_n, 0.05 * b.tension_n);
+  double length = 0;
+  for (int m : model.groups[0]) length += model.muscles[m].rest_length_m / model.groups[0].size();
+  for (const GapPull& p : {a, b}) {
+    EXPECT_GT(p.shortening_m, 0.5 * model.sma.strain * p.heat * length);
+    EXPECT_LT(p.shortening_m, model.sma.strain * p.heat * length);
+  }
+}
+
 TEST(SoftWorldTest, NoActuationMeansNoTravel) {
   const SoftRobotModel& model = Caterpillar();
   SoftRobotWorld world(model, SoftSimOptions());
