@@ -189,7 +189,7 @@ TEST(SoftWorldTest, OneMuscleShortensItsGapAndBendsTheBodyItsWay) {
 TEST(SoftWorldTest, FemBodyBendsTheSameWay) {
   SoftSimOptions fem;
   fem.body = SoftBodyKind::kFem;
-  // 0.2 s of heating at 0.3 N: the head turns 0.43 mm (measured; 4.2 mm after 1 s).
+  // 0.2 s of heating at 0.3 N: the head turns 0.49 mm (measured; 5.8 mm after 1 s).
   const Bend left = HeatOne(fem, "gap2_top_left", "gap2_top_right", 0.2);
   EXPECT_GT(left.own_shortening, left.opposite_shortening);
   EXPECT_GT(left.head_y_m, 2e-4);
