@@ -96,11 +96,16 @@ class WireForce : public btDeformableLagrangianForce {
     for (size_t k = 0; k < w.nodes_a.size(); ++k) (*out)[body->m_nodes[w.nodes_a[k]].index] += w.weights_a[k] * f;
     for (size_t k = 0; k < w.nodes_b.size(); ++k) (*out)[body->m_nodes[w.nodes_b[k]].index] -= w.weights_b[k] * f;
   }
+  // The weighted sum of value(node) over an anchor's nodes.
+  template <typename Value>
+  static btVector3 Centroid(const std::vector<int>& nodes, const std::vector<double>& weights, Value value) {
+    btVector3 c(0, 0, 0);
+    for (size_t k = 0; k < nodes.size(); ++k) c += weights[k] * value(nodes[k]);
+    return c;
+  }
   btVector3 Centroid(const std::vector<int>& nodes, const std::vector<double>& weights, const TVStack& v) const {
     const btSoftBody* body = m_softBodies[0];
-    btVector3 c(0, 0, 0);
-    for (size_t k = 0; k < nodes.size(); ++k) c += weights[k] * v[body->m_nodes[nodes[k]].index];
-    return c;
+    return Centroid(nodes, weights, [&](int n) { return v[body->m_nodes[n].index]; });
   }
   // Calls visit(wire, u, length) with u the unit vector from a to b at m_q.
   template <typename Visit>
@@ -108,9 +113,8 @@ class WireForce : public btDeformableLagrangianForce {
     if (m_softBodies.size() == 0) return;
     const btSoftBody* body = m_softBodies[0];
     for (const FemTendon& w : *wires_) {
-      btVector3 a(0, 0, 0), b(0, 0, 0);
-      for (size_t k = 0; k < w.nodes_a.size(); ++k) a += w.weights_a[k] * body->m_nodes[w.nodes_a[k]].m_q;
-      for (size_t k = 0; k < w.nodes_b.size(); ++k) b += w.weights_b[k] * body->m_nodes[w.nodes_b[k]].m_q;
+      const auto q = [&](int n) { return body->m_nodes[n].m_q; };
+      const btVector3 a = Centroid(w.nodes_a, w.weights_a, q), b = Centroid(w.nodes_b, w.weights_b, q);
       const double length = (b - a).norm();
       if (length > 0) visit(w, (b - a) / length, length);
     }
