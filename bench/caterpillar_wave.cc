@@ -9,13 +9,21 @@
 // robot's sma.ramp (the share of the contraction over which a wire's pull
 // rises): Bullet's fem body resolves a wire within its one Newton step at
 // 0.5, not at the bundled 0.05.
+// `step-study` runs softlab-fem at 5, 2.5 and 1 ms, each `runs` times with
+// the friction coefficient changed by 1e-9 x the run's number, and prints the
+// mean and spread of the travels: a crawl is a sequence of stick and slip
+// decisions, and a change far below any physical meaning moves a single
+// run's travel by several percent, so the step is judged by whether the
+// means differ by more than that spread.
 // Run: build/bench/caterpillar_wave [softlab-fem|fem|pbd|all] [seconds] [dt_s] [ramp]
+//      build/bench/caterpillar_wave step-study [seconds] [runs]
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <future>
 #include <string>
 #include <vector>
 
@@ -79,6 +87,60 @@ WaveResult RunWave(const SoftRobotModel& model, const SoftSimOptions& options, i
   return r;
 }
 
+struct Spread {
+  double mean{0}, sd{0}, low{0}, high{0};
+};
+
+Spread Summarize(const std::vector<double>& v) {
+  Spread s;
+  s.low = *std::min_element(v.begin(), v.end());
+  s.high = *std::max_element(v.begin(), v.end());
+  for (double x : v) s.mean += x / v.size();
+  for (double x : v) s.sd += (x - s.mean) * (x - s.mean) / std::max<size_t>(1, v.size() - 1);
+  s.sd = std::sqrt(s.sd);
+  return s;
+}
+
+// softlab-fem's travels at three steps, `runs` perturbed runs each (two at
+// a time; each run is deterministic, so the table is too).
+int StepStudy(const SoftRobotModel& model, double phase_s, double seconds, int runs) {
+  std::printf("softlab-fem, %d runs per step, friction x (1 + 1e-9 k), k = 0..%d; mm, mean +/- sd [min, max]\n", runs,
+              runs - 1);
+  std::printf("%-8s %-13s %34s %34s %9s\n", "step", "wave", "edge", "com", "wall (s)");
+  for (double dt_s : {0.005, 0.0025, 0.001}) {
+    for (int direction : {+1, -1}) {
+      std::vector<double> edge(runs), com(runs);
+      const auto start = std::chrono::steady_clock::now();
+      for (int k = 0; k < runs; k += 2) {
+        std::vector<std::future<WaveResult>> pending;
+        for (int j = k; j < std::min(runs, k + 2); ++j) {
+          pending.push_back(std::async(std::launch::async, [&, j] {
+            SoftRobotModel perturbed = model;
+            perturbed.friction *= 1.0 + 1e-9 * j;
+            SoftSimOptions options;
+            options.body = SoftBodyKind::kSoftlabFem;
+            options.dt_s = dt_s;
+            return RunWave(perturbed, options, direction, phase_s, seconds);
+          }));
+        }
+        for (size_t j = 0; j < pending.size(); ++j) {
+          const WaveResult r = pending[j].get();
+          if (!r.health.empty()) std::printf("run %d: %s\n", k + static_cast<int>(j), r.health.c_str());
+          edge[k + j] = r.edge_m * 1e3;
+          com[k + j] = r.com_m * 1e3;
+        }
+      }
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const Spread e = Summarize(edge), c = Summarize(com);
+      std::printf("%5.1f ms %-13s %7.3f +/- %5.3f [%6.3f, %6.3f] %7.3f +/- %5.3f [%6.3f, %6.3f] %9.1f\n", dt_s * 1e3,
+                  direction > 0 ? "tail to head" : "head to tail", e.mean, e.sd, e.low, e.high, c.mean, c.sd, c.low,
+                  c.high, wall);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -87,6 +149,7 @@ int main(int argc, char** argv) {
   const double dt_s = argc > 3 ? std::atof(argv[3]) : 0.0;  // 0: each body's default
   const double phase_s = 0.5;
   SoftRobotModel model = ReadSoftRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
+  if (which == "step-study") return StepStudy(model, phase_s, seconds, argc > 3 ? std::max(2, std::atoi(argv[3])) : 6);
   if (argc > 4) model.sma.ramp = std::atof(argv[4]);
   if (std::string why; !model.sma.IsValid(&why)) {
     std::fprintf(stderr, "caterpillar_wave: %s\n", why.c_str());
