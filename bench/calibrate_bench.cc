@@ -1,6 +1,7 @@
 // Calibration speed: tensile fits per second (SRMD Ecoflex 00-30, Neo-Hookean),
 // the three-sheet FEM creep fit (time and simulations, goal under a minute on
-// 2 cores) and a pbd bridge fit. Run: build/bench/calibrate_bench
+// 2 cores), the same fit on softlab-fem (goal: E within 1%, 10x faster) and
+// a pbd bridge fit. Run: build/bench/calibrate_bench
 
 #include <chrono>
 #include <cstdio>
@@ -64,6 +65,14 @@ int main() {
   std::printf("three-sheet FEM creep fit: %.1f s, %d simulations, %d iterations; E = %.0f Pa (truth 69000), "
               "damping = %.4f s (truth 0.02)\n",
               creep.wall_seconds, creep.simulations, creep.iterations, creep.fit.values[0], creep.fit.values[1]);
+  // The same curves fitted on softlab-fem (the same material mapping, so the same E).
+  std::vector<softlab::CreepCurve> own_curves = curves;
+  for (softlab::CreepCurve& c : own_curves) c.setup.model = softlab::StretchModel::kSoftlabFem;
+  const softlab::SimulationFitSummary own = softlab::FitCreepFem(own_curves, {});
+  std::printf("the same fit on softlab-fem: %.1f s (%.1fx faster), %d simulations, %d iterations; E = %.0f Pa "
+              "(%+.2f%% from the fem fit), damping = %.4f s\n",
+              own.wall_seconds, creep.wall_seconds / own.wall_seconds, own.simulations, own.iterations,
+              own.fit.values[0], 100.0 * (own.fit.values[0] / creep.fit.values[0] - 1.0), own.fit.values[1]);
   std::vector<softlab::CreepCurve> target = {curves[0]};
   target[0].setup.model = softlab::StretchModel::kPbd;
   target[0].setup.pbd_iterations = 64;

@@ -134,7 +134,9 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
   command->add_option("--poisson", args->poisson, "Poisson ratio for the simulators, in (-1, 0.5)")
       ->capture_default_str();
   command->add_option("--name", args->name, "material name (default: from the data's metadata or file name)");
-  command->add_option("--sim", args->sim, "also fit the position-based model to the curves (pbd), or not (none, fem)")
+  command->add_option("--sim", args->sim,
+                      "creep: the FEM body of the fit (fem, softlab-fem); also fit the position-based model to "
+                      "the curves (pbd), or not (none)")
       ->capture_default_str();
   command->add_option("--plot", args->plot, "PNG of data and fit");
   command->add_option("--specimen", args->specimen,
@@ -163,8 +165,8 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
     if (args->kind != "auto" && args->kind != "tensile" && args->kind != "creep" && args->kind != "ringdown") {
       throw InputError("calibrate: unknown --kind '" + args->kind + "' (expected auto, tensile, creep or ringdown)");
     }
-    if (args->sim != "none" && args->sim != "fem" && args->sim != "pbd") {
-      throw InputError("calibrate: unknown --sim '" + args->sim + "' (expected none, fem or pbd)");
+    if (args->sim != "none" && args->sim != "fem" && args->sim != "softlab-fem" && args->sim != "pbd") {
+      throw InputError("calibrate: unknown --sim '" + args->sim + "' (expected none, fem, softlab-fem or pbd)");
     }
     if (args->sim == "pbd" && args->kind == "ringdown") {
       throw InputError("calibrate: --sim pbd needs a modulus: use tensile or creep data");
@@ -191,6 +193,7 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
 
     // The simulation setup shared by creep fits and the pbd bridge.
     StretchOptions setup;
+    setup.model = args->sim == "softlab-fem" ? StretchModel::kSoftlabFem : StretchModel::kFem;
     setup.density_kg_m3 = density;
     setup.poisson_ratio = args->poisson;
     setup.resolution = args->resolution;
@@ -221,7 +224,7 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       for (const MaterialTest& test : tests) curves.push_back(CreepCurveOf(test, setup, args->specimen, args->load));
       const SimulationFitSummary result = FitCreepFem(curves, simulation);
       fit = result.fit;
-      material.model = "fem-creep";
+      material.model = setup.model == StretchModel::kSoftlabFem ? "softlab-fem-creep" : "fem-creep";
       material.damping_s = fit.values[1];
       material.damping_sigma_s = fit.sigmas[1];
       std::cout << result.simulations << " simulations in " << FormatNumber(std::round(result.wall_seconds * 10) / 10)

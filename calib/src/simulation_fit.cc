@@ -21,6 +21,10 @@ enum class Which { kFem, kPbd };
 
 // A CG tolerance no step reaches (see WithParameters).
 constexpr double kFixedIterationsTolerance = 1e-14;
+// softlab-fem's tolerance on each step's correction in a fit: its curve then
+// moves by about 1e-6 of a step's displacement with the parameters, far
+// below what the fit's central differences (1% of each parameter) resolve.
+constexpr double kSoftlabFemFitTolerance = 1e-6;
 
 // Damping starts tried, as multiples of the analytic guess.
 const double kDampingStartFactors[] = {0.5, 1.0, 2.0, 4.0, 8.0};
@@ -28,13 +32,15 @@ const double kDampingStartFactors[] = {0.5, 1.0, 2.0, 4.0, 8.0};
 // Applies the two fitted parameters to a setup.
 StretchOptions WithParameters(StretchOptions setup, Which which, const double* p, double duration_s) {
   if (which == Which::kFem) {
-    setup.model = StretchModel::kFem;
+    // The curve's own finite-element body: Bullet's (fem) unless softlab-fem.
+    if (setup.model != StretchModel::kSoftlabFem) setup.model = StretchModel::kFem;
     setup.youngs_modulus_pa = p[0];
     setup.damping_s = p[1];
-    // Every step runs the same number of CG iterations: a tolerance test that
-    // stops early at some parameters and not at others would make the curve
-    // jump, and central differences meaningless.
-    setup.solver_tolerance = kFixedIterationsTolerance;
+    // fem: every step runs the same number of CG iterations, since a
+    // tolerance test that stops early at some parameters and not at others
+    // would make the curve jump, and central differences meaningless.
+    setup.solver_tolerance =
+        setup.model == StretchModel::kFem ? kFixedIterationsTolerance : kSoftlabFemFitTolerance;
   } else {
     setup.model = StretchModel::kPbd;
     setup.pbd_stiffness = p[0];

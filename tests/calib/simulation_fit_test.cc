@@ -64,6 +64,21 @@ TEST(SimulationFitTest, FemCreepRecoversModulusAndDampingJointly) {
   EXPECT_NEAR(s.start[0] / youngs, 1.0, 0.2);
 }
 
+// softlab-fem and Bullet's fem share the material's Lame mapping, so a fit on
+// either body to the same curves (made by fem, no noise) gives the same E.
+TEST(SimulationFitTest, SoftlabFemCreepFitGivesTheFemFitsModulus) {
+  constexpr double kBodyAgreement = 0.01;  // relative, the goal
+  std::vector<CreepCurve> curves = Curves(StretchModel::kFem, 69e3, 0.02, 1.0, 0.0, 3);
+  const SimulationFitSummary fem = FitCreepFem(curves, {});
+  for (CreepCurve& c : curves) c.setup.model = StretchModel::kSoftlabFem;
+  const SimulationFitSummary own = FitCreepFem(curves, {});
+  EXPECT_NEAR(own.fit.values[0] / fem.fit.values[0], 1.0, kBodyAgreement)
+      << "fem " << fem.fit.BriefReport() << "softlab-fem " << own.fit.BriefReport();
+  EXPECT_NEAR(own.fit.values[1] / fem.fit.values[1], 1.0, kDampingTolerance);
+  std::cout << "fem: E " << fem.fit.values[0] << " Pa in " << fem.wall_seconds << " s; softlab-fem: E "
+            << own.fit.values[0] << " Pa in " << own.wall_seconds << " s\n";
+}
+
 TEST(SimulationFitTest, PbdBridgeReproducesItsTarget) {
   // Target: the FEM sheet with a silicone's E; the bridge finds PBD parameters for it.
   // A soft silicone (10 kPa): within reach of 4 PBD iterations at this mesh.

@@ -269,7 +269,7 @@ TEST(CliCalibrateTest, TensileFitWritesMaterialThatStretchUses) {
   std::system(("rm -rf " + folder).c_str());
 }
 
-TEST(CliCalibrateTest, CreepFitAndPbdBridgeFromACurveOfKnownMaterial) {
+TEST(CliCalibrateTest, CreepFitOnBothFemBodiesAndPbdBridgeFromACurveOfKnownMaterial) {
   const std::string folder = TempFolder();
   // A hanging-weight curve of a 69 kPa, 0.02 s sheet, made by the simulator itself.
   ASSERT_EQ(Softlab("stretch --resolution 4 --dt 10ms --duration 1s -o " + folder + "/creep.csv").exit_code, 0);
@@ -280,6 +280,21 @@ TEST(CliCalibrateTest, CreepFitAndPbdBridgeFromACurveOfKnownMaterial) {
   const nlohmann::json material = nlohmann::json::parse(ReadText(folder + "/material.json"));
   EXPECT_NEAR(material["youngs_modulus_pa"].get<double>() / 69e3, 1.0, 0.02);
   EXPECT_NEAR(material["damping"].get<double>() / 0.02, 1.0, 0.1);
+  // --sim softlab-fem fits the same curve (made by Bullet's fem) on softlab's
+  // own body: the same material, so the same E within the fit's 2%.
+  const Outcome own = Softlab("calibrate " + folder + "/creep.csv --kind creep --resolution 4 --dt 10ms "
+                              "--sim softlab-fem -o " + folder + "/own.json");
+  ASSERT_EQ(own.exit_code, 0) << own.out;
+  const nlohmann::json own_material = nlohmann::json::parse(ReadText(folder + "/own.json"));
+  EXPECT_EQ(own_material["model"].get<std::string>(), "softlab-fem-creep");
+  EXPECT_NEAR(own_material["youngs_modulus_pa"].get<double>() / 69e3, 1.0, 0.02);
+  EXPECT_NEAR(own_material["damping"].get<double>() / 0.02, 1.0, 0.1);
+  const Outcome bad_sim = Softlab("calibrate " + folder + "/creep.csv --kind creep --sim softlab -o " + folder +
+                                  "/x.json");
+  EXPECT_EQ(bad_sim.exit_code, 1);
+  EXPECT_NE(bad_sim.out.find("unknown --sim 'softlab' (expected none, fem, softlab-fem or pbd)"), std::string::npos)
+      << bad_sim.out;
+  EXPECT_FALSE(Exists(folder + "/x.json"));
   const nlohmann::json& pbd = material["simulators"]["pbd"];
   ASSERT_TRUE(pbd.is_object());
   EXPECT_GT(pbd["stiffness"].get<double>(), 0.0);

@@ -41,10 +41,12 @@ struct SimulationFitSummary {
 /// else from the logarithmic decrement of the first swing.
 std::vector<double> CreepFirstGuess(const CreepCurve& curve);
 
-/// Fits E (Pa) and damping (s) of the `fem` model to all curves at once. The
-/// simulations run exactly setup.solver_max_iterations CG iterations per step
-/// (no early stop), so the curve is a smooth function of the parameters; a
-/// multi-start over the damping (0.5x to 8x the analytic guess) picks the start.
+/// Fits E (Pa) and damping (s) of a finite-element body to all curves at
+/// once: softlab-fem where the curves' setup.model says so, else Bullet's
+/// `fem`. `fem` runs exactly setup.solver_max_iterations CG iterations per
+/// step (no early stop) and softlab-fem solves each step to 1e-6, so the
+/// curve is a smooth function of the parameters; a multi-start over the
+/// damping (0.5x to 8x the analytic guess) picks the start.
 SimulationFitSummary FitCreepFem(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options);
 
 /// Fits the `pbd` model's link stiffness (0, 1] and damping coefficient [0, 1]
