@@ -65,18 +65,19 @@ TEST(SimulationFitTest, FemCreepRecoversModulusAndDampingJointly) {
 }
 
 // softlab-fem and Bullet's fem share the material's Lame mapping, so a fit on
-// either body to the same curves (made by fem, no noise) gives the same E.
-TEST(SimulationFitTest, SoftlabFemCreepFitGivesTheFemFitsModulus) {
+// softlab-fem to curves made by fem (no noise) gives the E they were made
+// with, as the fem fit does (measured: 68989 Pa from 69000;
+// build/bench/calibrate_bench compares the two fits in one run).
+TEST(SimulationFitTest, SoftlabFemCreepFitGivesTheModulusOfFemCurves) {
   constexpr double kBodyAgreement = 0.01;  // relative, the goal
-  std::vector<CreepCurve> curves = Curves(StretchModel::kFem, 69e3, 0.02, 1.0, 0.0, 3);
-  const SimulationFitSummary fem = FitCreepFem(curves, {});
+  const double youngs = 69e3, damping = 0.02;
+  std::vector<CreepCurve> curves = Curves(StretchModel::kFem, youngs, damping, 1.0, 0.0, 3);
   for (CreepCurve& c : curves) c.setup.model = StretchModel::kSoftlabFem;
   const SimulationFitSummary own = FitCreepFem(curves, {});
-  EXPECT_NEAR(own.fit.values[0] / fem.fit.values[0], 1.0, kBodyAgreement)
-      << "fem " << fem.fit.BriefReport() << "softlab-fem " << own.fit.BriefReport();
-  EXPECT_NEAR(own.fit.values[1] / fem.fit.values[1], 1.0, kDampingTolerance);
-  std::cout << "fem: E " << fem.fit.values[0] << " Pa in " << fem.wall_seconds << " s; softlab-fem: E "
-            << own.fit.values[0] << " Pa in " << own.wall_seconds << " s\n";
+  EXPECT_NEAR(own.fit.values[0] / youngs, 1.0, kBodyAgreement) << own.fit.BriefReport();
+  EXPECT_NEAR(own.fit.values[1] / damping, 1.0, kDampingTolerance) << own.fit.BriefReport();
+  std::cout << "softlab-fem: E " << own.fit.values[0] << " Pa, damping " << own.fit.values[1] << " s in "
+            << own.wall_seconds << " s\n";
 }
 
 TEST(SimulationFitTest, PbdBridgeReproducesItsTarget) {
