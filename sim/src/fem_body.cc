@@ -25,6 +25,10 @@ bool FemBodyOptions::IsValid(std::string* error) const {
     why << "friction must be zero or positive (got " << friction << ")";
   } else if (!(tolerance > 0 && tolerance < 1)) {
     why << "solver tolerance must be in (0, 1) (got " << tolerance << ")";
+  } else if (!(friction_penalty > 0) || !std::isfinite(friction_penalty)) {
+    why << "the friction penalty must be positive (got " << friction_penalty << ")";
+  } else if (!(friction_tolerance > 0 && friction_tolerance < 1)) {
+    why << "the friction tolerance must be in (0, 1) (got " << friction_tolerance << ")";
   } else if (max_iterations < 1 || history < 1 || max_newton_iterations < 1 || contact_passes < 1) {
     why << "iteration limits, history and contact passes must be at least 1";
   }
@@ -257,14 +261,24 @@ struct FemBody::Impl {
   Eigen::VectorXd x_n, target, force, mask;
   std::vector<Mat3> f_n;  // #T deformation gradients at the start of the step
 
-  // Ground contact, per node: free, sticking (held where it is) or sliding
-  // (z held at 0; x and y free under mu N against its slide). The set is
-  // updated from the solve's own reactions (Signorini and Coulomb).
+  // Ground contact, per node: free or on the ground (z held at 0, the set
+  // updated from the solve's reactions: Signorini). Friction on a node on the
+  // ground by an augmented Lagrangian: with s its slide in the step (x, y),
+  // its force is Proj_{|f| <= mu N}(lambda - rho s), the potential of that
+  // force part of the step's; after each solve lambda takes that force, so
+  // that when lambda stops changing a node inside the disk has not slid
+  // (sticking) and one on its rim slides against mu N (Coulomb). lambda is
+  // kept from step to step; rho is a multiple of the node's diagonal of the
+  // initial Hessian, which carries it for sticking nodes.
   enum Contact : char { kFree, kStick, kSlip };
   std::vector<Contact> contact;
-  std::vector<Eigen::Vector2d> anchor;     // sticking: where the node is held (x, y)
-  std::vector<Eigen::Vector2d> direction;  // sliding: unit direction of the slide
+  std::vector<Eigen::Vector2d> lambda;     // the friction force's multiplier (N)
+  std::vector<Eigen::Vector2d> anchor;     // where the slide is measured from (x, y): a sticking
+                                           // node's since it stuck, so a slide within the
+                                           // tolerance is taken back, not kept; else the step's start
+  std::vector<double> rho;                 // its penalty (N/m)
   std::vector<double> normal_force;        // the ground's push (N), from the last solve
+  Eigen::VectorXd extra;                   // the factor's added diagonal: rho on sticking nodes' x and y
   std::vector<char> released, kept;        // let go in this step; let go and taken again (held to the end)
   Eigen::VectorXd external;                // this step's applied forces (N), friction apart
   const std::vector<FemTendon>* tendons{nullptr};  // this step's wires
@@ -286,6 +300,11 @@ struct FemBody::Impl {
   // L-BFGS memory.
   std::deque<Eigen::VectorXd> s_hist, y_hist;
   std::deque<double> rho_hist;
+  void ClearHistory() {
+    s_hist.clear();
+    y_hist.clear();
+    rho_hist.clear();
+  }
 
   explicit Impl(const FemBodyModel& model) : m(model), n(model.num_nodes) {
     x.resize(3 * n);
@@ -300,13 +319,16 @@ struct FemBody::Impl {
     }
     const SparseMatrix base = BuildBase();
     factor = std::make_unique<HeldFactor>(base);
+    rho.resize(n);
+    for (int i = 0; i < n; ++i) rho[i] = m.options.friction_penalty * base.coeff(3 * i, 3 * i);
+    extra = Eigen::VectorXd::Zero(3 * n);
     ResetContact();
   }
 
   void ResetContact() {
     contact.assign(n, kFree);
+    lambda.assign(n, Eigen::Vector2d::Zero());
     anchor.assign(n, Eigen::Vector2d::Zero());
-    direction.assign(n, Eigen::Vector2d::Zero());
     normal_force.assign(n, 0.0);
     released.assign(n, 0);
     kept.assign(n, 0);
@@ -319,17 +341,29 @@ struct FemBody::Impl {
     }
   }
 
-  bool Held(int i, int c) const {
-    if (m.fixed[i] || contact[i] == kStick) return true;
-    return contact[i] == kSlip && c == 2;
-  }
+  bool Held(int i, int c) const { return m.fixed[i] || (contact[i] != kFree && c == 2); }
 
-  // The mask of free coordinates.
+  // The mask of free coordinates and the factor's added diagonal.
   void UpdateMask() {
     for (int i = 0; i < n; ++i) {
       for (int c = 0; c < 3; ++c) mask[3 * i + c] = Held(i, c) ? 0.0 : 1.0;
+      const double d = Rubs(i) ? rho[i] : 0.0;
+      extra[3 * i] = extra[3 * i + 1] = d;
     }
   }
+
+  // The friction force on node i at slide s (N) and, if asked, its potential.
+  Eigen::Vector2d Friction(int i, const Eigen::Vector2d& s, double* energy) const {
+    const Eigen::Vector2d t = lambda[i] - rho[i] * s;
+    const double r = m.options.friction * normal_force[i], norm = t.norm();
+    if (norm <= r) {
+      if (energy != nullptr) *energy = t.squaredNorm() / (2 * rho[i]);
+      return t;
+    }
+    if (energy != nullptr) *energy = (r * norm - 0.5 * r * r) / rho[i];
+    return r * t / norm;
+  }
+  bool Rubs(int i) const { return contact[i] != kFree && m.options.friction > 0; }
 
   SparseMatrix BuildBase() const {
     const double h = m.options.dt_s;
@@ -439,6 +473,13 @@ struct FemBody::Impl {
         for (int a = 0; a < 4; ++a) grad->segment<3>(3 * m.T(t, a)) += nodal.col(a);
       }
     }
+    for (int i = 0; i < n; ++i) {
+      if (!Rubs(i)) continue;
+      double fe = 0.0;
+      const Eigen::Vector2d f = Friction(i, y.segment<2>(3 * i) - anchor[i], &fe);
+      e += fe;
+      if (grad != nullptr) grad->segment<2>(3 * i) -= f;
+    }
     if (tendons != nullptr) {
       for (const FemTendon& tendon : *tendons) {
         const TendonState s = EvaluateTendon(tendon, y);
@@ -478,10 +519,9 @@ struct FemBody::Impl {
   }
 
   // L-BFGS on the free coordinates from y; iterations counted into *count.
+  // The correction pairs are kept across a step's passes: a multiplier's
+  // change only shifts the gradient of a sticking node's friction potential.
   bool SolveQuasiNewton(Eigen::VectorXd* y, int* count) {
-    s_hist.clear();
-    y_hist.clear();
-    rho_hist.clear();
     double e = Evaluate(*y, &gradient);
     Eigen::VectorXd g = gradient.cwiseProduct(mask);
     std::vector<double> alpha(m.options.history);
@@ -501,9 +541,7 @@ struct FemBody::Impl {
       d = -d;
       if (Converged(*y, pairs == 0 ? d : Eigen::VectorXd(-Precondition(g)), m.options.tolerance)) return true;
       if (!(g.dot(d) < 0)) {
-        s_hist.clear();
-        y_hist.clear();
-        rho_hist.clear();
+        ClearHistory();
         d = -Precondition(g);
       }
       const Eigen::VectorXd y_old = *y, g_old = g;
@@ -579,6 +617,16 @@ struct FemBody::Impl {
         }
       }
     }
+    for (int i = 0; i < n; ++i) {
+      if (!Rubs(i)) continue;
+      const Eigen::Vector2d t = lambda[i] - rho[i] * (y.segment<2>(3 * i) - anchor[i]);
+      const double r = m.options.friction * normal_force[i], norm = t.norm();
+      Eigen::Matrix2d d = rho[i] * Eigen::Matrix2d::Identity();
+      if (norm > r) d = r * rho[i] / norm * (Eigen::Matrix2d::Identity() - t * t.transpose() / (norm * norm));
+      for (int r0 = 0; r0 < 2; ++r0) {
+        for (int c0 = 0; c0 < 2; ++c0) entries.emplace_back(3 * i + r0, 3 * i + c0, d(r0, c0));
+      }
+    }
     SparseMatrix hessian(3 * n, 3 * n);
     hessian.setFromTriplets(entries.begin(), entries.end());
     return hessian;
@@ -608,7 +656,7 @@ struct FemBody::Impl {
     const double h = m.options.dt_s;
     for (int i = 0; i < n; ++i) {
       if (contact[i] != kFree && x[3 * i + 2] < 0) x[3 * i + 2] = 0.0;  // taken below the ground
-      if (contact[i] == kStick) anchor[i] = x.segment<2>(3 * i);        // held where the step finds it
+      if (contact[i] != kStick) anchor[i] = x.segment<2>(3 * i);
     }
     x_n = x;
     rotation = BodyRotation();
@@ -662,73 +710,71 @@ struct FemBody::Impl {
     for (int i = 0; i < n; ++i) {
       if (m.fixed[i]) y->segment<3>(3 * i) = x_n.segment<3>(3 * i);
       if (contact[i] != kFree) (*y)[3 * i + 2] = 0.0;
-      if (contact[i] == kStick) y->segment<2>(3 * i) = anchor[i];
     }
   }
 
   // Holds, factor and friction for the next solve.
   void Prepare() {
     UpdateMask();
-    factor->SetFree(mask);
+    factor->SetFree(mask, extra);
     force = external;
-    for (int i = 0; i < n; ++i) {
-      if (contact[i] == kSlip) force.segment<2>(3 * i) -= m.options.friction * normal_force[i] * direction[i];
-    }
   }
 
-  // Signorini and Coulomb from the solve's reactions (the gradient a hold
-  // takes is the ground's force on the node): a held node the ground would
-  // have to pull is let go, a free node below the ground is taken (sticking);
-  // a sticking node the ground would have to push sideways harder than mu N
-  // slides against that push; a sliding node that stopped or turned back
-  // sticks. True if a node changed state. A node let go and then found below
-  // the ground again is taken back and kept to the end of the step, so the
-  // passes end.
+  // Signorini from the solve's reactions (the gradient the hold of z takes
+  // is the ground's push): a node the ground would have to pull is let go, a
+  // free node below the ground is taken. Coulomb by the multipliers' update.
+  // True if a node was taken or let go, or a multiplier moved by more than
+  // rho x the solve's tolerance on the slide. A node let go and then found
+  // below the ground again is taken back and kept to the end of the step,
+  // so the passes end.
+  bool touched{false};  // the last UpdateContact took or let go a node
   bool UpdateContact(const Eigen::VectorXd& y) {
+    touched = false;
     if (!m.options.ground) return false;
     const Eigen::VectorXd& g = gradient;
+    const double slack = m.options.friction_tolerance * (y - x_n).lpNorm<Eigen::Infinity>() + 1e-7 * m.mean_edge_m;
     bool changed = false;
-    const double mu = m.options.friction;
     for (int i = 0; i < n; ++i) {
       if (m.fixed[i]) continue;
-      const Eigen::Vector2d start = x_n.segment<2>(3 * i);
       if (contact[i] == kFree) {
         if (y[3 * i + 2] < 0) {
-          contact[i] = mu > 0 ? kStick : kSlip;
-          anchor[i] = start;
-          direction[i].setZero();
+          contact[i] = m.options.friction > 0 ? kStick : kSlip;
+          lambda[i].setZero();
+          anchor[i] = x_n.segment<2>(3 * i);
+          normal_force[i] = 0.0;
           kept[i] = released[i];
-          changed = true;
+          changed = touched = true;
         }
         continue;
       }
+      // The push: the hold's gradient, less the friction potential's z part (none).
       const double push = g[3 * i + 2];
       if (push < 0 && !kept[i]) {
         contact[i] = kFree;
         released[i] = 1;
         normal_force[i] = 0.0;
-        changed = true;
+        lambda[i].setZero();
+        changed = touched = true;
         continue;
       }
+      if (m.options.friction == 0) {
+        normal_force[i] = std::max(push, 0.0);
+        continue;
+      }
+      if (normal_force[i] == 0) {
+        // The solve had no push to bound the friction (the node has just
+        // touched): it keeps its anchor and state until the next solve.
+        normal_force[i] = std::max(push, 0.0);
+        changed = changed || push > 0;
+        continue;
+      }
+      const Eigen::Vector2d s = y.segment<2>(3 * i) - anchor[i];
+      const Eigen::Vector2d f = Friction(i, s, nullptr);
+      if ((f - lambda[i]).norm() > rho[i] * slack) changed = true;
+      lambda[i] = f;
       normal_force[i] = std::max(push, 0.0);
-      if (mu == 0) continue;
-      if (contact[i] == kStick) {
-        const Eigen::Vector2d reaction = g.segment<2>(3 * i);
-        if (reaction.norm() > mu * normal_force[i]) {
-          contact[i] = kSlip;
-          direction[i] = -reaction.normalized();
-          changed = true;
-        }
-        continue;
-      }
-      const Eigen::Vector2d moved = y.segment<2>(3 * i) - start;
-      if (!(moved.dot(direction[i]) > 0)) {
-        contact[i] = kStick;
-        anchor[i] = start;
-        changed = true;
-      } else {
-        direction[i] = moved.normalized();
-      }
+      const Contact state = f.norm() < m.options.friction * normal_force[i] * (1 - 1e-9) ? kStick : kSlip;
+      contact[i] = state;
     }
     return changed;
   }
@@ -752,6 +798,7 @@ struct FemBody::Impl {
       Prepare();
       if (pass > 0) PlaceHeld(&y);
       PrepareWires(y);
+      if (pass == 0 || touched) ClearHistory();
       stats->converged = solve(&y);
       // What changes after the last pass takes effect from the next step.
       if (!UpdateContact(y)) break;

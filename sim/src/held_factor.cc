@@ -26,6 +26,7 @@ struct HeldFactor::Impl {
   cholmod_factor* factor{nullptr};
   std::vector<int> permuted;          // permuted[j]: where coordinate j sits in the factor
   Eigen::VectorXd free;
+  Eigen::VectorXd extra;              // added to the diagonal of each free coordinate
   long since_refresh{0};
   // cholmod_solve2's reused workspace.
   mutable cholmod_dense *x{nullptr}, *y{nullptr}, *e{nullptr};
@@ -54,6 +55,7 @@ struct HeldFactor::Impl {
         if (it.row() > col) continue;
         i[k] = static_cast<int>(it.row());
         v[k] = (it.row() == col || (free[it.row()] != 0.0 && free[col] != 0.0)) ? it.value() : 0.0;
+        if (it.row() == col && free[col] != 0.0) v[k] += extra[col];
         ++k;
       }
     }
@@ -83,7 +85,7 @@ struct HeldFactor::Impl {
     for (Eigen::SparseMatrix<double>::InnerIterator it(a, j); it; ++it) {
       if (it.row() != j && free[it.row()] == 0.0) continue;
       i[k] = permuted[it.row()];
-      v[k] = it.value();
+      v[k] = it.value() + (it.row() == j ? extra[j] : 0.0);
       ++k;
     }
     static_cast<int*>(r->p)[0] = 0;
@@ -108,6 +110,7 @@ HeldFactor::HeldFactor(const Eigen::SparseMatrix<double>& a) : impl_(std::make_u
   w.a = a;
   w.a.makeCompressed();
   w.free = Eigen::VectorXd::Ones(a.rows());
+  w.extra = Eigen::VectorXd::Zero(a.rows());
   cholmod_sparse* m = w.Masked();
   w.symbolic = cholmod_analyze(m, &w.common);
   cholmod_free_sparse(&m, &w.common);
@@ -130,26 +133,35 @@ HeldFactor::~HeldFactor() {
   cholmod_finish(&w.common);
 }
 
-void HeldFactor::SetFree(const Eigen::VectorXd& free) {
+void HeldFactor::SetFree(const Eigen::VectorXd& free) { SetFree(free, impl_->extra); }
+
+void HeldFactor::SetFree(const Eigen::VectorXd& free, const Eigen::VectorXd& extra) {
   Impl& w = *impl_;
   const int n = static_cast<int>(w.a.rows());
+  // A free coordinate whose diagonal changes is held and freed again.
+  auto changed = [&](int j) { return free[j] != 0.0 && w.free[j] != 0.0 && extra[j] != w.extra[j]; };
   int changes = 0;
-  for (int j = 0; j < n; ++j) changes += (free[j] != 0.0) != (w.free[j] != 0.0);
-  if (changes == 0) return;
+  for (int j = 0; j < n; ++j) changes += ((free[j] != 0.0) != (w.free[j] != 0.0)) + 2 * changed(j);
+  if (changes == 0) {
+    w.extra = extra;
+    return;
+  }
 
   if (changes > kMostUpdates || w.since_refresh + changes > kUpdatesPerRefresh) {
     w.free = free;
+    w.extra = extra;
     w.Factorize();
     ++factorizations_;
     return;
   }
   // Holds first, so a freed coordinate's column couples only to free ones.
   for (int j = 0; j < n; ++j) {
-    if (free[j] == 0.0 && w.free[j] != 0.0) {
+    if ((free[j] == 0.0 && w.free[j] != 0.0) || changed(j)) {
       w.free[j] = 0.0;
       w.Hold(j);
     }
   }
+  w.extra = extra;
   for (int j = 0; j < n; ++j) {
     if (free[j] != 0.0 && w.free[j] == 0.0) {
       w.free[j] = 1.0;

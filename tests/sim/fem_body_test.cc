@@ -253,8 +253,8 @@ TEST(FemBodyTest, RestingBodySagsByItsSelfWeightAndStaysPut) {
     } else {
       EXPECT_NEAR(top_sag / theory, 0.81, 0.05) << "dt " << dt_s << ": sag " << top_sag << " m, theory " << theory;
     }
-    EXPECT_LT((body.Positions() - settled).cwiseAbs().maxCoeff(), 1e-7) << "dt " << dt_s << ": crept";
-    EXPECT_LT(fastest, 1e-5) << "dt " << dt_s << ": jitter";
+    EXPECT_LT((body.Positions() - settled).cwiseAbs().maxCoeff(), 1e-7) << "dt " << dt_s << ", friction " << friction << ": crept";
+    EXPECT_LT(fastest, 1e-5) << "dt " << dt_s << ", friction " << friction << ": jitter";
     EXPECT_EQ(body.totals().unconverged, 0);
    }
   }

@@ -1,6 +1,6 @@
 // The held factor (sim/held_factor.h) against a dense solve of the free
-// coordinates' own system, after sequences of holds and releases taken one
-// row at a time and all at once.
+// coordinates' own system, after sequences of holds, releases and changes of
+// added diagonals taken one row at a time and all at once.
 
 #include "softlab/sim/held_factor.h"
 
@@ -92,6 +92,40 @@ TEST(HeldFactorTest, SolvesTheFreeSystemAfterHoldsAndReleases) {
   }
   EXPECT_GT(factor.updates(), 0);
   EXPECT_GT(factor.factorizations(), 1);
+}
+
+TEST(HeldFactorTest, AddedDiagonalsAreSolvedWithTheHolds) {
+  const Eigen::SparseMatrix<double> a = GridMatrix(5);
+  const int n = static_cast<int>(a.rows());
+  HeldFactor factor(a);
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  Eigen::VectorXd free = Eigen::VectorXd::Ones(n), extra = Eigen::VectorXd::Zero(n), b(n);
+  for (int round = 0; round < 30; ++round) {
+    // A few holds and diagonal changes (row updates); every tenth round
+    // many diagonal changes (one factorization).
+    const int changes = round % 10 == 9 ? n / 2 : 1 + round % 5;
+    for (int c = 0; c < changes; ++c) {
+      const int j = static_cast<int>(random() % n);
+      if (c % 3 == 0) {
+        free[j] = free[j] != 0.0 ? 0.0 : 1.0;
+      } else {
+        extra[j] = extra[j] != 0.0 ? 0.0 : 2.0 + uniform(random);
+      }
+    }
+    factor.SetFree(free, extra);
+    for (int i = 0; i < n; ++i) b[i] = uniform(random);
+    Eigen::SparseMatrix<double> with = a;
+    for (int i = 0; i < n; ++i) with.coeffRef(i, i) += extra[i];
+    const Eigen::VectorXd x = factor.Solve(b), reference = DenseSolve(with, free, b);
+    EXPECT_LT((x - reference).norm(), kSolveTolerance * reference.norm()) << "round " << round;
+  }
+  // The mask alone keeps the diagonals.
+  factor.SetFree(free);
+  Eigen::SparseMatrix<double> with = a;
+  for (int i = 0; i < n; ++i) with.coeffRef(i, i) += extra[i];
+  b.setOnes();
+  EXPECT_LT((factor.Solve(b) - DenseSolve(with, free, b)).norm(), kSolveTolerance * DenseSolve(with, free, b).norm());
 }
 
 TEST(HeldFactorTest, SameMasksGiveBitIdenticalSolves) {

@@ -15,12 +15,16 @@
 // body), updated row by row as coordinates are held and freed
 // (held_factor.h), plus the stiffness of the wires on their spring's rise
 // (Woodbury). Wires (FemTendon) are part of the potential.
-// The ground is an active set inside the step: a node on it is held at
-// z = 0 while the ground pushes, a sticking node is held where it is, a
-// sliding node feels mu N against its slide, and the set is updated from
-// the solve's own reactions (Signorini and Coulomb); by default a change
-// takes effect from the next step (contact_passes re-solves within it). A
-// sticking node does not move.
+// The ground z = 0 holds a node's z while it pushes (Signorini, from the
+// solve's reactions). Coulomb friction is an augmented Lagrangian inside the
+// step: a node on the ground feels Proj_{|f| <= mu N}(lambda - rho s), s its
+// slide in the step, as part of the potential (smooth, so the same solve
+// finds which nodes stick and which slide); after each solve lambda takes
+// that force, and the step is solved again until lambda settles (a node
+// inside its disk then has not slid; one on the rim slides against mu N).
+// rho is in the initial Hessian of every node on the ground, so only touching
+// and leaving the ground change the factor, and the result depends on rho
+// only through the tolerance. N is the last solve's.
 // A FemBodyModel is immutable and shared; a FemBody is one world's state.
 // Used by the soft robot (soft_world.h), the stretch test and the tests.
 
@@ -49,8 +53,11 @@ struct FemBodyOptions {
   int max_iterations{60};      // quasi-Newton iterations per solve before projected Newton takes over
   int history{8};              // L-BFGS correction pairs
   int max_newton_iterations{30};
-  int contact_passes{1};       // solves per step while the contact set changes; a change after
-                               // the last takes effect from the next step
+  int contact_passes{8};       // solves per step while the contact set or the friction multipliers
+                               // change; a change after the last takes effect from the next step
+  double friction_penalty{0.5};     // rho, a multiple of each node's diagonal of the initial Hessian
+  double friction_tolerance{1e-2};  // the multipliers have settled when none moves by more than rho x
+                                    // this x the step's displacement (or 1e-7 of the mean edge)
 
   bool IsValid(std::string* error) const;
 };

@@ -25,6 +25,9 @@ class HeldFactor {
 
   /// Holds the coordinates whose `free` entry is 0 and frees the others.
   void SetFree(const Eigen::VectorXd& free);
+  /// The same, with `extra[j]` added to the diagonal of each free coordinate
+  /// j (a changed entry is a hold and a free of that coordinate).
+  void SetFree(const Eigen::VectorXd& free, const Eigen::VectorXd& extra);
   /// The solution x of A_ff x_f = b_f, with x = 0 at held coordinates.
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
 
