@@ -12,17 +12,21 @@
 // `step-study` runs softlab-fem at 5, 2.5 and 1 ms, each `runs` times with
 // the friction coefficient changed by 1e-9 x the run's number, and prints the
 // mean and spread of the travels: a crawl is a sequence of stick and slip
-// decisions, and a change far below any physical meaning moves a single
-// run's travel by several percent, so the step is judged by whether the
-// means differ by more than that spread.
-// Run: build/bench/caterpillar_wave [softlab-fem|fem|pbd|all] [seconds] [dt_s] [ramp]
-//      build/bench/caterpillar_wave step-study [seconds] [runs]
+// decisions, and with the active-set friction softlab-fem had before, a
+// change far below any physical meaning moved a single run's travel by
+// several percent; the step is judged by whether the means differ by more
+// than the spread.
+// Run: build/bench/caterpillar_wave [softlab-fem|fem|pbd|all] [seconds] [dt_s] [ramp] [--robot FILE]
+//      build/bench/caterpillar_wave step-study [seconds] [runs] [--robot FILE]
+// --robot runs another soft-robot file of the caterpillar's layout (the same
+// caterpillar meshed finer, for the convergence in the mesh).
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <future>
 #include <string>
 #include <vector>
@@ -144,11 +148,25 @@ int StepStudy(const SoftRobotModel& model, double phase_s, double seconds, int r
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::string robot = std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json";
+  for (int k = 1; k + 1 < argc; ++k) {
+    if (std::string(argv[k]) != "--robot") continue;
+    robot = argv[k + 1];
+    for (int j = k; j + 2 < argc; ++j) argv[j] = argv[j + 2];
+    argc -= 2;
+    break;
+  }
   const std::string which = argc > 1 ? argv[1] : "all";
   const double seconds = argc > 2 ? std::atof(argv[2]) : 10.0;
   const double dt_s = argc > 3 ? std::atof(argv[3]) : 0.0;  // 0: each body's default
   const double phase_s = 0.5;
-  SoftRobotModel model = ReadSoftRobotFile(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
+  SoftRobotModel model;
+  try {
+    model = ReadSoftRobotFile(robot);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "caterpillar_wave: %s\n", e.what());
+    return 1;
+  }
   if (which == "step-study") return StepStudy(model, phase_s, seconds, argc > 3 ? std::max(2, std::atoi(argv[3])) : 6);
   if (argc > 4) model.sma.ramp = std::atof(argv[4]);
   if (std::string why; !model.sma.IsValid(&why)) {
