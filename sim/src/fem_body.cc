@@ -269,7 +269,7 @@ struct FemBody::Impl {
   // that when lambda stops changing a node inside the disk has not slid
   // (sticking) and one on its rim slides against mu N (Coulomb). lambda is
   // kept from step to step; rho is a multiple of the node's diagonal of the
-  // initial Hessian, which carries it for sticking nodes.
+  // initial Hessian, which carries it for every node on the ground.
   enum Contact : char { kFree, kStick, kSlip };
   std::vector<Contact> contact;
   std::vector<Eigen::Vector2d> lambda;     // the friction force's multiplier (N)
@@ -278,7 +278,7 @@ struct FemBody::Impl {
                                            // tolerance is taken back, not kept; else the step's start
   std::vector<double> rho;                 // its penalty (N/m)
   std::vector<double> normal_force;        // the ground's push (N), from the last solve
-  Eigen::VectorXd extra;                   // the factor's added diagonal: rho on sticking nodes' x and y
+  Eigen::VectorXd extra;                   // the factor's added diagonal: rho on x and y of nodes on the ground
   std::vector<char> released, kept;        // let go in this step; let go and taken again (held to the end)
   Eigen::VectorXd external;                // this step's applied forces (N), friction apart
   const std::vector<FemTendon>* tendons{nullptr};  // this step's wires
@@ -724,7 +724,7 @@ struct FemBody::Impl {
   // is the ground's push): a node the ground would have to pull is let go, a
   // free node below the ground is taken. Coulomb by the multipliers' update.
   // True if a node was taken or let go, or a multiplier moved by more than
-  // rho x the solve's tolerance on the slide. A node let go and then found
+  // rho x friction_tolerance x the step's displacement. A node let go and then found
   // below the ground again is taken back and kept to the end of the step,
   // so the passes end.
   bool touched{false};  // the last UpdateContact took or let go a node
@@ -747,7 +747,7 @@ struct FemBody::Impl {
         }
         continue;
       }
-      // The push: the hold's gradient, less the friction potential's z part (none).
+      // The ground's push: the gradient the hold of z takes.
       const double push = g[3 * i + 2];
       if (push < 0 && !kept[i]) {
         contact[i] = kFree;
@@ -773,8 +773,7 @@ struct FemBody::Impl {
       if ((f - lambda[i]).norm() > rho[i] * slack) changed = true;
       lambda[i] = f;
       normal_force[i] = std::max(push, 0.0);
-      const Contact state = f.norm() < m.options.friction * normal_force[i] * (1 - 1e-9) ? kStick : kSlip;
-      contact[i] = state;
+      contact[i] = f.norm() < m.options.friction * normal_force[i] * (1 - 1e-9) ? kStick : kSlip;
     }
     return changed;
   }
