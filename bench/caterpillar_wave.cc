@@ -17,9 +17,11 @@
 // several percent; the step is judged by whether the means differ by more
 // than the spread.
 // Run: build/bench/caterpillar_wave [softlab-fem|fem|pbd|all] [seconds] [dt_s] [ramp] [--robot FILE]
+//        [--tolerance X]
 //      build/bench/caterpillar_wave step-study [seconds] [runs] [--robot FILE]
 // --robot runs another soft-robot file of the caterpillar's layout (the same
-// caterpillar meshed finer, for the convergence in the mesh).
+// caterpillar meshed finer, for the convergence in the mesh); --tolerance sets
+// softlab-fem's solver tolerance (the study of what it buys).
 
 #include <algorithm>
 #include <chrono>
@@ -145,17 +147,24 @@ int StepStudy(const SoftRobotModel& model, double phase_s, double seconds, int r
   return 0;
 }
 
+// Removes `flag` and its value from the arguments; the value, or `fallback`.
+std::string TakeFlag(int* argc, char** argv, const std::string& flag, const std::string& fallback) {
+  for (int k = 1; k + 1 < *argc; ++k) {
+    if (std::string(argv[k]) != flag) continue;
+    const std::string value = argv[k + 1];
+    for (int j = k; j + 2 < *argc; ++j) argv[j] = argv[j + 2];
+    *argc -= 2;
+    return value;
+  }
+  return fallback;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string robot = std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json";
-  for (int k = 1; k + 1 < argc; ++k) {
-    if (std::string(argv[k]) != "--robot") continue;
-    robot = argv[k + 1];
-    for (int j = k; j + 2 < argc; ++j) argv[j] = argv[j + 2];
-    argc -= 2;
-    break;
-  }
+  const std::string robot =
+      TakeFlag(&argc, argv, "--robot", std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
+  const double tolerance = std::atof(TakeFlag(&argc, argv, "--tolerance", "0").c_str());  // 0: the default
   const std::string which = argc > 1 ? argv[1] : "all";
   const double seconds = argc > 2 ? std::atof(argv[2]) : 10.0;
   const double dt_s = argc > 3 ? std::atof(argv[3]) : 0.0;  // 0: each body's default
@@ -182,6 +191,7 @@ int main(int argc, char** argv) {
     SoftSimOptions options;
     options.body = body;
     if (dt_s > 0) options.dt_s = dt_s;
+    if (tolerance > 0) options.softlab_fem_tolerance = tolerance;
     for (int direction : {+1, -1}) {
       const WaveResult r = RunWave(model, options, direction, phase_s, seconds);
       // Each finished wave moves the body by one gap contraction, forward for

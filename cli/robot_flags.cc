@@ -56,6 +56,11 @@ void RobotFlags::Register(CLI::App* c) {
       ->capture_default_str();
   c->add_option("--pbd-iterations", pbd_iterations, "soft robots: position-solver iterations, 0 = the material's")
       ->capture_default_str();
+  softlab_fem_tolerance = soft.sim.softlab_fem_tolerance;
+  c->add_option("--softlab-fem-tolerance", softlab_fem_tolerance,
+                "soft robots: softlab-fem's solver tolerance, relative to each step's displacement (replay: the "
+                "genome's)")
+      ->capture_default_str();
   c->add_option("--control-dt", control_dt,
                 "soft robots: controller step (s, ms), a whole number of simulation steps (default: evolve uses the "
                 "simulation step; replay the genome's)");
@@ -105,6 +110,7 @@ SoftGaitOptions RobotFlags::ToSoftGaitOptions(const SoftGaitOptions& defaults) c
   if (given("--model")) o.sim.body = ParseSoftBodyKind(body_model);
   if (given("--dt")) o.sim.dt_s = ParseQuantity(dt, Dimension::kTime, "--dt");
   if (given("--pbd-iterations")) o.sim.pbd_iterations = pbd_iterations;
+  if (given("--softlab-fem-tolerance")) o.sim.softlab_fem_tolerance = softlab_fem_tolerance;
   if (given("--settle")) o.settle_s = ParseQuantity(settle, Dimension::kTime, "--settle");
   if (given("--steps")) o.steps = steps;
   if (given("--fitness")) {

@@ -27,6 +27,7 @@ struct RobotFlags {
   int steps{0};
   int pbd_iterations{0};
   std::string control_dt;
+  double softlab_fem_tolerance{0};  // SoftSimOptions' default, filled in by Register
 
   /// Registers the flags, each with its unit and default.
   void Register(CLI::App* command);

@@ -64,7 +64,8 @@ SoftGaitOptions ParseSoftGaitOptions(const JsonField& field) {
   o.sim.dt_s = field.NumberOr("dt_s", o.sim.dt_s);
   if (field.Has("pbd_iterations")) o.sim.pbd_iterations = field["pbd_iterations"].Integer();
   o.sim.fem_tolerance = field.NumberOr("fem_tolerance", o.sim.fem_tolerance);
-  o.sim.softlab_fem_tolerance = field.NumberOr("softlab_fem_tolerance", o.sim.softlab_fem_tolerance);
+  // Files written before the field was stored were solved at 1e-4.
+  o.sim.softlab_fem_tolerance = field.NumberOr("softlab_fem_tolerance", 1e-4);
   if (field.Has("fem_iterations")) o.sim.fem_iterations = field["fem_iterations"].Integer();
   o.sim.max_speed_m_s = field.NumberOr("max_speed_m_s", o.sim.max_speed_m_s);
   if (field.Has("steps")) o.steps = field["steps"].Integer();

@@ -93,10 +93,11 @@ Mat3 ViscousStress(const FemBodyModel& m, const Mat3& fn, const Mat3& df, double
 
 // alpha = 1 + 3/4 mu / lambda puts the rest state at F = I.
 double StableNeoHookeanEnergy(double mu_pa, double lambda_pa, const Eigen::Matrix3d& f, Eigen::Matrix3d* stress) {
-  const double ic = f.squaredNorm(), j = f.determinant();
+  const Mat3 cof = Cofactor(f);
+  const double ic = f.squaredNorm(), j = f.col(0).dot(cof.col(0));
   const double alpha = 1.0 + 0.75 * mu_pa / lambda_pa;
   const double rest = 0.5 * lambda_pa * (1 - alpha) * (1 - alpha) - 0.5 * mu_pa * std::log(4.0);
-  if (stress != nullptr) *stress = mu_pa * (1.0 - 1.0 / (ic + 1.0)) * f + lambda_pa * (j - alpha) * Cofactor(f);
+  if (stress != nullptr) *stress = mu_pa * (1.0 - 1.0 / (ic + 1.0)) * f + lambda_pa * (j - alpha) * cof;
   return 0.5 * mu_pa * (ic - 3.0) + 0.5 * lambda_pa * (j - alpha) * (j - alpha) - 0.5 * mu_pa * std::log(ic + 1.0) -
          rest;
 }
@@ -166,11 +167,13 @@ Mat9 StableNeoHookeanHessian(const FemBodyModel& m, const Mat3& f) {
   return StableNeoHookeanStressDerivative(m.mu_pa, m.lambda_pa, f);
 }
 
-// F of tet t at positions y (3 #V, node-major).
+// F = Ds Dm^-1 of tet t at positions y (3 #V, node-major).
 Mat3 DeformationGradient(const FemBodyModel& m, const Eigen::VectorXd& y, int t) {
-  Mat3 f = Mat3::Zero();
-  for (int a = 0; a < 4; ++a) f += y.segment<3>(3 * m.T(t, a)) * m.gradients[t].row(a);
-  return f;
+  const int* node = m.tets.row(t).data();
+  const Vec3 x0 = y.segment<3>(3 * node[0]);
+  Mat3 ds;
+  for (int a = 1; a < 4; ++a) ds.col(a - 1) = y.segment<3>(3 * node[a]) - x0;
+  return ds * m.rest_inverse[t];
 }
 
 }  // namespace
@@ -218,6 +221,8 @@ std::shared_ptr<const FemBodyModel> MakeFemBodyModel(const TetMesh& mesh, const 
   // Rest shape operators; inverted, flat and degenerate elements are refused.
   const int num_tets = static_cast<int>(mesh.T.rows());
   m.gradients.resize(num_tets);
+  m.rest_inverse.resize(num_tets);
+  m.tets = mesh.T;
   m.volume_m3.resize(num_tets);
   for (int t = 0; t < num_tets; ++t) {
     Vec3 x[4];
@@ -244,6 +249,7 @@ std::shared_ptr<const FemBodyModel> MakeFemBodyModel(const TetMesh& mesh, const 
     g.row(0) = -inverse.colwise().sum();
     g.bottomRows<3>() = inverse;
     m.gradients[t] = g;
+    m.rest_inverse[t] = inverse;
     m.volume_m3[t] = volume;
   }
   double edges = 0.0;
@@ -298,11 +304,12 @@ struct FemBody::Impl {
   Eigen::VectorXd gradient;
 
   // L-BFGS memory.
-  std::deque<Eigen::VectorXd> s_hist, y_hist;
+  std::deque<Eigen::VectorXd> s_hist, y_hist, py_hist;  // py: H0^-1 y
   std::deque<double> rho_hist;
   void ClearHistory() {
     s_hist.clear();
     y_hist.clear();
+    py_hist.clear();
     rho_hist.clear();
   }
 
@@ -398,7 +405,7 @@ struct FemBody::Impl {
 
   // The stiff wires' part of the initial Hessian, k g g^T for each wire on
   // its spring's rise (g the gradient of its length), by Woodbury: with Z =
-  // A^-1 G and S = K^-1 + G^T Z, H0^-1 = A^-1 - Z S^-1 Z^T. Set per solve.
+  // A^-1 G and S = K^-1 + G^T Z, H0^-1 = A^-1 - Z S^-1 Z^T. Set when the holds are.
   Eigen::MatrixXd wire_z;
   Eigen::LDLT<Eigen::MatrixXd> wire_s;
 
@@ -457,7 +464,6 @@ struct FemBody::Impl {
       if (grad != nullptr) grad->segment<3>(3 * i) += m.mass_kg[i] * inv_h2 * d;
     }
     for (int t = 0; t < m.T.rows(); ++t) {
-      const Grad& g = m.gradients[t];
       const Mat3 f = DeformationGradient(m, y, t);
       Mat3 p;
       double density = StableNeoHookean(m, f, grad != nullptr ? &p : nullptr);
@@ -469,8 +475,11 @@ struct FemBody::Impl {
       }
       e += m.volume_m3[t] * density;
       if (grad != nullptr) {
-        const Eigen::Matrix<double, 3, 4> nodal = m.volume_m3[t] * p * g.transpose();
-        for (int a = 0; a < 4; ++a) grad->segment<3>(3 * m.T(t, a)) += nodal.col(a);
+        // dE/dx_a = V P grad_a: V P Dm^-T for nodes 1 to 3, minus their sum for node 0.
+        const int* node = m.tets.row(t).data();
+        const Mat3 nodal = m.volume_m3[t] * p * m.rest_inverse[t].transpose();
+        for (int a = 1; a < 4; ++a) grad->segment<3>(3 * node[a]) += nodal.col(a - 1);
+        grad->segment<3>(3 * node[0]) -= nodal.rowwise().sum();
       }
     }
     for (int i = 0; i < n; ++i) {
@@ -493,10 +502,16 @@ struct FemBody::Impl {
 
   // Converged when `step`, the correction of the preconditioned residual
   // (exact for rigid motion, close for small-strain modes), is below the
-  // tolerance times the step's displacement (infinity norms), or 1e-7 of the
-  // mean edge.
+  // tolerance times the displacement the step's forces make, y - x_n - h v_n
+  // (infinity norms), or 1e-7 of the mean edge. Not the whole displacement
+  // y - x_n: the solve starts from the last step's motion continued and
+  // stops short of the solution on the same side every step, so a share of
+  // h v_n left each step is an error of tolerance x v / h in the
+  // acceleration (a block sliding on a slope: +11.6% at 1e-3), while a share
+  // of the forced part is a share of the acceleration itself.
   bool Converged(const Eigen::VectorXd& y, const Eigen::VectorXd& step, double tolerance) const {
-    return step.lpNorm<Eigen::Infinity>() <= tolerance * (y - x_n).lpNorm<Eigen::Infinity>() + 1e-7 * m.mean_edge_m;
+    const double forced = (y - x_n - m.options.dt_s * v).lpNorm<Eigen::Infinity>();
+    return step.lpNorm<Eigen::Infinity>() <= tolerance * forced + 1e-7 * m.mean_edge_m;
   }
 
   // Backtracking (Armijo) along d from y; false if no decrease was found.
@@ -521,46 +536,60 @@ struct FemBody::Impl {
   // L-BFGS on the free coordinates from y; iterations counted into *count.
   // The correction pairs are kept across a step's passes: a multiplier's
   // change only shifts the gradient of a sticking node's friction potential.
+  // One solve with the factor an iteration: z = H0^-1 g is the preconditioned
+  // correction the convergence test reads, and as H0^-1 is linear and fixed
+  // within a step's passes (the history is cleared when the holds change),
+  // H0^-1 of a pair's gradient change is the change of z, kept with the pair,
+  // so the two-loop recursion needs no solve of its own.
   bool SolveQuasiNewton(Eigen::VectorXd* y, int* count) {
     double e = Evaluate(*y, &gradient);
     Eigen::VectorXd g = gradient.cwiseProduct(mask);
     std::vector<double> alpha(m.options.history);
+    Eigen::VectorXd z_old, s, dy;
+    bool pending = false;  // a pair (s, dy) whose H0^-1 dy waits for the next z
     for (int k = 0; k < m.options.max_iterations; ++k) {
-      // Two-loop recursion.
-      Eigen::VectorXd q = g;
+      const Eigen::VectorXd z = Precondition(g);
+      if (pending) PushPair(s, dy, z - z_old);
+      // Two-loop recursion, H0^-1 q = z - sum alpha_i H0^-1 y_i.
+      Eigen::VectorXd q = g, d = z;
       const int pairs = static_cast<int>(s_hist.size());
       for (int i = pairs - 1; i >= 0; --i) {
         alpha[i] = rho_hist[i] * s_hist[i].dot(q);
         q -= alpha[i] * y_hist[i];
+        d -= alpha[i] * py_hist[i];
       }
-      Eigen::VectorXd d = Precondition(q);
       for (int i = 0; i < pairs; ++i) {
         const double beta = rho_hist[i] * y_hist[i].dot(d);
         d += (alpha[i] - beta) * s_hist[i];
       }
       d = -d;
-      if (Converged(*y, pairs == 0 ? d : Eigen::VectorXd(-Precondition(g)), m.options.tolerance)) return true;
+      if (Converged(*y, z, m.options.tolerance)) return true;
       if (!(g.dot(d) < 0)) {
         ClearHistory();
-        d = -Precondition(g);
+        d = -z;
       }
       const Eigen::VectorXd y_old = *y, g_old = g;
       if (!LineSearch(y, &e, &g, d)) return false;
       ++*count;
-      const Eigen::VectorXd s = *y - y_old, dy = g - g_old;
-      const double sy = s.dot(dy);
-      if (sy > 1e-14 * s.norm() * dy.norm()) {
-        if (static_cast<int>(s_hist.size()) == m.options.history) {
-          s_hist.pop_front();
-          y_hist.pop_front();
-          rho_hist.pop_front();
-        }
-        s_hist.push_back(s);
-        y_hist.push_back(dy);
-        rho_hist.push_back(1.0 / sy);
-      }
+      s = *y - y_old;
+      dy = g - g_old;
+      z_old = z;
+      pending = s.dot(dy) > 1e-14 * s.norm() * dy.norm();
     }
     return false;
+  }
+
+  void PushPair(const Eigen::VectorXd& s, const Eigen::VectorXd& dy, const Eigen::VectorXd& pdy) {
+    if (static_cast<int>(s_hist.size()) == m.options.history) {
+      s_hist.pop_front();
+      y_hist.pop_front();
+      py_hist.pop_front();
+      rho_hist.pop_front();
+    }
+    s_hist.push_back(s);
+    y_hist.push_back(dy);
+    py_hist.push_back(pdy);
+    rho_hist.push_back(1.0 / s.dot(dy));
   }
 
   // The projected Hessian of the incremental potential, clamped coordinates
@@ -796,8 +825,12 @@ struct FemBody::Impl {
     for (int pass = 0; pass < m.options.contact_passes; ++pass) {
       Prepare();
       if (pass > 0) PlaceHeld(&y);
-      PrepareWires(y);
-      if (pass == 0 || touched) ClearHistory();
+      // The preconditioner (holds, friction diagonal, wires) changes only
+      // with the holds, so the pairs' H0^-1 y stay valid between passes.
+      if (pass == 0 || touched) {
+        PrepareWires(y);
+        ClearHistory();
+      }
       stats->converged = solve(&y);
       // What changes after the last pass takes effect from the next step.
       if (!UpdateContact(y)) break;

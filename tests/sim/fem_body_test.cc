@@ -29,6 +29,8 @@ constexpr double kBulletTolerance = 0.01;
 constexpr double kNewtonTolerance = 0.01;
 // Sliding down a slope: the Coulomb acceleration g (sin t - mu cos t).
 constexpr double kSlideTolerance = 0.02;
+// ... and its change from the default solver tolerance to a hundredth of it.
+constexpr double kSlideToleranceBias = 2e-3;
 // A wire squeezing a cube: the series-spring shortening (the coarse mesh
 // and a load spread by mass, not uniform) and its change with the step.
 constexpr double kTendonTolerance = 0.05;
@@ -164,8 +166,10 @@ struct Slope {
   long unconverged{0};
 };
 
-Slope SlideOnSlope(double angle_rad, double friction, double seconds, double dt_s) {
+Slope SlideOnSlope(double angle_rad, double friction, double seconds, double dt_s,
+                   double tolerance = FemBodyOptions().tolerance) {
   FemBodyOptions options;
+  options.tolerance = tolerance;
   options.dt_s = dt_s;
   options.ground = true;
   options.friction = friction;
@@ -203,17 +207,26 @@ TEST(FemBodyTest, BlockOnASlopeSlidesAboveItWithTheCoulombAcceleration) {
   const double theory = 9.80665 * (std::sin(angle) - mu * std::cos(angle));
   // The acceleration from the second difference of the positions at 0.3,
   // 0.6 and 0.9 s (after the start, where the ground's push first builds up).
-  auto acceleration = [&](double friction) {
-    const double x1 = SlideOnSlope(angle, friction, 0.3, 0.002).end_x;
-    const double x2 = SlideOnSlope(angle, friction, 0.6, 0.002).end_x;
-    const double x3 = SlideOnSlope(angle, friction, 0.9, 0.002).end_x;
+  auto acceleration = [&](double friction, double tolerance) {
+    const double x1 = SlideOnSlope(angle, friction, 0.3, 0.002, tolerance).end_x;
+    const double x2 = SlideOnSlope(angle, friction, 0.6, 0.002, tolerance).end_x;
+    const double x3 = SlideOnSlope(angle, friction, 0.9, 0.002, tolerance).end_x;
     return (x3 - 2.0 * x2 + x1) / (0.3 * 0.3);
   };
-  const double a = acceleration(mu);
+  const double tolerance = FemBodyOptions().tolerance;
+  const double a = acceleration(mu, tolerance);
   EXPECT_NEAR(a / theory, 1.0, kSlideTolerance) << "a = " << a << " m/s^2, theory " << theory;
   // Frictionless: g sin t.
-  const double a_free = acceleration(0.0);
+  const double a_free = acceleration(0.0, tolerance);
   EXPECT_NEAR(a_free / (9.80665 * std::sin(angle)), 1.0, kSlideTolerance) << "a = " << a_free << " m/s^2";
+  // The solver's tolerance does not bias the slide: a tolerance relative to
+  // the step's whole displacement (mostly h v here) once let every step stop
+  // short by a share of v h, an error of tolerance x v / h in the
+  // acceleration (+11.6% at 1e-3); relative to the forces' part of the
+  // displacement the error is a share of the acceleration itself.
+  const double a_tight = acceleration(mu, 1e-2 * tolerance);
+  EXPECT_NEAR(a / a_tight, 1.0, kSlideToleranceBias) << "a = " << a << " m/s^2 at the default tolerance, "
+                                                     << a_tight << " m/s^2 at a hundredth of it";
 }
 
 TEST(FemBodyTest, RestingBodySagsByItsSelfWeightAndStaysPut) {

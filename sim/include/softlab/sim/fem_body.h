@@ -48,8 +48,9 @@ struct FemBodyOptions {
   Eigen::Vector3d gravity_m_s2{0, 0, -9.80665};  // (m/s^2)
   bool ground{false};                           // the plane z = 0, bodies above it
   double friction{0.8};                         // Coulomb coefficient with the ground
-  double tolerance{1e-4};      // converged when the next correction is below tolerance x the
-                               // step's displacement (infinity norms), or 1e-7 of the mean edge
+  double tolerance{1e-2};      // converged when the next correction is below tolerance x the
+                               // displacement the step's forces make, |x - x_n - h v_n| (infinity
+                               // norms), or 1e-7 of the mean edge
   int max_iterations{60};      // quasi-Newton iterations per solve before projected Newton takes over
   int history{8};              // L-BFGS correction pairs
   int max_newton_iterations{30};
@@ -80,6 +81,8 @@ struct FemBodyModel {
   Eigen::MatrixX4i T;                                    // #T by 4 node indices
   Eigen::MatrixX3d rest;                                 // #V by 3 rest positions (m)
   std::vector<Eigen::Matrix<double, 4, 3>> gradients;    // #T: row a = grad of node a's shape function (1/m)
+  std::vector<Eigen::Matrix3d> rest_inverse;             // #T: Dm^-1, Dm = [x1 - x0, x2 - x0, x3 - x0] at rest
+  Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> tets;  // T, each tet's nodes side by side
   std::vector<double> volume_m3;                         // #T rest volumes
   Eigen::VectorXd mass_kg;                               // #V lumped masses
   std::vector<bool> fixed;                               // #V: held at rest (clamped)

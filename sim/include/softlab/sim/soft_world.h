@@ -34,7 +34,7 @@ struct SoftSimOptions {
   double fem_tolerance{1e-4};  // FEM: relative residual of each step's linear solve
   int fem_iterations{300};     // FEM: conjugate-gradient iterations per step (at most); fewer
                                // leave a residual that moves a free body's centre of mass
-  double softlab_fem_tolerance{1e-4};  // softlab-fem: FemBodyOptions::tolerance
+  double softlab_fem_tolerance{1e-2};  // softlab-fem: FemBodyOptions::tolerance
   double max_speed_m_s{5.0};   // a node faster than this is a blow-up
 
   bool IsValid(std::string* error) const;
