@@ -127,8 +127,13 @@ int main(int argc, char** argv) {
   std::printf("\nevaluations (%d steps) per second: %.3f on 1 thread, %.3f on 2 (efficiency %.0f%%, results %s)\n",
               scoring.steps, rate[1], rate[2], 100 * rate[2] / (2 * rate[1]),
               fitness[1] == fitness[2] ? "identical" : "DIFFERENT");
-  std::printf("paper-scale evolution (%ld evaluations) projected: %.1f h on 2 threads (goal: under 2 h)\n", paper,
-              paper / rate[2] / 3600);
+  // Each generation after the first scores all but its elites again (10 of 60 for the lab run).
+  const long lab = 60 + 24L * (60 - 10);
+  std::printf("paper-scale evolution (200 x 150, %ld evaluations) projected: %.1f h on 2 threads (goal on "
+              "softlab-fem: 30 h), %.1f h on 64 cores at the 1-thread rate (evolve --mpi)\n",
+              paper, paper / rate[2] / 3600, paper / (64 * rate[1]) / 3600);
+  std::printf("lab-scale evolution (60 x 25, %ld evaluations) projected: %.0f min on 2 threads (goal: 90 min)\n", lab,
+              lab / rate[2] / 60);
   // The same 8 and 8 more from the --evolve-thresholds ranges: the travel
   // of the centre of mass and of the leading edge, which a body that stays
   // shorter takes back.
