@@ -1,9 +1,6 @@
-// The soft caterpillar (data/robots/caterpillar.json) driven by a hand-made
-// peristaltic wave instead of an evolved controller: the four wires of one
-// gap heated together for --phase seconds, gap after gap, then a rest phase.
-// On ground with friction a gap's contraction moves the lighter side of the
-// body, so a wave from tail to head should advance the robot by about one
-// gap contraction per wave (and the reverse wave move it back). Prints, for
+// The soft caterpillar (data/robots/caterpillar.json) driven by the hand-made
+// peristaltic wave (sim/peristaltic_wave.h, 0.5 s per gap) instead of an
+// evolved controller, on each body. Prints, for
 // each body, the leading edge's travel, the centre of mass's, the mean
 // contraction of a heated gap and that estimate. `ramp` overrides the
 // robot's sma.ramp (the share of the contraction over which a wire's pull
@@ -33,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "softlab/sim/peristaltic_wave.h"
 #include "softlab/sim/soft_robot.h"
 #include "softlab/sim/soft_world.h"
 
@@ -51,45 +49,22 @@ struct WaveResult {
 // direction +1: gap1 (tail) to gap4 (head); -1: head to tail.
 WaveResult RunWave(const SoftRobotModel& model, const SoftSimOptions& options, int direction, double phase_s,
                    double seconds) {
-  SoftRobotWorld world(model, options);
-  const double settle_s = 0.25;
-  const int gaps = static_cast<int>(model.groups.size());
-  const long settle = std::lround(settle_s / world.dt_s()), steps = std::lround(seconds / world.dt_s());
-  for (long s = 0; s < settle; ++s) world.Step();
-  const double edge0 = world.LeadingEdgeX(), com0 = world.CenterOfMass().x();
-  std::vector<double> rest(model.muscles.size());
-  for (size_t m = 0; m < rest.size(); ++m) rest[m] = world.MuscleLength(static_cast<int>(m));
+  PeristalticWaveOptions wave;
+  wave.tail_to_head = direction > 0;
+  wave.phase_s = phase_s;
+  wave.seconds = seconds;
+  const PeristalticWaveResult p = RunPeristalticWave(model, options, wave);
   WaveResult r;
-  double contraction_sum = 0;
-  long contraction_samples = 0;
-  const auto start = std::chrono::steady_clock::now();
-  for (long s = 0; s < steps && r.health.empty(); ++s) {
-    const long phase = std::lround(std::floor(s * world.dt_s() / phase_s));
-    const int slot = static_cast<int>(phase % (gaps + 1));  // the last slot rests
-    const int active = slot == gaps ? -1 : (direction > 0 ? slot : gaps - 1 - slot);
-    for (int g = 0; g < gaps; ++g) {
-      for (int m : model.groups[g]) world.SetMuscle(m, g == active);
-    }
-    world.Step();
-    // The heated gap's contraction at the end of its phase.
-    const long next = std::lround(std::floor((s + 1) * world.dt_s() / phase_s));
-    if (active >= 0 && next != phase) {
-      for (int m : model.groups[active]) contraction_sum += rest[m] - world.MuscleLength(m);
-      contraction_samples += static_cast<long>(model.groups[active].size());
-      if (active == (direction > 0 ? gaps - 1 : 0)) ++r.waves;
-    }
-    r.health = world.CheckHealth();
-  }
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.edge_m = world.LeadingEdgeX() - edge0;
-  r.com_m = world.CenterOfMass().x() - com0;
-  r.contraction_m = contraction_samples > 0 ? contraction_sum / contraction_samples : 0.0;
-  if (const FemTotals* totals = world.SolverTotals()) {
-    const double steps = static_cast<double>(std::max(1L, totals->steps));
-    r.iterations = static_cast<double>(totals->iterations) / steps;
-    r.updates = static_cast<double>(totals->factor_updates) / steps;
-    r.factorizations = static_cast<double>(totals->refactorizations) / steps;
-  }
+  r.edge_m = p.travel_m;
+  r.com_m = p.com_travel_m;
+  r.contraction_m = p.contraction_m;
+  r.wall_s = p.wall_s;
+  r.waves = p.waves;
+  r.health = p.failure;
+  const double steps = static_cast<double>(std::max(1L, p.solver.steps));
+  r.iterations = static_cast<double>(p.solver.iterations) / steps;
+  r.updates = static_cast<double>(p.solver.factor_updates) / steps;
+  r.factorizations = static_cast<double>(p.solver.refactorizations) / steps;
   return r;
 }
 

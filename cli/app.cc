@@ -17,8 +17,8 @@ int RunSoftlab(const std::vector<std::string>& args) {
   app.set_version_flag("--version", std::string("softlab ") + SOFTLAB_VERSION);
   app.require_subcommand(1);
   std::map<const CLI::App*, CommandRunner> runners;
-  for (auto add : {AddCaterpillarCommand, AddMeshCommand, AddCalibrateCommand, AddStretchCommand, AddSweepCommand,
-                   AddEvolveCommand, AddReplayCommand, AddPeriodSweepCommand, AddMocapCommand, AddValidateCommand,
+  for (auto add : {AddCaterpillarCommand, AddCaterpillarWaveCommand, AddMeshCommand, AddCalibrateCommand,
+                   AddStretchCommand, AddSweepCommand, AddEvolveCommand, AddReplayCommand, AddPeriodSweepCommand, AddMocapCommand, AddValidateCommand,
                    AddSynthesizeCommand, AddCompareRunsCommand, AddDemoCommand}) {
     const size_t before = app.get_subcommands({}).size();
     CommandRunner runner = add(&app);

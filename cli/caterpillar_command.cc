@@ -1,6 +1,9 @@
 // softlab caterpillar-shape: the parametric caterpillar as an OBJ surface (for
 // softlab mesh) and the soft-robot file that names its muscles' anchors.
+// softlab caterpillar-wave: the hand-made peristaltic wave on a soft robot,
+// the reference an evolved gait is measured against.
 
+#include <cstdio>
 #include <iostream>
 
 #include "commands.h"
@@ -9,6 +12,9 @@
 #include "softlab/core/units.h"
 #include "softlab/evolve/spiking_network.h"
 #include "softlab/meshing/surface_io.h"
+#include "robot_flags.h"
+#include "softlab/core/json.h"
+#include "softlab/sim/peristaltic_wave.h"
 #include "softlab/sim/soft_robot.h"
 
 namespace softlab {
@@ -75,6 +81,77 @@ CommandRunner AddCaterpillarCommand(CLI::App* app) {
     std::cout << "caterpillar-shape: " << surface.V.rows() << " vertices, " << surface.F.rows() << " triangles -> "
               << args->obj << "; " << robot["muscles"].size() << " muscles -> " << args->robot_file << " (mesh it: softlab mesh "
               << args->obj << " --units mm -o " << args->mesh_file << ")\n";
+    return 0;
+  };
+}
+
+CommandRunner AddCaterpillarWaveCommand(CLI::App* app) {
+  CLI::App* command = app->add_subcommand(
+      "caterpillar-wave", "Drive a soft robot by the hand-made peristaltic wave (one muscle group heated at a time, "
+                          "group after group, then a rest) and print how far it travels: the reference for evolved "
+                          "gaits");
+  struct Args {
+    std::string robot{"caterpillar"};
+    std::string model{"softlab-fem"};
+    std::string dt;
+    std::string direction{"tail-to-head"};
+    std::string seconds{"15s"}, phase{"0.5s"};
+    std::string output;
+  };
+  auto args = std::make_shared<Args>();
+  command->add_option("--robot", args->robot, "a soft robot: a name in data/robots/ or a soft-robot JSON file")
+      ->capture_default_str();
+  command->add_option("--model", args->model, "softlab-fem, fem or pbd")->capture_default_str();
+  command->add_option("--dt", args->dt, "simulation step (s, ms); default the body's (5 ms softlab-fem, 1 ms fem)");
+  command->add_option("--direction", args->direction, "tail-to-head (the groups in file order) or head-to-tail")
+      ->capture_default_str();
+  command->add_option("--seconds", args->seconds, "run after settling (s, ms)")->capture_default_str();
+  command->add_option("--phase", args->phase, "each group heated for this long (s, ms)")->capture_default_str();
+  command->add_option("-o,--output", args->output, "also write the result as JSON (softlab.wave/1)");
+
+  return [args]() {
+    if (!args->output.empty()) CheckWritable(args->output);
+    const std::string path = ResolveRobotPath(args->robot);
+    if (!IsSoftRobotFile(path)) throw InputError(path + ": not a soft-robot file (softlab.soft_robot/1)");
+    const SoftRobotModel model = ReadSoftRobotFile(path);
+    SoftSimOptions sim;
+    sim.body = ParseSoftBodyKind(args->model);
+    if (!args->dt.empty()) sim.dt_s = ParseQuantity(args->dt, Dimension::kTime, "--dt");
+    PeristalticWaveOptions wave;
+    if (args->direction != "tail-to-head" && args->direction != "head-to-tail") {
+      throw UsageError("--direction must be tail-to-head or head-to-tail, not '" + args->direction + "'");
+    }
+    wave.tail_to_head = args->direction == "tail-to-head";
+    wave.seconds = ParseQuantity(args->seconds, Dimension::kTime, "--seconds");
+    wave.phase_s = ParseQuantity(args->phase, Dimension::kTime, "--phase");
+    const PeristalticWaveResult r = RunPeristalticWave(model, sim, wave);
+    if (!r.failure.empty()) throw SimulationError(path + ": the wave blew up: " + r.failure);
+    const double dt = SoftStep(model, sim);
+    if (!args->output.empty()) {
+      const Json out = {{"format", "softlab.wave/1"},
+                        {"robot", model.name},
+                        {"robot_sha256", model.source_sha256},
+                        {"model", SoftBodyKindName(sim.body)},
+                        {"dt_s", dt},
+                        {"direction", args->direction},
+                        {"phase_s", wave.phase_s},
+                        {"settle_s", wave.settle_s},
+                        {"seconds", wave.seconds},
+                        {"travel_m", r.travel_m},
+                        {"com_travel_m", r.com_travel_m},
+                        {"contraction_m", r.contraction_m},
+                        {"waves", r.waves},
+                        {"wall_s", r.wall_s}};
+      WriteFileAtomic(args->output, out.dump(2) + "\n");
+    }
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "%s, %s s on %s (%s ms): leading edge %+.3f mm, centre of mass %+.3f mm; %d waves, a heated "
+                  "group shortened %.3f mm; %.1f s",
+                  args->direction.c_str(), FormatNumber(wave.seconds).c_str(), SoftBodyKindName(sim.body),
+                  FormatNumber(dt * 1e3).c_str(), r.travel_m * 1e3, r.com_travel_m * 1e3, r.waves,
+                  r.contraction_m * 1e3, r.wall_s);
+    std::cout << "caterpillar-wave: " << line << (args->output.empty() ? "" : " -> " + args->output) << "\n";
     return 0;
   };
 }

@@ -23,6 +23,7 @@ CommandRunner AddPeriodSweepCommand(CLI::App* app);
 CommandRunner AddMocapCommand(CLI::App* app);
 CommandRunner AddValidateCommand(CLI::App* app);
 CommandRunner AddCaterpillarCommand(CLI::App* app);
+CommandRunner AddCaterpillarWaveCommand(CLI::App* app);
 CommandRunner AddSynthesizeCommand(CLI::App* app);
 CommandRunner AddCompareRunsCommand(CLI::App* app);
 

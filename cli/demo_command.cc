@@ -8,7 +8,8 @@
 //   4. evolve the pneumatic robot with the fitted material, replay the best;
 //   5. validate the replays against stand-in motion capture (C3D and Nexus
 //      CSV from a perturbed robot), and the period sweep (Figures 3-5);
-//   6. the caterpillar: said why it is not run;
+//   6. the caterpillar on softlab-fem: the hand-made wave, a short evolution,
+//      its best replayed (trace, video, stills);
 //   7. the report.
 
 #include <algorithm>
@@ -26,8 +27,10 @@
 #include "softlab/core/units.h"
 #include "softlab/evolve/gait_genome.h"
 #include "softlab/evolve/run_comparison.h"
+#include "softlab/reports/gait_video.h"
 #include "softlab/reports/html.h"
 #include "softlab/reports/plot.h"
+#include "softlab/validate/mocap_files.h"
 
 #ifndef SOFTLAB_DATA_DIR
 #define SOFTLAB_DATA_DIR "data"
@@ -45,7 +48,10 @@ struct Budget {
   int population{40}, generations{10}, elites{10}, gaits{10};
   std::string creep_resolution{"4"}, creep_dt{"5ms"};
   bool full_sweeps{true};
-  double estimate_s[5] = {110, 60, 2, 70, 30};
+  // The caterpillar on softlab-fem: a short evolution, scored over as many
+  // controller steps (5 ms) as the hand-made wave runs.
+  int crawl_population{8}, crawl_generations{2}, crawl_elites{2}, crawl_steps{3000};
+  double estimate_s[6] = {110, 60, 2, 70, 30, 170};
 };
 
 Budget MakeBudget(const std::string& name) {
@@ -56,6 +62,10 @@ Budget MakeBudget(const std::string& name) {
     b.population = 200;
     b.generations = 150;
     b.estimate_s[3] = 4200;
+    b.crawl_population = 60;  // the lab-scale run
+    b.crawl_generations = 25;
+    b.crawl_elites = 10;
+    b.estimate_s[5] = 10000;
     return b;
   }
   if (name == "tiny") {  // for the end-to-end test: every stage, minimal work
@@ -70,6 +80,11 @@ Budget MakeBudget(const std::string& name) {
     b.estimate_s[1] = 5;
     b.estimate_s[3] = 5;
     b.estimate_s[4] = 10;
+    b.crawl_population = 2;
+    b.crawl_generations = 1;
+    b.crawl_elites = 0;
+    b.crawl_steps = 60;
+    b.estimate_s[5] = 5;
     return b;
   }
   throw UsageError("--budget must be small, paper or tiny, not '" + name + "'");
@@ -121,7 +136,7 @@ class Demo {
     Stage& stage = stages_.back();
     stage.seconds = Now() - stage_start_;
     double left = 0;
-    for (size_t i = stages_.size(); i < 5; ++i) left += budget_.estimate_s[i];
+    for (size_t i = stages_.size(); i < 6; ++i) left += budget_.estimate_s[i];
     std::cout << "  done in " << Minutes(stage.seconds) << "; " << Minutes(Now() - start_) << " so far"
               << (left > 0 ? ", about " + Minutes(left) + " left" : std::string()) << "\n"
               << std::flush;
@@ -276,6 +291,47 @@ void Evolve(Demo* demo, int threads) {
   }
   plot.series = {best, mean};
   WritePlotPng(plot, demo->Path("4-evolve/progress.png"));
+  demo->End();
+}
+
+// The caterpillar on softlab-fem: the hand-made wave from tail to head, a
+// short evolution scored over the same time, the best gait replayed with a
+// video and stills, and its markers' forward travel over time.
+void Crawl(Demo* demo, int threads) {
+  const Budget& b = demo->budget();
+  demo->Begin("Caterpillar: the hand-made wave, then a " + std::to_string(b.crawl_population) + " x " +
+              std::to_string(b.crawl_generations) + " evolution on softlab-fem, and its best replayed");
+  const std::string folder = demo->Path("6-caterpillar");
+  const std::string run = JoinPath(folder, "run");
+  MakeDirectories(folder);
+  const std::string seconds = FormatNumber(b.crawl_steps * 0.005) + "s";
+  demo->Run({"caterpillar-wave", "--robot", "caterpillar", "--model", "softlab-fem", "--seconds", seconds, "-o",
+             JoinPath(folder, "wave.json")});
+  std::vector<std::string> evolve = {"evolve", "--robot", "caterpillar", "--model", "softlab-fem", "--population",
+                                     std::to_string(b.crawl_population), "--generations",
+                                     std::to_string(b.crawl_generations), "--elites", std::to_string(b.crawl_elites),
+                                     "--steps", std::to_string(b.crawl_steps), "--seed", "1", "--threads",
+                                     std::to_string(threads), "--quiet", "-o", run};
+  if (FileExists(JoinPath(run, "checkpoint.json"))) evolve.push_back("--resume");
+  demo->Run(evolve);
+  demo->Run({"replay", JoinPath(run, "best.json"), "--robot", "caterpillar", "-o", JoinPath(folder, "trace.csv"),
+             "--video", JoinPath(folder, "gait.avi"), "--stills", "3"});
+  // Each marker's forward travel since the start (settling included).
+  const MocapData trace = ReadMocapFile(JoinPath(folder, "trace.csv"));
+  Plot plot;
+  plot.title = "The best evolved gait: markers' forward travel";
+  plot.x_label = "time (s)";
+  plot.y_label = "x - x(0) (mm)";
+  const size_t markers = trace.labels.size(), frames = markers > 0 ? trace.positions.size() / markers : 0;
+  for (size_t k = 0; k < markers; ++k) {
+    PlotSeries series{trace.labels[k], {}, {}};
+    for (size_t f = 0; f < frames; ++f) {
+      series.x.push_back(f / trace.rate_hz);
+      series.y.push_back((trace.positions[f * markers + k].x() - trace.positions[k].x()) * 1e3);
+    }
+    plot.series.push_back(series);
+  }
+  WritePlotPng(plot, JoinPath(folder, "travel.png"));
   demo->End();
 }
 
@@ -466,17 +522,39 @@ void WriteReport(const Demo& demo) {
 
   // 6. Caterpillar.
   r.Heading("6. The soft caterpillar");
-  r.Paragraph("Not part of the demo yet. softlab builds, meshes (stage 3), simulates and evolves the caterpillar, "
-              "but no controller makes it crawl: Bullet's FEM body, the one that follows theory, takes about five "
-              "minutes per evaluation, and the fast position-based body's travel depends on its solver iterations. "
-              "The README's caterpillar section has the measurements.");
+  const Json wave = ParseJsonText(ReadFileBytes(demo.Path("6-caterpillar/wave.json")), "wave.json");
+  const std::string best_path = demo.Path("6-caterpillar/run/best.json");
+  const Json best = ParseJsonText(ReadFileBytes(best_path), best_path);
+  const double scored_s = best["evaluation"]["steps"].get<double>() * best["evaluation"]["control_dt_s"].get<double>();
+  r.Paragraph("The caterpillar of the paper's section 3.2 (meshed in stage 3) on softlab-fem, softlab's own FEM "
+              "body, whose travel is converged in the step: the hand-made peristaltic wave (the four wires of one "
+              "gap heated at a time, tail to head, 0.5 s each) against the best gait of a short evolution of the "
+              "paper's spiking controllers, scored by the centre of mass's forward travel over the same time. A "
+              "gait that crawls as far as the wave needs a far longer evolution than this budget's (the README's "
+              "caterpillar section).");
+  auto mm = [](double m) { return (m >= 0 ? "+" : "") + Fixed(m * 1e3, 3); };
+  r.Table({"", "centre of mass (mm)", "leading edge (mm)", "over (s)"},
+          {{"hand-made wave, tail to head", mm(wave["com_travel_m"].get<double>()),
+            mm(wave["travel_m"].get<double>()), Fixed(wave["seconds"].get<double>(), 2)},
+           {"best evolved gait (" + std::to_string(demo.budget().crawl_population) + " x " +
+                std::to_string(demo.budget().crawl_generations) + ")",
+            mm(best["fitness"].get<double>()), "-", Fixed(scored_s, 2)}});
+  r.Figure(demo.Path("6-caterpillar/travel.png"), "The best evolved gait: each marker's forward travel over time");
+  for (const std::string& still : VideoStillPaths(demo.Path("6-caterpillar/gait.avi"), 3)) {
+    r.Figure(still, "The best evolved gait, from its video (wires red while hot)");
+  }
+  r.Links({{"6-caterpillar/gait.avi", "6-caterpillar/gait.avi: the best gait's video"},
+           {"6-caterpillar/run", "6-caterpillar/run: the evolution's run folder"},
+           {"6-caterpillar/wave.json", "6-caterpillar/wave.json: the hand-made wave's travel"}});
+  Commands(&r, demo.stage(5));
 
   r.Heading("Files");
   r.Links({{"1-calibrate/material.json", "1-calibrate/material.json: the material file the simulators read"},
            {"2-stretch", "2-stretch: Figure 6 and 7 CSV and PNG, fitted-material curves"},
            {"3-mesh/caterpillar.vtk", "3-mesh/caterpillar.vtk and quality.json"},
            {"4-evolve", "4-evolve: the run folder, traces, video"},
-           {"5-validate", "5-validate: logs, metrics, figures"}});
+           {"5-validate", "5-validate: logs, metrics, figures"},
+           {"6-caterpillar", "6-caterpillar: the wave, the evolution, the best gait's trace, video and stills"}});
   WriteFileAtomic(JoinPath(out, "index.html"), r.ToString());
 }
 
@@ -510,7 +588,7 @@ CommandRunner AddDemoCommand(CLI::App* app) {
     Mesh(&demo);
     Evolve(&demo, args->threads);
     Validate(&demo);
-    std::cout << "[6/7] Caterpillar: not run (no controller makes it crawl yet; see the README)\n";
+    Crawl(&demo, args->threads);
     std::cout << "[7/7] Report\n";
     WriteReport(demo);
     std::cout << "demo finished in " << Minutes(demo.elapsed()) << "; report: " << JoinPath(args->output_dir, "index.html")

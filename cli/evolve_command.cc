@@ -173,7 +173,9 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       const SoftRobotModel model = args->robot.LoadSoftModel(&material);
       SnnOptions snn = ModelSnnOptions(model);
       if (args->evolve_thresholds) snn.evolve_thresholds = true;
-      SoftGaitOptions scoring = args->robot.ToSoftGaitOptions();
+      SoftGaitOptions defaults;
+      defaults.sim.body = SoftBodyKind::kSoftlabFem;  // the body converged in the step and in SI units
+      SoftGaitOptions scoring = args->robot.ToSoftGaitOptions(defaults);
       // One world before the run: a missing pbd block fails here, not in every evaluation.
       SoftRobotWorld check(model, scoring.sim);
       // Stored resolved, so a replay on another body keeps the controller's timing.

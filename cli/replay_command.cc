@@ -2,6 +2,7 @@
 // (trace.csv) and video;
 // softlab period-sweep: the paper's Figure 5, distance per cycle against period.
 
+#include <cstdio>
 #include <iostream>
 
 #include "commands.h"
@@ -17,6 +18,13 @@
 
 namespace softlab {
 namespace {
+
+// A travel in millimetres, signed, to the micrometre ("+0.069").
+std::string Millimetres(double metres) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%+.3f", metres * 1e3);
+  return text;
+}
 
 // The genome, the model it runs on and the scoring options: those of the
 // genome file unless given on the command line.
@@ -61,6 +69,7 @@ CommandRunner AddReplayCommand(CLI::App* app) {
     std::string output;
     std::string video;
     double video_speed{1.0};
+    int stills{0};
   };
   auto args = std::make_shared<Args>();
   AddGenomeArguments(command, &args->genome, &args->entry);
@@ -69,6 +78,10 @@ CommandRunner AddReplayCommand(CLI::App* app) {
   command->add_option("--rate", args->rate_hz, "marker samples per second (Hz)")->capture_default_str()->check(CLI::PositiveNumber);
   command->add_option("-o,--output", args->output, "trace.csv: time_s,<marker>_x,_y,_z,... in metres")->required();
   command->add_option("--video", args->video, "also render the gait to this .avi (MJPG; side and top view)");
+  command->add_option("--stills", args->stills,
+                      "with --video, also write this many of its frames, evenly spaced, as PNGs named after it "
+                      "(gait.avi -> gait_1.png, ...)")
+      ->capture_default_str();
   command->add_option("--video-speed", args->video_speed, "video playback speed (2 = twice real time)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -78,6 +91,9 @@ CommandRunner AddReplayCommand(CLI::App* app) {
     if (!args->video.empty()) CheckWritable(args->video);
     GaitVideoOptions video;
     video.speed = args->video_speed;
+    if (args->stills < 0) throw UsageError("--stills must be 0 or more");
+    if (args->stills > 0 && args->video.empty()) throw UsageError("--stills needs --video");
+    video.stills = args->stills;
     if (args->robot.IsSoft()) {
       std::string material;
       const SoftRobotModel model = args->robot.LoadSoftModel(&material);
@@ -94,8 +110,8 @@ CommandRunner AddReplayCommand(CLI::App* app) {
       if (!args->video.empty()) WriteSoftGaitVideo(model, trace.samples, video, args->video);
       std::cout << "replay: " << trace.samples.time_s.size() << " samples of " << model.markers.size()
                 << " markers over " << FormatNumber(trace.result.simulated_s) << " s; in " << options.steps
-                << " steps the centre of mass travelled " << FormatNumber(trace.result.com_travel_m)
-                << " m and the leading edge " << FormatNumber(trace.result.travel_m) << " m -> " << args->output
+                << " steps the centre of mass travelled " << Millimetres(trace.result.com_travel_m)
+                << " mm and the leading edge " << Millimetres(trace.result.travel_m) << " mm -> " << args->output
                 << (args->video.empty() ? "" : ", " + args->video) << "\n";
       return 0;
     }

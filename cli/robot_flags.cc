@@ -32,7 +32,8 @@ void RobotFlags::Register(CLI::App* c) {
   c->add_option("--material", material,
                 "material.json from softlab calibrate: body masses from its density and joint springs "
                 "from its E, nu and damping (default: the robot file's own material)");
-  c->add_option("--dt", dt, "simulation step (s, ms); soft robots: default the material's pbd step (pbd) or 1 ms (fem)")
+  c->add_option("--dt", dt, "simulation step (s, ms); soft robots: default 5 ms (softlab-fem), 1 ms (fem) or the material's pbd "
+                "step (pbd)")
       ->capture_default_str();
   c->add_option("--solver-iterations", solver_iterations, "constraint-solver iterations per step")
       ->capture_default_str();
@@ -44,8 +45,8 @@ void RobotFlags::Register(CLI::App* c) {
   const SoftGaitOptions soft;
   steps = soft.steps;
   c->add_option("--model", body_model,
-                "soft robots: pbd (position-based, the material's pbd block), fem (Bullet's FEM) or softlab-fem "
-                "(softlab's FEM body)")
+                "soft robots: softlab-fem (softlab's FEM body), fem (Bullet's FEM) or pbd (position-based, the "
+                "material's pbd block); replay: the genome's unless given")
       ->capture_default_str();
   c->add_option("--steps", steps, "soft robots: scored steps (fitness = forward travel over them)")
       ->capture_default_str();

@@ -22,7 +22,7 @@ struct RobotFlags {
   int warmup_periods{0};
   int periods{0};
   // Soft robots:
-  std::string body_model{"pbd"};
+  std::string body_model{"softlab-fem"};  // evolve's default; replay runs the genome's
   std::string fitness;
   int steps{0};
   int pbd_iterations{0};

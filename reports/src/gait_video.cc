@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <functional>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -10,6 +12,15 @@
 #include "softlab/core/io.h"
 
 namespace softlab {
+
+std::vector<std::string> VideoStillPaths(const std::string& path, int count) {
+  std::string stem = path;
+  if (stem.size() > 4 && stem.compare(stem.size() - 4, 4, ".avi") == 0) stem.resize(stem.size() - 4);
+  std::vector<std::string> paths;
+  for (int k = 1; k <= count; ++k) paths.push_back(stem + "_" + std::to_string(k) + ".png");
+  return paths;
+}
+
 namespace {
 
 // World (m) to pixels for one view: horizontal world axis u, vertical v.
@@ -79,6 +90,13 @@ void RenderVideo(const std::string& title, const std::vector<double>& time_s, Ei
   if (!writer.isOpened()) throw InputError("cannot write '" + path + "': OpenCV could not open an MJPG writer");
   const double duration = time_s.back();
   const int frames = std::max(1, static_cast<int>(duration / options.speed * options.fps) + 1);
+  const std::vector<std::string> still_paths = VideoStillPaths(path, options.stills);
+  std::vector<int> still_frames;  // the frame of each still
+  for (int k = 0; k < options.stills; ++k) {
+    still_frames.push_back(options.stills == 1 ? frames - 1 : static_cast<int>(std::lround(
+                                                                  k * (frames - 1.0) / (options.stills - 1))));
+  }
+  for (const std::string& still : still_paths) CheckWritable(still);
   size_t s = 0;
   for (int f = 0; f < frames; ++f) {
     const double t = f * options.speed / options.fps;
@@ -93,6 +111,14 @@ void RenderVideo(const std::string& title, const std::vector<double>& time_s, Ei
     std::snprintf(label, sizeof(label), "%s  t = %.2f s   side (x-z) / top (x-y)", title.c_str(), time_s[s]);
     cv::putText(image, label, cv::Point(20, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     writer.write(image);
+    for (size_t k = 0; k < still_frames.size(); ++k) {
+      if (still_frames[k] != f) continue;
+      const std::string temporary_still = still_paths[k] + ".tmp.png";
+      if (!cv::imwrite(temporary_still, image) || std::rename(temporary_still.c_str(), still_paths[k].c_str()) != 0) {
+        std::remove(temporary_still.c_str());
+        throw InputError("cannot write '" + still_paths[k] + "'");
+      }
+    }
   }
   writer.release();
   if (std::rename(temporary.c_str(), path.c_str()) != 0) {

@@ -417,13 +417,14 @@ TEST(CliSoftRobotTest, CaterpillarShapeMeshEvolveAndReplay) {
   const nlohmann::json best = nlohmann::json::parse(ReadText(folder + "/run/best.json"));
   EXPECT_EQ(best["format"], "softlab.snn_genome/1");
   EXPECT_EQ(best["genes"].size(), 8u * 15u);
+  EXPECT_EQ(best["evaluation"]["model"], "softlab-fem");  // evolve's default body for soft robots
   const Outcome replay = Softlab("replay " + folder + "/run/best.json --robot " + folder + "/cat.json -o " + folder +
                                  "/trace.csv --video " + folder + "/cat.avi");
   ASSERT_EQ(replay.exit_code, 0) << replay.out;
   const std::string trace = ReadText(folder + "/trace.csv");
   EXPECT_EQ(trace.rfind("time_s,S1_x,S1_y,S1_z,S2_x", 0), 0u);
   EXPECT_NE(trace.substr(0, trace.find('\n')).find("HEAD_z"), std::string::npos);
-  // 100 Hz over the 0.05 s settle and 60 steps of the pbd block's 5 ms.
+  // 100 Hz over the 0.05 s settle and 60 steps of softlab-fem's 5 ms.
   EXPECT_NEAR(CountLines(trace) - 1, (0.05 + 60 * 0.005) * 100 + 1, 1.5);
   EXPECT_TRUE(Exists(folder + "/cat.avi"));
   std::system(("rm -rf " + folder).c_str());
@@ -439,7 +440,8 @@ TEST(CliSoftRobotTest, SoftRobotCommandsRejectBadInputWithOneLine) {
     std::ofstream out(folder + "/plain.json");
     out << material.dump(2);
   }
-  const Outcome pbd = Softlab("evolve --robot caterpillar --material " + folder + "/plain.json -o " + folder + "/run");
+  const Outcome pbd =
+      Softlab("evolve --robot caterpillar --model pbd --material " + folder + "/plain.json -o " + folder + "/run");
   EXPECT_EQ(pbd.exit_code, 1);
   EXPECT_NE(pbd.out.find("plain.json: no simulators.pbd block, which --model pbd needs"), std::string::npos)
       << pbd.out;
@@ -474,6 +476,25 @@ TEST(CliSoftRobotTest, SoftRobotCommandsRejectBadInputWithOneLine) {
   const Outcome sweep = Softlab("period-sweep " + folder + "/short.json --robot caterpillar -o " + folder + "/s.csv");
   EXPECT_EQ(sweep.exit_code, 1);
   EXPECT_NE(sweep.out.find("is driven by spiking controllers"), std::string::npos) << sweep.out;
+  // The hand-made wave: a lumped robot, a wrong direction, a non-positive duration.
+  const Outcome lumped = Softlab("caterpillar-wave --robot pneumatic -o " + folder + "/wave.json");
+  EXPECT_EQ(lumped.exit_code, 1);
+  EXPECT_NE(lumped.out.find("pneumatic.json: not a soft-robot file"), std::string::npos) << lumped.out;
+  EXPECT_EQ(CountLines(lumped.out), 1) << lumped.out;
+  const Outcome sideways = Softlab("caterpillar-wave --direction sideways -o " + folder + "/wave.json");
+  EXPECT_EQ(sideways.exit_code, 2);
+  EXPECT_NE(sideways.out.find("--direction must be tail-to-head or head-to-tail, not 'sideways'"), std::string::npos)
+      << sideways.out;
+  const Outcome never = Softlab("caterpillar-wave --seconds 0s -o " + folder + "/wave.json");
+  EXPECT_EQ(never.exit_code, 1);
+  EXPECT_NE(never.out.find("the wave's duration must be positive (got 0 s)"), std::string::npos) << never.out;
+  EXPECT_EQ(CountLines(never.out), 1) << never.out;
+  EXPECT_FALSE(Exists(folder + "/wave.json"));
+  // Stills without a video.
+  const Outcome stills = Softlab("replay " + folder + "/short.json --robot caterpillar --stills 3 -o " + folder +
+                                 "/trace.csv");
+  EXPECT_EQ(stills.exit_code, 2);
+  EXPECT_NE(stills.out.find("--stills needs --video"), std::string::npos) << stills.out;
   std::system(("rm -rf " + folder).c_str());
 }
 

@@ -55,8 +55,17 @@ TEST_F(DemoTest, EveryStageRunsAndTheReportSaysWhatItShows) {
   const std::string html = Read(*folder_ + "/index.html");
   for (const char* text : {"The bundled measurements are synthetic", "1. Calibrate", "Figure 6", "Figure 7",
                            "3. Mesh", "4. Evolve", "Figure 3", "Figure 5", "0.35", "softlab calibrate ",
-                           "softlab validate --trials", "6. The soft caterpillar"}) {
+                           "softlab validate --trials", "6. The soft caterpillar", "hand-made wave, tail to head",
+                           "softlab caterpillar-wave ", "softlab replay "}) {
     EXPECT_NE(html.find(text), std::string::npos) << text;
+  }
+  EXPECT_EQ(html.find("not run"), std::string::npos);
+  // The caterpillar stage: the wave's result, the evolved gait's trace, video and stills.
+  const nlohmann::json wave = nlohmann::json::parse(Read(*folder_ + "/6-caterpillar/wave.json"));
+  EXPECT_EQ(wave["format"], "softlab.wave/1");
+  EXPECT_EQ(wave["model"], "softlab-fem");
+  for (const char* file : {"gait.avi", "gait_1.png", "gait_3.png", "travel.png", "trace.csv", "run/best.json"}) {
+    EXPECT_TRUE(std::ifstream(*folder_ + "/6-caterpillar/" + file).good()) << file;
   }
   EXPECT_EQ(html.find("src=\"http"), std::string::npos);  // nothing from the network
   EXPECT_EQ(html.find("<script src"), std::string::npos);
@@ -83,7 +92,7 @@ TEST_F(DemoTest, TheReportOpensInABrowserWithEveryImageAndNoConsoleError) {
   ASSERT_NE(body, std::string::npos) << "the page's image check did not run";
   const std::string check = dom.out.substr(body + 19, dom.out.find('"', body + 19) - body - 19);
   EXPECT_EQ(check.rfind("ok ", 0), 0u) << check;
-  EXPECT_GE(std::atoi(check.c_str() + 3), 10) << check;  // every stage's figures
+  EXPECT_GE(std::atoi(check.c_str() + 3), 14) << check;  // every stage's figures
   // Chromium prints the page's console messages as lines with "CONSOLE".
   std::istringstream lines(dom.out);
   for (std::string line; std::getline(lines, line);) {

@@ -13,8 +13,10 @@
 #include <fstream>
 #include <map>
 
+#include "common/input_error.h"
 #include "common/temp_folder.h"
 #include "softlab/core/io.h"
+#include "softlab/sim/peristaltic_wave.h"
 #include "softlab/sim/soft_world.h"
 
 namespace softlab {
@@ -242,6 +244,34 @@ TEST(SoftWorldTest, BothFemBodiesContractAGapAlike) {
     EXPECT_GT(p.shortening_m, 0.5 * model.sma.strain * p.heat * length);
     EXPECT_LT(p.shortening_m, model.sma.strain * p.heat * length);
   }
+}
+
+// The hand-made wave on softlab-fem, one whole wave (five phases of 0.5 s):
+// on ground with friction the direction of the wave sets the direction of
+// travel (the tail-to-head wave moves the centre of mass forward, the
+// reverse back), and a heated gap shortens by at most its wires' strain.
+TEST(SoftWorldTest, TheWavesDirectionSetsTheTravels) {
+  const SoftRobotModel& model = Caterpillar();
+  SoftSimOptions own;
+  own.body = SoftBodyKind::kSoftlabFem;
+  PeristalticWaveOptions wave;
+  wave.seconds = 2.5;
+  double length = 0;
+  for (int m : model.groups[0]) length += model.muscles[m].rest_length_m / model.groups[0].size();
+  for (bool tail_to_head : {true, false}) {
+    wave.tail_to_head = tail_to_head;
+    const PeristalticWaveResult r = RunPeristalticWave(model, own, wave);
+    EXPECT_EQ(r.failure, "");
+    EXPECT_EQ(r.waves, 1);
+    // Measured: +0.304 and -0.267 mm; a tenth of a millimetre is far above
+    // what no actuation moves (NoActuationMeansNoTravel).
+    EXPECT_GT(tail_to_head ? r.com_travel_m : -r.com_travel_m, 1e-4) << "tail to head: " << tail_to_head;
+    EXPECT_GT(r.contraction_m, 0.5 * model.sma.strain * length);
+    EXPECT_LT(r.contraction_m, model.sma.strain * length);
+  }
+  wave.seconds = 0;
+  EXPECT_NE(testing::InputErrorOf([&] { RunPeristalticWave(model, own, wave); }).find("duration must be positive"),
+            std::string::npos);
 }
 
 TEST(SoftWorldTest, NoActuationMeansNoTravel) {

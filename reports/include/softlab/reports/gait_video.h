@@ -5,6 +5,7 @@
 // Written by `softlab replay --video`.
 
 #include <string>
+#include <vector>
 
 #include "softlab/sim/gait.h"
 #include "softlab/sim/robot.h"
@@ -16,7 +17,13 @@ struct GaitVideoOptions {
   double fps{30.0};       // frames per second of video; the trace is resampled to it
   double speed{1.0};      // playback speed (2 = twice as fast as real time)
   int width_px{960};
+  int stills{0};          // also write this many of its frames, evenly spaced from the first to the
+                          // last, as PNGs named after the video: gait.avi -> gait_1.png, gait_2.png, ...
 };
+
+/// The PNG paths of `count` stills of the video at `path` (its name without
+/// .avi, then _1.png, _2.png, ...).
+std::vector<std::string> VideoStillPaths(const std::string& path, int count);
 
 /// Writes an MJPG .avi (OpenCV's built-in writer, no codec library needed),
 /// atomically. InputError on an unwritable path or an empty trace.
