@@ -59,8 +59,8 @@ void RobotFlags::Register(CLI::App* c) {
       ->capture_default_str();
   softlab_fem_tolerance = soft.sim.softlab_fem_tolerance;
   c->add_option("--softlab-fem-tolerance", softlab_fem_tolerance,
-                "soft robots: softlab-fem's solver tolerance, relative to each step's displacement (replay: the "
-                "genome's)")
+                "soft robots: softlab-fem's solver tolerance, relative to the displacement each step's forces make "
+                "(replay: the genome's)")
       ->capture_default_str();
   c->add_option("--control-dt", control_dt,
                 "soft robots: controller step (s, ms), a whole number of simulation steps (default: evolve uses the "
