@@ -304,7 +304,8 @@ void Crawl(Demo* demo, int threads) {
   const std::string folder = demo->Path("6-caterpillar");
   const std::string run = JoinPath(folder, "run");
   MakeDirectories(folder);
-  const std::string seconds = FormatNumber(b.crawl_steps * 0.005) + "s";
+  const double step_s = 0.005;  // softlab-fem's default step, which evolve's controller step follows
+  const std::string seconds = FormatNumber(b.crawl_steps * step_s) + "s";
   demo->Run({"caterpillar-wave", "--robot", "caterpillar", "--model", "softlab-fem", "--seconds", seconds, "-o",
              JoinPath(folder, "wave.json")});
   std::vector<std::string> evolve = {"evolve", "--robot", "caterpillar", "--model", "softlab-fem", "--population",
@@ -529,9 +530,9 @@ void WriteReport(const Demo& demo) {
   r.Paragraph("The caterpillar of the paper's section 3.2 (meshed in stage 3) on softlab-fem, softlab's own FEM "
               "body, whose travel is converged in the step: the hand-made peristaltic wave (the four wires of one "
               "gap heated at a time, tail to head, 0.5 s each) against the best gait of a short evolution of the "
-              "paper's spiking controllers, scored by the centre of mass's forward travel over the same time. A "
-              "gait that crawls as far as the wave needs a far longer evolution than this budget's (the README's "
-              "caterpillar section).");
+              "paper's spiking controllers, scored by the centre of mass's forward travel over the same time. No "
+              "evolution so far, this short one or the longer ones in the README's caterpillar section, has found "
+              "a gait that crawls as far as the wave.");
   auto mm = [](double m) { return (m >= 0 ? "+" : "") + Fixed(m * 1e3, 3); };
   r.Table({"", "centre of mass (mm)", "leading edge (mm)", "over (s)"},
           {{"hand-made wave, tail to head", mm(wave["com_travel_m"].get<double>()),
