@@ -97,6 +97,7 @@ void RenderVideo(const std::string& title, const std::vector<double>& time_s, Ei
                                                                   k * (frames - 1.0) / (options.stills - 1))));
   }
   for (const std::string& still : still_paths) CheckWritable(still);
+  std::vector<cv::Mat> stills(still_frames.size());
   size_t s = 0;
   for (int f = 0; f < frames; ++f) {
     const double t = f * options.speed / options.fps;
@@ -112,18 +113,21 @@ void RenderVideo(const std::string& title, const std::vector<double>& time_s, Ei
     cv::putText(image, label, cv::Point(20, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     writer.write(image);
     for (size_t k = 0; k < still_frames.size(); ++k) {
-      if (still_frames[k] != f) continue;
-      const std::string temporary_still = still_paths[k] + ".tmp.png";
-      if (!cv::imwrite(temporary_still, image) || std::rename(temporary_still.c_str(), still_paths[k].c_str()) != 0) {
-        std::remove(temporary_still.c_str());
-        throw InputError("cannot write '" + still_paths[k] + "'");
-      }
+      if (still_frames[k] == f) stills[k] = image.clone();
     }
   }
   writer.release();
   if (std::rename(temporary.c_str(), path.c_str()) != 0) {
     std::remove(temporary.c_str());
     throw InputError("cannot write '" + path + "': rename failed");
+  }
+  // The stills once the video is in place, each written whole or not at all.
+  for (size_t k = 0; k < stills.size(); ++k) {
+    const std::string temporary_still = still_paths[k] + ".tmp.png";
+    if (!cv::imwrite(temporary_still, stills[k]) || std::rename(temporary_still.c_str(), still_paths[k].c_str()) != 0) {
+      std::remove(temporary_still.c_str());
+      throw InputError("cannot write '" + still_paths[k] + "'");
+    }
   }
 }
 
