@@ -169,7 +169,7 @@ Mat9 StableNeoHookeanHessian(const FemBodyModel& m, const Mat3& f) {
 
 // F = Ds Dm^-1 of tet t at positions y (3 #V, node-major).
 Mat3 DeformationGradient(const FemBodyModel& m, const Eigen::VectorXd& y, int t) {
-  const int* node = m.tets.row(t).data();
+  const int* node = m.T.row(t).data();
   const Vec3 x0 = y.segment<3>(3 * node[0]);
   Mat3 ds;
   for (int a = 1; a < 4; ++a) ds.col(a - 1) = y.segment<3>(3 * node[a]) - x0;
@@ -220,9 +220,7 @@ std::shared_ptr<const FemBodyModel> MakeFemBodyModel(const TetMesh& mesh, const 
 
   // Rest shape operators; inverted, flat and degenerate elements are refused.
   const int num_tets = static_cast<int>(mesh.T.rows());
-  m.gradients.resize(num_tets);
   m.rest_inverse.resize(num_tets);
-  m.tets = mesh.T;
   m.volume_m3.resize(num_tets);
   for (int t = 0; t < num_tets; ++t) {
     Vec3 x[4];
@@ -244,12 +242,7 @@ std::shared_ptr<const FemBodyModel> MakeFemBodyModel(const TetMesh& mesh, const 
            << " m^3, longest edge " << longest << " m)";
       Refuse(what.str());
     }
-    const Mat3 inverse = dm.inverse();
-    Grad g;
-    g.row(0) = -inverse.colwise().sum();
-    g.bottomRows<3>() = inverse;
-    m.gradients[t] = g;
-    m.rest_inverse[t] = inverse;
+    m.rest_inverse[t] = dm.inverse();
     m.volume_m3[t] = volume;
   }
   double edges = 0.0;
@@ -393,7 +386,9 @@ struct FemBody::Impl {
 
   // V B^T D B, B taking the element's 12 coordinates (node-major) to vec(F).
   Eigen::Matrix<double, 12, 12> ElementStiffness(int t, const Mat9& d) const {
-    const Grad& g = m.gradients[t];
+    Grad g;  // row a: node a's shape-function gradient
+    g.row(0) = -m.rest_inverse[t].colwise().sum();
+    g.bottomRows<3>() = m.rest_inverse[t];
     Eigen::Matrix<double, 9, 12> b = Eigen::Matrix<double, 9, 12>::Zero();
     for (int a = 0; a < 4; ++a) {
       for (int j = 0; j < 3; ++j) {
@@ -476,7 +471,7 @@ struct FemBody::Impl {
       e += m.volume_m3[t] * density;
       if (grad != nullptr) {
         // dE/dx_a = V P grad_a: V P Dm^-T for nodes 1 to 3, minus their sum for node 0.
-        const int* node = m.tets.row(t).data();
+        const int* node = m.T.row(t).data();
         const Mat3 nodal = m.volume_m3[t] * p * m.rest_inverse[t].transpose();
         for (int a = 1; a < 4; ++a) grad->segment<3>(3 * node[a]) += nodal.col(a - 1);
         grad->segment<3>(3 * node[0]) -= nodal.rowwise().sum();

@@ -78,11 +78,10 @@ Eigen::Matrix<double, 9, 9> StableNeoHookeanStressDerivative(double mu_pa, doubl
 /// options; shared by any number of FemBody worlds on any threads.
 struct FemBodyModel {
   int num_nodes{0};
-  Eigen::MatrixX4i T;                                    // #T by 4 node indices
+  Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> T;  // #T by 4 node indices, each tet's side by side
   Eigen::MatrixX3d rest;                                 // #V by 3 rest positions (m)
-  std::vector<Eigen::Matrix<double, 4, 3>> gradients;    // #T: row a = grad of node a's shape function (1/m)
-  std::vector<Eigen::Matrix3d> rest_inverse;             // #T: Dm^-1, Dm = [x1 - x0, x2 - x0, x3 - x0] at rest
-  Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> tets;  // T, each tet's nodes side by side
+  std::vector<Eigen::Matrix3d> rest_inverse;             // #T: Dm^-1, Dm = [x1 - x0, x2 - x0, x3 - x0] at rest;
+                                                         // row a - 1 is node a's shape-function gradient (1/m)
   std::vector<double> volume_m3;                         // #T rest volumes
   Eigen::VectorXd mass_kg;                               // #V lumped masses
   std::vector<bool> fixed;                               // #V: held at rest (clamped)
