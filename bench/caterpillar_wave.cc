@@ -38,34 +38,19 @@ namespace {
 
 using namespace softlab;
 
-struct WaveResult {
-  double edge_m{0}, com_m{0}, contraction_m{0}, wall_s{0};
-  double iterations{0};  // softlab-fem: quasi-Newton iterations per step
-  double updates{0}, factorizations{0};  // softlab-fem: factor row updates and factorizations per step
-  int waves{0};
-  std::string health;
-};
-
 // direction +1: gap1 (tail) to gap4 (head); -1: head to tail.
-WaveResult RunWave(const SoftRobotModel& model, const SoftSimOptions& options, int direction, double phase_s,
-                   double seconds) {
+PeristalticWaveResult RunWave(const SoftRobotModel& model, const SoftSimOptions& options, int direction,
+                              double phase_s, double seconds) {
   PeristalticWaveOptions wave;
   wave.tail_to_head = direction > 0;
   wave.phase_s = phase_s;
   wave.seconds = seconds;
-  const PeristalticWaveResult p = RunPeristalticWave(model, options, wave);
-  WaveResult r;
-  r.edge_m = p.travel_m;
-  r.com_m = p.com_travel_m;
-  r.contraction_m = p.contraction_m;
-  r.wall_s = p.wall_s;
-  r.waves = p.waves;
-  r.health = p.failure;
-  const double steps = static_cast<double>(std::max(1L, p.solver.steps));
-  r.iterations = static_cast<double>(p.solver.iterations) / steps;
-  r.updates = static_cast<double>(p.solver.factor_updates) / steps;
-  r.factorizations = static_cast<double>(p.solver.refactorizations) / steps;
-  return r;
+  return RunPeristalticWave(model, options, wave);
+}
+
+// A softlab-fem solver total per step (0 on the other bodies).
+double PerStep(const PeristalticWaveResult& r, long total) {
+  return static_cast<double>(total) / static_cast<double>(std::max(1L, r.solver.steps));
 }
 
 struct Spread {
@@ -93,7 +78,7 @@ int StepStudy(const SoftRobotModel& model, double phase_s, double seconds, int r
       std::vector<double> edge(runs), com(runs);
       const auto start = std::chrono::steady_clock::now();
       for (int k = 0; k < runs; k += 2) {
-        std::vector<std::future<WaveResult>> pending;
+        std::vector<std::future<PeristalticWaveResult>> pending;
         for (int j = k; j < std::min(runs, k + 2); ++j) {
           pending.push_back(std::async(std::launch::async, [&, j] {
             SoftRobotModel perturbed = model;
@@ -105,10 +90,10 @@ int StepStudy(const SoftRobotModel& model, double phase_s, double seconds, int r
           }));
         }
         for (size_t j = 0; j < pending.size(); ++j) {
-          const WaveResult r = pending[j].get();
-          if (!r.health.empty()) std::printf("run %d: %s\n", k + static_cast<int>(j), r.health.c_str());
-          edge[k + j] = r.edge_m * 1e3;
-          com[k + j] = r.com_m * 1e3;
+          const PeristalticWaveResult r = pending[j].get();
+          if (!r.failure.empty()) std::printf("run %d: %s\n", k + static_cast<int>(j), r.failure.c_str());
+          edge[k + j] = r.travel_m * 1e3;
+          com[k + j] = r.com_travel_m * 1e3;
         }
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -168,13 +153,14 @@ int main(int argc, char** argv) {
     if (dt_s > 0) options.dt_s = dt_s;
     if (tolerance > 0) options.softlab_fem_tolerance = tolerance;
     for (int direction : {+1, -1}) {
-      const WaveResult r = RunWave(model, options, direction, phase_s, seconds);
+      const PeristalticWaveResult r = RunWave(model, options, direction, phase_s, seconds);
       // Each finished wave moves the body by one gap contraction, forward for
       // a tail-to-head wave.
       std::printf("%-11s %-13s %6d %12.3f %11.3f %12.3f mm %14.3f %8.1f %9.1f %10.1f %10.3f %s\n",
-                  SoftBodyKindName(body), direction > 0 ? "tail to head" : "head to tail", r.waves, r.edge_m * 1e3,
-                  r.com_m * 1e3, r.contraction_m * 1e3, direction * r.waves * r.contraction_m * 1e3, r.wall_s,
-                  r.iterations, r.updates, r.factorizations, r.health.c_str());
+                  SoftBodyKindName(body), direction > 0 ? "tail to head" : "head to tail", r.waves, r.travel_m * 1e3,
+                  r.com_travel_m * 1e3, r.contraction_m * 1e3, direction * r.waves * r.contraction_m * 1e3, r.wall_s,
+                  PerStep(r, r.solver.iterations), PerStep(r, r.solver.factor_updates),
+                  PerStep(r, r.solver.refactorizations), r.failure.c_str());
     }
   }
   // Whether the position-based body's travel is converged in its solver
@@ -184,8 +170,8 @@ int main(int argc, char** argv) {
   for (int iterations : {64, 32, 16, 8}) {
     SoftSimOptions options;
     options.pbd_iterations = iterations;
-    const WaveResult r = RunWave(model, options, +1, phase_s, seconds);
-    std::printf("  %2d iterations: edge %7.3f mm, com %7.3f mm, contraction %.3f mm %s\n", iterations, r.edge_m * 1e3,
-                r.com_m * 1e3, r.contraction_m * 1e3, r.health.c_str());
+    const PeristalticWaveResult r = RunWave(model, options, +1, phase_s, seconds);
+    std::printf("  %2d iterations: edge %7.3f mm, com %7.3f mm, contraction %.3f mm %s\n", iterations,
+                r.travel_m * 1e3, r.com_travel_m * 1e3, r.contraction_m * 1e3, r.failure.c_str());
   }
 }
