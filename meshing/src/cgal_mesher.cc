@@ -111,9 +111,11 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
       domain, criteria, features(domain),
       options.lloyd ? CGAL::parameters::lloyd() : CGAL::parameters::no_lloyd(),
       options.odt ? CGAL::parameters::odt() : CGAL::parameters::no_odt(),
-      options.perturb ? CGAL::parameters::perturb(sliver_bound = options.sliver_bound_deg)
+      // No time limit (0): left unset, CGAL stops perturbation and exudation
+      // after as long as the refinement took, so a busy machine got another mesh.
+      options.perturb ? CGAL::parameters::perturb(time_limit = 0, sliver_bound = options.sliver_bound_deg)
                       : CGAL::parameters::no_perturb(),
-      options.exude ? CGAL::parameters::exude(sliver_bound = options.sliver_bound_deg)
+      options.exude ? CGAL::parameters::exude(time_limit = 0, sliver_bound = options.sliver_bound_deg)
                     : CGAL::parameters::no_exude());
 
   s.feature_edges = static_cast<int>(complex.number_of_edges_in_complex());
