@@ -78,6 +78,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     bool resume{false};
     bool quiet{false};
     bool evolve_thresholds{false};
+    bool neighbour_inputs{false};
     bool mpi{false};
   };
   auto args = std::make_shared<Args>();
@@ -108,6 +109,9 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
                     "evaluate, each with --threads threads; on by itself under mpirun with more than one rank");
   command->add_flag("--evolve-thresholds", args->evolve_thresholds,
                     "soft robots: the genome also holds every spiking node's offset and limit");
+  command->add_flag("--neighbour-inputs", args->neighbour_inputs,
+                    "soft robots: each network also reads the mean muscle length of the group behind its own and "
+                    "of the group ahead, so a contraction can pass from gap to gap");
 
   return [args, command]() {
     EvolutionOptions options;
@@ -173,6 +177,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       const SoftRobotModel model = args->robot.LoadSoftModel(&material);
       SnnOptions snn = ModelSnnOptions(model);
       if (args->evolve_thresholds) snn.evolve_thresholds = true;
+      if (args->neighbour_inputs) snn.neighbour_inputs = true;
       SoftGaitOptions defaults;
       defaults.sim.body = SoftBodyKind::kSoftlabFem;  // the body converged in the step and in SI units
       SoftGaitOptions scoring = args->robot.ToSoftGaitOptions(defaults);
@@ -194,6 +199,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       return run(model.name, SnnGeneSpecs(model, snn), SoftGaitEvaluator(model, snn, scoring), describe);
     }
     if (args->evolve_thresholds) throw InputError("--evolve-thresholds applies to the spiking controllers of soft robots");
+    if (args->neighbour_inputs) throw InputError("--neighbour-inputs applies to the spiking controllers of soft robots");
     const RobotModel model = args->robot.LoadModel(&material);
     if (model.actuators.empty()) throw InputError("robot '" + model.name + "' has no actuators to evolve a gait for");
     const GaitOptions scoring = args->robot.ToGaitOptions();

@@ -99,7 +99,7 @@ std::vector<GeneSpec> SnnGeneSpecs(const SoftRobotModel& model, const SnnOptions
   std::vector<GeneSpec> specs;
   for (const SoftMuscle& muscle : model.muscles) {
     for (int h = 0; h < o.hidden; ++h) {
-      for (int i = 0; i < o.inputs; ++i) {
+      for (int i = 0; i < NetworkInputs(o); ++i) {
         specs.push_back({muscle.name + ".w" + std::to_string(h) + "_" + std::to_string(i), -o.weight_range,
                          o.weight_range, false});
       }
@@ -134,14 +134,17 @@ SoftController::SoftController(const SoftRobotModel& model, const SnnOptions& op
                      std::to_string(model.muscles.size()) + " muscles), not " + std::to_string(genes.size()));
   }
   inputs_.resize(model.muscles.size());
-  for (const std::vector<int>& group : model.groups) {
-    for (int m : group) {
+  group_of_.resize(model.muscles.size());
+  for (size_t g = 0; g < model.groups.size(); ++g) {
+    for (int m : model.groups[g]) {
+      group_of_[m] = static_cast<int>(g);
       inputs_[m].push_back(m);
-      for (int other : group) {
+      for (int other : model.groups[g]) {
         if (other != m) inputs_[m].push_back(other);
       }
     }
   }
+  neighbour_inputs_ = options.neighbour_inputs;
   for (size_t m = 0; m < model.muscles.size(); ++m) {
     networks_.emplace_back(options, genes.data() + m * per);
     duty_.emplace_back(options.window_steps, options.duty_threshold);
@@ -153,10 +156,22 @@ void SoftController::Step(SoftRobotWorld* world) {
   const int count = static_cast<int>(networks_.size());
   std::vector<double> scaled(count);
   for (int m = 0; m < count; ++m) scaled[m] = ScaledMuscleLength(model_, m, world->MuscleLength(m));
+  // Past either end the missing neighbour reads as a group at rest.
+  const int groups = static_cast<int>(model_.groups.size());
+  std::vector<double> group_mean(groups + 2, 1.0);
+  for (int g = 0; g < groups; ++g) {
+    double sum = 0.0;
+    for (int m : model_.groups[g]) sum += scaled[m];
+    group_mean[g + 1] = sum / static_cast<double>(model_.groups[g].size());
+  }
   std::vector<double> in;
   for (int m = 0; m < count; ++m) {
     in.clear();
     for (int source : inputs_[m]) in.push_back(scaled[source]);
+    if (neighbour_inputs_) {
+      in.push_back(group_mean[group_of_[m]]);      // the group behind (before it in the file)
+      in.push_back(group_mean[group_of_[m] + 2]);  // the group ahead
+    }
     const bool on = duty_[m].Push(networks_[m].Step(in.data()));
     world->SetMuscle(m, on);
     on_steps_[m] += on ? 1 : 0;

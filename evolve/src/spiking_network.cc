@@ -55,6 +55,7 @@ bool SnnOptions::IsValid(std::string* error) const {
 SnnOptions ParseSnnOptions(const JsonField& field) {
   SnnOptions o;
   if (field.Has("inputs")) o.inputs = field["inputs"].Integer();
+  o.neighbour_inputs = field.BoolOr("neighbour_inputs", o.neighbour_inputs);
   if (field.Has("hidden")) o.hidden = field["hidden"].Integer();
   o.weight_range = field.NumberOr("weight_range", o.weight_range);
   o.node.offset = field.NumberOr("offset", o.node.offset);
@@ -73,6 +74,7 @@ SnnOptions ParseSnnOptions(const JsonField& field) {
 
 Json SnnOptionsJson(const SnnOptions& o) {
   return {{"inputs", o.inputs},
+          {"neighbour_inputs", o.neighbour_inputs},
           {"hidden", o.hidden},
           {"weight_range", o.weight_range},
           {"offset", o.node.offset},
@@ -86,15 +88,17 @@ Json SnnOptionsJson(const SnnOptions& o) {
           {"duty_threshold", o.duty_threshold}};
 }
 
+int NetworkInputs(const SnnOptions& o) { return o.inputs + (o.neighbour_inputs ? 2 : 0); }
+
 int GenesPerNetwork(const SnnOptions& o) {
-  return o.inputs * o.hidden + o.hidden + (o.evolve_thresholds ? 2 * (o.hidden + 1) : 0);
+  return NetworkInputs(o) * o.hidden + o.hidden + (o.evolve_thresholds ? 2 * (o.hidden + 1) : 0);
 }
 
 MuscleNetwork::MuscleNetwork(const SnnOptions& o, const double* genes)
-    : inputs_(o.inputs), output_(o.node), spikes_(o.hidden, 0.0) {
+    : inputs_(NetworkInputs(o)), output_(o.node), spikes_(o.hidden, 0.0) {
   const double* g = genes;
-  input_weights_.assign(g, g + o.inputs * o.hidden);
-  g += o.inputs * o.hidden;
+  input_weights_.assign(g, g + inputs_ * o.hidden);
+  g += inputs_ * o.hidden;
   output_weights_.assign(g, g + o.hidden);
   g += o.hidden;
   for (int h = 0; h <= o.hidden; ++h) {

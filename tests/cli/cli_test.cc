@@ -455,6 +455,12 @@ TEST(CliSoftRobotTest, SoftRobotCommandsRejectBadInputWithOneLine) {
   const Outcome steps = Softlab("evolve --robot pneumatic --steps 10 -o " + folder + "/run");
   EXPECT_NE(steps.out.find("--steps applies to soft robots, not the lumped robot 'pneumatic'"), std::string::npos)
       << steps.out;
+  const Outcome neighbours = Softlab("evolve --robot pneumatic --neighbour-inputs -o " + folder + "/run");
+  EXPECT_EQ(neighbours.exit_code, 1);
+  EXPECT_NE(neighbours.out.find("--neighbour-inputs applies to the spiking controllers of soft robots"),
+            std::string::npos)
+      << neighbours.out;
+  EXPECT_FALSE(Exists(folder + "/run"));
   const Outcome fitness = Softlab("evolve --robot caterpillar --fitness head -o " + folder + "/run");
   EXPECT_EQ(fitness.exit_code, 1);
   EXPECT_NE(fitness.out.find("--fitness: unknown fitness 'head' (expected com or leading-edge)"), std::string::npos)

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "common/temp_folder.h"
 #include "softlab/core/io.h"
 
@@ -37,6 +39,58 @@ TEST(SoftGaitTest, GenomeHoldsEveryNetworksWeights) {
   SnnOptions thresholds = snn;
   thresholds.evolve_thresholds = true;
   EXPECT_EQ(SnnGeneSpecs(Caterpillar(), thresholds).size(), 16u * (5 * snn.hidden + 2 * (snn.hidden + 1)));
+}
+
+// A genome in which one end's gap is heated for good and every other gap
+// fires only while a neighbour is contracted: with `from_tail`, the group
+// behind it (before it in the file), otherwise the group ahead.
+std::vector<double> RelayGenome(const SoftRobotModel& model, const SnnOptions& o, bool from_tail) {
+  const int inputs = NetworkInputs(o), per = GenesPerNetwork(o);
+  std::vector<double> genes(per * model.muscles.size(), 0.0);
+  const int pacemaker = from_tail ? 0 : static_cast<int>(model.groups.size()) - 1;
+  for (size_t g = 0; g < model.groups.size(); ++g) {
+    for (int m : model.groups[g]) {
+      double* w = genes.data() + m * per;    // hidden 0's weights come first
+      double* v = w + inputs * o.hidden;     // then the output's weights
+      double* thresholds = v + o.hidden;     // then (offset, limit) per node, the output's last
+      for (int h = 0; h <= o.hidden; ++h) thresholds[2 * h + 1] = 1.0;
+      v[0] = 1.0;
+      thresholds[2 * o.hidden + 1] = 0.5;  // the output fires with hidden 0
+      if (static_cast<int>(g) == pacemaker) {
+        thresholds[0] = 1.0;  // hidden 0 fires every step
+        thresholds[1] = 0.5;
+      } else {
+        // Fires every step once the neighbour's mean scaled length is below 0.85.
+        w[o.inputs + (from_tail ? 0 : 1)] = -1.0;
+        thresholds[0] = 0.9;
+        thresholds[1] = 0.05;
+      }
+    }
+  }
+  return genes;
+}
+
+TEST(SoftGaitTest, NeighbourInputsPassAContractionFromGapToGapInEitherDirection) {
+  SnnOptions o = ModelSnnOptions(Caterpillar());
+  o.evolve_thresholds = true;
+  o.neighbour_inputs = true;
+  ASSERT_EQ(NetworkInputs(o), 6);
+  const std::vector<GeneSpec> specs = SnnGeneSpecs(Caterpillar(), o);
+  ASSERT_EQ(specs.size(), 16u * GenesPerNetwork(o));
+  EXPECT_EQ(specs[5].name, "gap1_top_left.w0_5");  // input 5: the group ahead
+  for (bool from_tail : {true, false}) {
+    const SoftGaitResult r = EvaluateSoftGait(Caterpillar(), o, RelayGenome(Caterpillar(), o, from_tail), Short(600));
+    ASSERT_FALSE(r.failed) << r.failure;
+    // Each gap switches on later than the one before it in the relay, so it
+    // is on for a smaller share of the run; the last one does switch on.
+    std::vector<double> on;
+    for (const std::vector<int>& group : Caterpillar().groups) on.push_back(r.on_fraction[group[0]]);
+    if (!from_tail) std::reverse(on.begin(), on.end());
+    for (size_t g = 1; g < on.size(); ++g) {
+      EXPECT_LT(on[g], on[g - 1] - 0.02) << (from_tail ? "tail" : "head") << " first: gap " << g;
+    }
+    EXPECT_GT(on.back(), 0.05) << (from_tail ? "tail" : "head") << " first";
+  }
 }
 
 TEST(SoftGaitTest, AGenomeOfTheWrongLengthIsAnError) {

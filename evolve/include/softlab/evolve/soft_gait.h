@@ -1,7 +1,8 @@
 #pragma once
 // Closed-loop gaits of a soft robot: one spiking network per muscle (the
 // paper's caterpillar, Section 3.2), fed the lengths of the muscles of its
-// group, switching its muscle through a duty-cycle window. The genome is all
+// group (and optionally the mean lengths of the neighbouring groups),
+// switching its muscle through a duty-cycle window. The genome is all
 // networks' weights in muscle order. Fitness: forward (+x) travel of the
 // centre of mass (or of the leading edge) over a fixed number of steps.
 // Genome files are "softlab.snn_genome/1" (docs/formats.md). Used by
@@ -47,7 +48,8 @@ SoftGaitOptions ParseSoftGaitOptions(const JsonField& field);
 SnnOptions ModelSnnOptions(const SoftRobotModel& model);
 
 /// Genes: GenesPerNetwork(options) per muscle, named "<muscle>.w<h>_<i>"
-/// (input i to hidden h), "<muscle>.v<h>" (hidden h to output) and, when
+/// (input i to hidden h; with neighbour_inputs, i = inputs is the group
+/// behind and inputs + 1 the group ahead), "<muscle>.v<h>" (hidden h to output) and, when
 /// thresholds evolve, "<muscle>.offset<h>"/"<muscle>.limit<h>" (h = hidden
 /// count for the output). InputError unless every group has options.inputs muscles.
 std::vector<GeneSpec> SnnGeneSpecs(const SoftRobotModel& model, const SnnOptions& options);
@@ -71,6 +73,8 @@ class SoftController {
   std::vector<MuscleNetwork> networks_;
   std::vector<DutyCycle> duty_;
   std::vector<std::vector<int>> inputs_;  // per muscle: itself, then the others of its group
+  std::vector<int> group_of_;             // per muscle: its group's index in the file
+  bool neighbour_inputs_{false};
   std::vector<long> on_steps_;
   long steps_{0};
 };

@@ -55,6 +55,7 @@ class DutyCycle {
 /// "controller" block (each field optional) and stored with every genome.
 struct SnnOptions {
   int inputs{4};                  // the four muscle lengths of the muscle's group
+  bool neighbour_inputs{false};   // two more inputs: the mean length of the group behind and of the one ahead
   int hidden{3};                  // spiking hidden nodes, fully connected to the inputs
   double weight_range{1.0};       // weight genes lie in [-range, range]
   SpikingNodeParams node;         // every node's offset, limit and decay unless evolved
@@ -71,7 +72,10 @@ struct SnnOptions {
 SnnOptions ParseSnnOptions(const JsonField& field);
 Json SnnOptionsJson(const SnnOptions& options);
 
-/// Genes of one network: inputs x hidden input weights (input-major), hidden
+/// Inputs of one network: options.inputs, and 2 more with neighbour_inputs.
+int NetworkInputs(const SnnOptions& options);
+
+/// Genes of one network: NetworkInputs x hidden input weights (hidden-major), hidden
 /// output weights, then with evolve_thresholds an (offset, limit) pair for
 /// each hidden node and the output node.
 int GenesPerNetwork(const SnnOptions& options);
@@ -83,7 +87,7 @@ class MuscleNetwork {
  public:
   /// `genes` points at GenesPerNetwork(options) values.
   MuscleNetwork(const SnnOptions& options, const double* genes);
-  /// One step; `inputs` holds options.inputs values. Returns whether the output spiked.
+  /// One step; `inputs` holds NetworkInputs(options) values. Returns whether the output spiked.
   bool Step(const double* inputs);
 
  private:
