@@ -3,10 +3,11 @@
 //   2. simulation steps per second of the position-based body at the
 //      material's 64 solver iterations and at fewer, of Bullet's FEM body
 //      and of softlab's;
-//   3. evaluations (3000 steps) per second on 1 and 2 threads, and the
+//   3. evaluations (the default 1500 steps) per second on 1 and 2 threads, and the
 //      projected wall time of a paper-scale evolution (200 x 150, 10 elites);
 //      what random controllers do: the travel of the centre of mass and of
 //      the leading edge, with the weights alone and with thresholds evolved;
+//      the hand-wired relay controllers against the hand-made wave;
 //   4. resolution: a short evolution on the bundled mesh, its final
 //      population re-scored on the finer mesh, and the rank correlation.
 // Run: build/bench/caterpillar_bench [softlab-fem|pbd|fem] (the body of 3 and 4)
@@ -26,6 +27,7 @@
 #include "softlab/evolve/soft_gait.h"
 #include "softlab/meshing/tet_io.h"
 #include "softlab/meshing/tet_mesher.h"
+#include "softlab/sim/peristaltic_wave.h"
 
 namespace {
 
@@ -95,14 +97,18 @@ int main(int argc, char** argv) {
   fem.body = SoftBodyKind::kFem;
   const double fem_rate = StepsPerSecond(coarse, fem, 100);
   std::printf("  fem, dt %.0f ms: %8.1f (bundled)\n", SoftStep(coarse, fem) * 1e3, fem_rate);
-  SoftSimOptions own;
-  own.body = SoftBodyKind::kSoftlabFem;
-  const double own_rate = StepsPerSecond(coarse, own, 600), own_fine = StepsPerSecond(fine, own, 300);
-  std::printf("  softlab-fem, dt %.0f ms: %8.1f (bundled)  %8.1f (fine)\n", SoftStep(coarse, own) * 1e3, own_rate,
-              own_fine);
-  std::printf("  simulated seconds per wall second: softlab-fem %.3f, fem %.3f (%.1fx)\n",
-              own_rate * SoftStep(coarse, own), fem_rate * SoftStep(coarse, fem),
-              own_rate * SoftStep(coarse, own) / (fem_rate * SoftStep(coarse, fem)));
+  // softlab-fem at its default step (10 ms) and at 5 ms.
+  for (double dt_s : {0.0, 0.005}) {
+    SoftSimOptions own;
+    own.body = SoftBodyKind::kSoftlabFem;
+    own.dt_s = dt_s;
+    const double own_rate = StepsPerSecond(coarse, own, 600), own_fine = StepsPerSecond(fine, own, 300);
+    std::printf("  softlab-fem, dt %.0f ms: %8.1f (bundled)  %8.1f (fine)\n", SoftStep(coarse, own) * 1e3, own_rate,
+                own_fine);
+    std::printf("  simulated seconds per wall second: softlab-fem %.3f, fem %.3f (%.1fx)\n",
+                own_rate * SoftStep(coarse, own), fem_rate * SoftStep(coarse, fem),
+                own_rate * SoftStep(coarse, own) / (fem_rate * SoftStep(coarse, fem)));
+  }
 
   // 3. Evaluations per second: the same 8 random genomes on 1 and 2 threads.
   const SnnOptions snn = ModelSnnOptions(coarse);
@@ -159,6 +165,22 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   }
+
+  // What the controller can express: the hand-wired relays, against the
+  // hand-made tail-to-head wave over the same time.
+  PeristalticWaveOptions wave;
+  wave.settle_s = scoring.settle_s;
+  wave.seconds = scoring.steps * SoftStep(coarse, scoring.sim);
+  const PeristalticWaveResult by_hand = RunPeristalticWave(coarse, scoring.sim, wave);
+  std::printf("\nhand-wired relay controllers, %.0f s (centre of mass / leading edge, mm):\n", wave.seconds);
+  for (bool head_first : {true, false}) {
+    const HandWiredController relay = RelayController(coarse, head_first);
+    const SoftGaitResult r = EvaluateSoftGait(coarse, relay.options, relay.genes, scoring);
+    std::printf("  starting at the %s: %+7.3f / %+7.3f %s\n", head_first ? "head" : "tail", r.com_travel_m * 1e3,
+                r.travel_m * 1e3, r.failure.c_str());
+  }
+  std::printf("  hand-made wave, tail to head: %+7.3f / %+7.3f %s\n", by_hand.com_travel_m * 1e3,
+              by_hand.travel_m * 1e3, by_hand.failure.c_str());
 
   // 4. Resolution: a short evolution on the bundled mesh, its final
   // population scored again on the fine mesh.

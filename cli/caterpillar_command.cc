@@ -102,7 +102,7 @@ CommandRunner AddCaterpillarWaveCommand(CLI::App* app) {
   command->add_option("--robot", args->robot, "a soft robot: a name in data/robots/ or a soft-robot JSON file")
       ->capture_default_str();
   command->add_option("--model", args->model, "softlab-fem, fem or pbd")->capture_default_str();
-  command->add_option("--dt", args->dt, "simulation step (s, ms); default the body's (5 ms softlab-fem, 1 ms fem)");
+  command->add_option("--dt", args->dt, "simulation step (s, ms); default the body's (10 ms softlab-fem, 1 ms fem)");
   command->add_option("--direction", args->direction, "tail-to-head (the groups in file order) or head-to-tail")
       ->capture_default_str();
   command->add_option("--seconds", args->seconds, "run after settling (s, ms)")->capture_default_str();

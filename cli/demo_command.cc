@@ -49,8 +49,8 @@ struct Budget {
   std::string creep_resolution{"4"}, creep_dt{"5ms"};
   bool full_sweeps{true};
   // The caterpillar on softlab-fem: a short evolution, scored over as many
-  // controller steps (5 ms) as the hand-made wave runs.
-  int crawl_population{8}, crawl_generations{2}, crawl_elites{2}, crawl_steps{3000};
+  // controller steps (10 ms) as the hand-made wave runs.
+  int crawl_population{8}, crawl_generations{2}, crawl_elites{2}, crawl_steps{1500};
   double estimate_s[6] = {110, 60, 2, 70, 30, 170};
 };
 
@@ -304,14 +304,15 @@ void Crawl(Demo* demo, int threads) {
   const std::string folder = demo->Path("6-caterpillar");
   const std::string run = JoinPath(folder, "run");
   MakeDirectories(folder);
-  const double step_s = 0.005;  // softlab-fem's default step, which evolve's controller step follows
+  const double step_s = 0.01;  // softlab-fem's default step, which evolve's controller step follows
   const std::string seconds = FormatNumber(b.crawl_steps * step_s) + "s";
   demo->Run({"caterpillar-wave", "--robot", "caterpillar", "--model", "softlab-fem", "--seconds", seconds, "-o",
              JoinPath(folder, "wave.json")});
   std::vector<std::string> evolve = {"evolve", "--robot", "caterpillar", "--model", "softlab-fem", "--population",
                                      std::to_string(b.crawl_population), "--generations",
                                      std::to_string(b.crawl_generations), "--elites", std::to_string(b.crawl_elites),
-                                     "--steps", std::to_string(b.crawl_steps), "--seed", "1", "--threads",
+                                     "--steps", std::to_string(b.crawl_steps), "--evolve-thresholds",
+                                     "--neighbour-inputs", "--mutation-rate", "0.03", "--seed", "1", "--threads",
                                      std::to_string(threads), "--quiet", "-o", run};
   if (FileExists(JoinPath(run, "checkpoint.json"))) evolve.push_back("--resume");
   demo->Run(evolve);
@@ -530,9 +531,10 @@ void WriteReport(const Demo& demo) {
   r.Paragraph("The caterpillar of the paper's section 3.2 (meshed in stage 3) on softlab-fem, softlab's own FEM "
               "body, whose travel is converged in the step: the hand-made peristaltic wave (the four wires of one "
               "gap heated at a time, tail to head, 0.5 s each) against the best gait of a short evolution of the "
-              "paper's spiking controllers, scored by the centre of mass's forward travel over the same time. No "
-              "evolution so far, this short one or the longer ones in the README's caterpillar section, has found "
-              "a gait that crawls as far as the wave.");
+              "paper's spiking controllers (with thresholds evolved and each network also reading the gaps "
+              "beside its own), scored by the centre of mass's forward travel over the same time. An evolution "
+              "this short finds little; the README's caterpillar section has the lab-scale run and a hand-wired "
+              "controller of the same kind that crawls further than the wave.");
   auto mm = [](double m) { return (m >= 0 ? "+" : "") + Fixed(m * 1e3, 3); };
   r.Table({"", "centre of mass (mm)", "leading edge (mm)", "over (s)"},
           {{"hand-made wave, tail to head", mm(wave["com_travel_m"].get<double>()),

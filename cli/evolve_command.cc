@@ -79,6 +79,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     bool quiet{false};
     bool evolve_thresholds{false};
     bool neighbour_inputs{false};
+    bool shared_networks{false};
     bool mpi{false};
   };
   auto args = std::make_shared<Args>();
@@ -112,6 +113,9 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
   command->add_flag("--neighbour-inputs", args->neighbour_inputs,
                     "soft robots: each network also reads the mean muscle length of the group behind its own and "
                     "of the group ahead, so a contraction can pass from gap to gap");
+  command->add_flag("--shared-networks", args->shared_networks,
+                    "soft robots: every group runs the same networks (the k-th muscle of each group the k-th "
+                    "network), so the genome holds one group's");
 
   return [args, command]() {
     EvolutionOptions options;
@@ -178,6 +182,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       SnnOptions snn = ModelSnnOptions(model);
       if (args->evolve_thresholds) snn.evolve_thresholds = true;
       if (args->neighbour_inputs) snn.neighbour_inputs = true;
+      if (args->shared_networks) snn.shared_networks = true;
       SoftGaitOptions defaults;
       defaults.sim.body = SoftBodyKind::kSoftlabFem;  // the body converged in the step and in SI units
       SoftGaitOptions scoring = args->robot.ToSoftGaitOptions(defaults);
@@ -200,6 +205,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     }
     if (args->evolve_thresholds) throw InputError("--evolve-thresholds applies to the spiking controllers of soft robots");
     if (args->neighbour_inputs) throw InputError("--neighbour-inputs applies to the spiking controllers of soft robots");
+    if (args->shared_networks) throw InputError("--shared-networks applies to the spiking controllers of soft robots");
     const RobotModel model = args->robot.LoadModel(&material);
     if (model.actuators.empty()) throw InputError("robot '" + model.name + "' has no actuators to evolve a gait for");
     const GaitOptions scoring = args->robot.ToGaitOptions();

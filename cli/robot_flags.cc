@@ -32,7 +32,7 @@ void RobotFlags::Register(CLI::App* c) {
   c->add_option("--material", material,
                 "material.json from softlab calibrate: body masses from its density and joint springs "
                 "from its E, nu and damping (default: the robot file's own material)");
-  c->add_option("--dt", dt, "simulation step (s, ms); soft robots: default 5 ms (softlab-fem), 1 ms (fem) or the material's pbd "
+  c->add_option("--dt", dt, "simulation step (s, ms); soft robots: default 10 ms (softlab-fem), 1 ms (fem) or the material's pbd "
                 "step (pbd)")
       ->capture_default_str();
   c->add_option("--solver-iterations", solver_iterations, "constraint-solver iterations per step")

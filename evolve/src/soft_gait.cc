@@ -94,10 +94,22 @@ void CheckGroups(const SoftRobotModel& model, const SnnOptions& options) {
 
 }  // namespace
 
+int ControllerGenes(const SoftRobotModel& model, const SnnOptions& o) {
+  const size_t networks = o.shared_networks && !model.groups.empty() ? model.groups[0].size() : model.muscles.size();
+  return GenesPerNetwork(o) * static_cast<int>(networks);
+}
+
 std::vector<GeneSpec> SnnGeneSpecs(const SoftRobotModel& model, const SnnOptions& o) {
   CheckGroups(model, o);
   std::vector<GeneSpec> specs;
-  for (const SoftMuscle& muscle : model.muscles) {
+  std::vector<int> named;  // the muscles whose networks hold genes
+  if (o.shared_networks) {
+    named = model.groups.at(0);
+  } else {
+    for (size_t m = 0; m < model.muscles.size(); ++m) named.push_back(static_cast<int>(m));
+  }
+  for (int index : named) {
+    const SoftMuscle& muscle = model.muscles[index];
     for (int h = 0; h < o.hidden; ++h) {
       for (int i = 0; i < NetworkInputs(o); ++i) {
         specs.push_back({muscle.name + ".w" + std::to_string(h) + "_" + std::to_string(i), -o.weight_range,
@@ -127,16 +139,20 @@ SoftController::SoftController(const SoftRobotModel& model, const SnnOptions& op
                                const std::vector<double>& genes)
     : model_(model) {
   CheckGroups(model, options);
-  const size_t per = GenesPerNetwork(options);
-  if (genes.size() != per * model.muscles.size()) {
-    throw InputError("a controller genome of robot '" + model.name + "' has " +
-                     std::to_string(per * model.muscles.size()) + " genes (" + std::to_string(per) + " for each of " +
-                     std::to_string(model.muscles.size()) + " muscles), not " + std::to_string(genes.size()));
+  const size_t per = GenesPerNetwork(options), expected = ControllerGenes(model, options);
+  if (genes.size() != expected) {
+    throw InputError("a controller genome of robot '" + model.name + "' has " + std::to_string(expected) + " genes (" +
+                     std::to_string(per) + " for each of " + std::to_string(expected / per) +
+                     (options.shared_networks ? " shared networks" : " muscles") + "), not " +
+                     std::to_string(genes.size()));
   }
   inputs_.resize(model.muscles.size());
   group_of_.resize(model.muscles.size());
+  std::vector<size_t> network_of(model.muscles.size());  // whose genes each muscle's network runs
   for (size_t g = 0; g < model.groups.size(); ++g) {
-    for (int m : model.groups[g]) {
+    for (size_t place = 0; place < model.groups[g].size(); ++place) {
+      const int m = model.groups[g][place];
+      network_of[m] = options.shared_networks ? place : m;
       group_of_[m] = static_cast<int>(g);
       inputs_[m].push_back(m);
       for (int other : model.groups[g]) {
@@ -146,7 +162,7 @@ SoftController::SoftController(const SoftRobotModel& model, const SnnOptions& op
   }
   neighbour_inputs_ = options.neighbour_inputs;
   for (size_t m = 0; m < model.muscles.size(); ++m) {
-    networks_.emplace_back(options, genes.data() + m * per);
+    networks_.emplace_back(options, genes.data() + network_of[m] * per);
     duty_.emplace_back(options.window_steps, options.duty_threshold);
   }
   on_steps_.assign(model.muscles.size(), 0);
@@ -156,9 +172,9 @@ void SoftController::Step(SoftRobotWorld* world) {
   const int count = static_cast<int>(networks_.size());
   std::vector<double> scaled(count);
   for (int m = 0; m < count; ++m) scaled[m] = ScaledMuscleLength(model_, m, world->MuscleLength(m));
-  // Past either end the missing neighbour reads as a group at rest.
+  // Past either end the missing neighbour reads 0: no signal, whatever its weight.
   const int groups = static_cast<int>(model_.groups.size());
-  std::vector<double> group_mean(groups + 2, 1.0);
+  std::vector<double> group_mean(groups + 2, 0.0);
   for (int g = 0; g < groups; ++g) {
     double sum = 0.0;
     for (int m : model_.groups[g]) sum += scaled[m];
@@ -278,6 +294,36 @@ Evaluator SoftGaitEvaluator(const SoftRobotModel& model, const SnnOptions& snn, 
   };
 }
 
+HandWiredController RelayController(const SoftRobotModel& model, bool head_first) {
+  HandWiredController c;
+  c.options = ModelSnnOptions(model);
+  c.options.neighbour_inputs = true;
+  c.options.evolve_thresholds = true;
+  c.options.shared_networks = false;
+  const SnnOptions& o = c.options;
+  const int inputs = NetworkInputs(o), per = GenesPerNetwork(o);
+  CheckGroups(model, o);
+  c.genes.assign(ControllerGenes(model, o), 0.0);
+  const int groups = static_cast<int>(model.groups.size());
+  const int pacemaker = head_first ? groups - 1 : 0;
+  for (int g = 0; g < groups; ++g) {
+    for (int m : model.groups[g]) {
+      double* w = c.genes.data() + m * per;  // hidden 0's inputs first, then hidden 1's, ...
+      double* v = w + inputs * o.hidden;     // the output's weights
+      double* thresholds = v + o.hidden;     // (offset, limit) per hidden node, then the output's
+      for (int h = 0; h <= o.hidden; ++h) thresholds[2 * h + 1] = 1.0;  // idle nodes never fire
+      v[0] = 1.0;
+      thresholds[2 * o.hidden + 1] = 0.5;
+      const bool leads = g == pacemaker;
+      for (int i = 0; i < o.inputs; ++i) w[i] = leads ? 0.3 : 0.25;
+      if (!leads) w[o.inputs + (head_first ? 1 : 0)] = -1.0;  // the gap ahead (head first) or behind
+      thresholds[0] = leads ? -0.5 : 0.0;
+      thresholds[1] = 0.1;
+    }
+  }
+  return c;
+}
+
 Json SoftGenomeJson(const SoftRobotModel& model, const std::string& material, const SnnOptions& snn,
                     const SoftGaitOptions& options, const std::vector<double>& genes) {
   Json muscles = Json::array();
@@ -313,7 +359,7 @@ SoftGenomeRecord ParseSoftGenomeJson(const std::string& text, const std::string&
     genome.controller = ParseSnnOptions(record["controller"]);
     genome.evaluation = ParseSoftGaitOptions(record["evaluation"]);
     const JsonField genes = record["genes"];
-    const size_t expected = GenesPerNetwork(genome.controller) * model.muscles.size();
+    const size_t expected = ControllerGenes(model, genome.controller);
     if (genes.size() != expected) {
       genes.Fail("has " + std::to_string(genes.size()) + " genes; robot '" + model.name + "' with this controller needs " +
                  std::to_string(expected));

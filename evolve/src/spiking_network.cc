@@ -56,6 +56,7 @@ SnnOptions ParseSnnOptions(const JsonField& field) {
   SnnOptions o;
   if (field.Has("inputs")) o.inputs = field["inputs"].Integer();
   o.neighbour_inputs = field.BoolOr("neighbour_inputs", o.neighbour_inputs);
+  o.shared_networks = field.BoolOr("shared_networks", o.shared_networks);
   if (field.Has("hidden")) o.hidden = field["hidden"].Integer();
   o.weight_range = field.NumberOr("weight_range", o.weight_range);
   o.node.offset = field.NumberOr("offset", o.node.offset);
@@ -75,6 +76,7 @@ SnnOptions ParseSnnOptions(const JsonField& field) {
 Json SnnOptionsJson(const SnnOptions& o) {
   return {{"inputs", o.inputs},
           {"neighbour_inputs", o.neighbour_inputs},
+          {"shared_networks", o.shared_networks},
           {"hidden", o.hidden},
           {"weight_range", o.weight_range},
           {"offset", o.node.offset},

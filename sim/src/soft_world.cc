@@ -46,7 +46,7 @@ bool SoftSimOptions::IsValid(std::string* error) const {
 double SoftStep(const SoftRobotModel& model, const SoftSimOptions& options) {
   if (options.dt_s > 0) return options.dt_s;
   if (options.body == SoftBodyKind::kFem) return 1e-3;
-  if (options.body == SoftBodyKind::kSoftlabFem) return 5e-3;
+  if (options.body == SoftBodyKind::kSoftlabFem) return 1e-2;
   return model.material.has_pbd ? model.material.pbd_dt_s : 0.0;
 }
 

@@ -424,8 +424,8 @@ TEST(CliSoftRobotTest, CaterpillarShapeMeshEvolveAndReplay) {
   const std::string trace = ReadText(folder + "/trace.csv");
   EXPECT_EQ(trace.rfind("time_s,S1_x,S1_y,S1_z,S2_x", 0), 0u);
   EXPECT_NE(trace.substr(0, trace.find('\n')).find("HEAD_z"), std::string::npos);
-  // 100 Hz over the 0.05 s settle and 60 steps of softlab-fem's 5 ms.
-  EXPECT_NEAR(CountLines(trace) - 1, (0.05 + 60 * 0.005) * 100 + 1, 1.5);
+  // 100 Hz over the 0.05 s settle and 60 steps of softlab-fem's 10 ms.
+  EXPECT_NEAR(CountLines(trace) - 1, (0.05 + 60 * 0.01) * 100 + 1, 1.5);
   EXPECT_TRUE(Exists(folder + "/cat.avi"));
   std::system(("rm -rf " + folder).c_str());
 }
@@ -461,6 +461,9 @@ TEST(CliSoftRobotTest, SoftRobotCommandsRejectBadInputWithOneLine) {
             std::string::npos)
       << neighbours.out;
   EXPECT_FALSE(Exists(folder + "/run"));
+  const Outcome shared = Softlab("evolve --robot pneumatic --shared-networks -o " + folder + "/run");
+  EXPECT_NE(shared.out.find("--shared-networks applies to the spiking controllers of soft robots"), std::string::npos)
+      << shared.out;
   const Outcome fitness = Softlab("evolve --robot caterpillar --fitness head -o " + folder + "/run");
   EXPECT_EQ(fitness.exit_code, 1);
   EXPECT_NE(fitness.out.find("--fitness: unknown fitness 'head' (expected com or leading-edge)"), std::string::npos)

@@ -10,6 +10,7 @@
 
 #include "common/temp_folder.h"
 #include "softlab/core/io.h"
+#include "softlab/sim/peristaltic_wave.h"
 
 namespace softlab {
 namespace {
@@ -90,6 +91,72 @@ TEST(SoftGaitTest, NeighbourInputsPassAContractionFromGapToGapInEitherDirection)
       EXPECT_LT(on[g], on[g - 1] - 0.02) << (from_tail ? "tail" : "head") << " first: gap " << g;
     }
     EXPECT_GT(on.back(), 0.05) << (from_tail ? "tail" : "head") << " first";
+  }
+}
+
+TEST(SoftGaitTest, SharedNetworksRunOneGroupsGenesInEveryGroup) {
+  SnnOptions own = ModelSnnOptions(Caterpillar());
+  own.neighbour_inputs = true;
+  SnnOptions shared = own;
+  shared.shared_networks = true;
+  const int per = GenesPerNetwork(own);
+  ASSERT_EQ(ControllerGenes(Caterpillar(), shared), 4 * per);
+  const std::vector<GeneSpec> specs = SnnGeneSpecs(Caterpillar(), shared);
+  ASSERT_EQ(specs.size(), 4u * per);
+  EXPECT_EQ(specs[per].name, "gap1_top_right.w0_0");
+  // One group's genes, and the same genes written out for every group.
+  std::vector<double> one(4 * per), tiled;
+  for (size_t i = 0; i < one.size(); ++i) one[i] = 0.4 + 0.6 * std::sin(0.61 * i + 0.2);
+  for (const std::vector<int>& group : Caterpillar().groups) {
+    ASSERT_EQ(group.size(), 4u);
+    tiled.insert(tiled.end(), one.begin(), one.end());
+  }
+  const SoftGaitResult a = EvaluateSoftGait(Caterpillar(), shared, one, Short(300));
+  const SoftGaitResult b = EvaluateSoftGait(Caterpillar(), own, tiled, Short(300));
+  ASSERT_FALSE(a.failed || b.failed) << a.failure << b.failure;
+  EXPECT_GT(*std::max_element(a.on_fraction.begin(), a.on_fraction.end()), 0.0);  // something moves
+  EXPECT_EQ(a.on_fraction, b.on_fraction);
+  EXPECT_EQ(a.com_travel_m, b.com_travel_m);
+  try {
+    EvaluateSoftGait(Caterpillar(), shared, tiled, Short(10));
+    FAIL() << "accepted one network per muscle as shared networks";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("has " + std::to_string(4 * per) + " genes (" + std::to_string(per) +
+                                         " for each of 4 shared networks), not " + std::to_string(16 * per)),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The relay whose contraction starts at the head crawls forward, further than
+// the hand-made tail-to-head wave in the same time (measured over 6 s:
+// +0.73 mm against the wave's +0.5 mm); started at the tail it crawls back
+// (-0.63 mm), by more than a tenth of a millimetre, far above what no
+// actuation moves (NoActuationMeansNoTravel).
+TEST(SoftGaitTest, TheHandWiredRelayCrawlsTheWayItsContractionRuns) {
+  constexpr double kClearTravel = 1e-4;  // m
+  SoftGaitOptions options = Short(600);
+  options.sim.body = SoftBodyKind::kSoftlabFem;
+  PeristalticWaveOptions wave;
+  wave.settle_s = options.settle_s;
+  wave.seconds = options.steps * SoftStep(Caterpillar(), options.sim);
+  const double wave_travel = RunPeristalticWave(Caterpillar(), options.sim, wave).com_travel_m;
+  EXPECT_GT(wave_travel, kClearTravel);
+  for (bool head_first : {true, false}) {
+    const HandWiredController relay = RelayController(Caterpillar(), head_first);
+    const std::vector<GeneSpec> specs = SnnGeneSpecs(Caterpillar(), relay.options);
+    ASSERT_EQ(specs.size(), relay.genes.size());
+    for (size_t i = 0; i < specs.size(); ++i) {
+      EXPECT_GE(relay.genes[i], specs[i].low) << specs[i].name;
+      EXPECT_LE(relay.genes[i], specs[i].high) << specs[i].name;
+    }
+    const SoftGaitResult r = EvaluateSoftGait(Caterpillar(), relay.options, relay.genes, options);
+    ASSERT_FALSE(r.failed) << r.failure;
+    if (head_first) {
+      EXPECT_GT(r.com_travel_m, wave_travel + kClearTravel);
+    } else {
+      EXPECT_LT(r.com_travel_m, -kClearTravel);
+    }
   }
 }
 

@@ -3,7 +3,8 @@
 // paper's caterpillar, Section 3.2), fed the lengths of the muscles of its
 // group (and optionally the mean lengths of the neighbouring groups),
 // switching its muscle through a duty-cycle window. The genome is all
-// networks' weights in muscle order. Fitness: forward (+x) travel of the
+// networks' weights in muscle order (or, shared, one group's networks that
+// every group runs, as repeated segments share one circuit). Fitness: forward (+x) travel of the
 // centre of mass (or of the leading edge) over a fixed number of steps.
 // Genome files are "softlab.snn_genome/1" (docs/formats.md). Used by
 // `softlab evolve` and `softlab replay` for soft robots, and by bench/.
@@ -31,7 +32,7 @@ SoftFitness ParseSoftFitness(const std::string& name);
 struct SoftGaitOptions {
   SoftSimOptions sim;
   SoftFitness fitness{SoftFitness::kCentreOfMass};  // forward (+x) travel of what
-  int steps{3000};          // scored controller steps
+  int steps{1500};          // scored controller steps (15 s at softlab-fem's 10 ms)
   double settle_s{0.25};    // at rest under gravity before scoring (s), muscles cold
   double control_dt_s{0.0}; // controller step (s), a whole number of simulation steps;
                             // 0 = the simulation step. Lets a gait evolved on the
@@ -47,7 +48,13 @@ SoftGaitOptions ParseSoftGaitOptions(const JsonField& field);
 /// The controller options of `model`: its file's "controller" block.
 SnnOptions ModelSnnOptions(const SoftRobotModel& model);
 
-/// Genes: GenesPerNetwork(options) per muscle, named "<muscle>.w<h>_<i>"
+/// The genome's length: GenesPerNetwork(options) for each muscle, or with
+/// shared_networks for each muscle of one group (the k-th muscle of every
+/// group then runs the k-th network's genes).
+int ControllerGenes(const SoftRobotModel& model, const SnnOptions& options);
+
+/// Genes: GenesPerNetwork(options) per muscle (per muscle of the first group
+/// when shared), named "<muscle>.w<h>_<i>"
 /// (input i to hidden h; with neighbour_inputs, i = inputs is the group
 /// behind and inputs + 1 the group ahead), "<muscle>.v<h>" (hidden h to output) and, when
 /// thresholds evolve, "<muscle>.offset<h>"/"<muscle>.limit<h>" (h = hidden
@@ -113,6 +120,25 @@ SoftGaitTrace TraceSoftGait(const SoftRobotModel& model, const SnnOptions& snn, 
 
 /// The GA's fitness: fitness_m. Holds `model` by reference.
 Evaluator SoftGaitEvaluator(const SoftRobotModel& model, const SnnOptions& snn, const SoftGaitOptions& options);
+
+/// A hand-wired crawler, not evolved: the controller options it needs
+/// (neighbour inputs and evolved thresholds on, one network per muscle) and
+/// its genes. The group at one end (the last in the file with `head_first`,
+/// the first otherwise) is a relaxation oscillator: its networks fire while
+/// their gap is open, so the gap closes, falls silent, opens again. Every
+/// other group's networks fire while their own gap is open and the gap of the
+/// neighbour towards that end is closed, so a contraction runs from that end
+/// along the body. Each network uses one hidden node: weights 0.3 from its
+/// own gap's 4 lengths and offset -0.5 at the pacemaker, 0.25 from them,
+/// -1 from the neighbour and offset 0 elsewhere; limits 0.1; the output takes
+/// the hidden node's spike (weight 1, limit 0.5). Everything lies within the
+/// GA's gene ranges. It shows what the controller can express: the
+/// head-first relay crawls forward (bench/caterpillar_bench).
+struct HandWiredController {
+  SnnOptions options;
+  std::vector<double> genes;
+};
+HandWiredController RelayController(const SoftRobotModel& model, bool head_first);
 
 /// A genome record without fitness: format, robot, hashes, material, controller, evaluation, genes.
 Json SoftGenomeJson(const SoftRobotModel& model, const std::string& material, const SnnOptions& snn,

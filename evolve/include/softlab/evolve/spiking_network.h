@@ -56,6 +56,7 @@ class DutyCycle {
 struct SnnOptions {
   int inputs{4};                  // the four muscle lengths of the muscle's group
   bool neighbour_inputs{false};   // two more inputs: the mean length of the group behind and of the one ahead
+  bool shared_networks{false};    // one set of genes per place in a group, the same for every group
   int hidden{3};                  // spiking hidden nodes, fully connected to the inputs
   double weight_range{1.0};       // weight genes lie in [-range, range]
   SpikingNodeParams node;         // every node's offset, limit and decay unless evolved
@@ -63,7 +64,7 @@ struct SnnOptions {
   double offset_range{0.5};       // evolved offsets lie in [-range, range]
   double min_limit{0.1};          // evolved limits lie in [min, max]
   double max_limit{4.0};
-  int window_steps{100};          // duty-cycle window (steps)
+  int window_steps{50};           // duty-cycle window (steps): 0.5 s at softlab-fem's 10 ms
   double duty_threshold{0.3};     // rate above which the muscle is active
 
   bool IsValid(std::string* error) const;

@@ -19,7 +19,7 @@ namespace softlab {
 struct PeristalticWaveOptions {
   bool tail_to_head{true};  // groups in file order; false: the reverse
   double phase_s{0.5};      // each group heated for this long, then the next (s)
-  double seconds{15.0};     // run after settling (s), as an evaluation's 3000 steps of 5 ms
+  double seconds{15.0};     // run after settling (s), as an evaluation's 1500 steps of 10 ms
   double settle_s{0.25};    // at rest under gravity first, muscles cold (s), as an evaluation
 
   bool IsValid(std::string* error) const;

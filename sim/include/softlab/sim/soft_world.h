@@ -29,7 +29,7 @@ SoftBodyKind ParseSoftBodyKind(const std::string& name);
 struct SoftSimOptions {
   SoftBodyKind body{SoftBodyKind::kPbd};
   double dt_s{0.0};            // step (s); 0 = the pbd block's calibration step (pbd), 1 ms (fem),
-                               // 5 ms (softlab-fem)
+                               // 10 ms (softlab-fem)
   int pbd_iterations{0};       // position-solver iterations; 0 = the pbd block's
   double fem_tolerance{1e-4};  // FEM: relative residual of each step's linear solve
   int fem_iterations{300};     // FEM: conjugate-gradient iterations per step (at most); fewer
