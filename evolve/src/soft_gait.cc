@@ -104,7 +104,7 @@ std::vector<GeneSpec> SnnGeneSpecs(const SoftRobotModel& model, const SnnOptions
   std::vector<GeneSpec> specs;
   std::vector<int> named;  // the muscles whose networks hold genes
   if (o.shared_networks) {
-    named = model.groups.at(0);
+    if (!model.groups.empty()) named = model.groups[0];
   } else {
     for (size_t m = 0; m < model.muscles.size(); ++m) named.push_back(static_cast<int>(m));
   }
