@@ -175,7 +175,7 @@ void SoftController::Step(SoftRobotWorld* world) {
   // Past either end the missing neighbour reads 0: no signal, whatever its weight.
   const int groups = static_cast<int>(model_.groups.size());
   std::vector<double> group_mean(groups + 2, 0.0);
-  for (int g = 0; g < groups; ++g) {
+  for (int g = 0; neighbour_inputs_ && g < groups; ++g) {
     double sum = 0.0;
     for (int m : model_.groups[g]) sum += scaled[m];
     group_mean[g + 1] = sum / static_cast<double>(model_.groups[g].size());
