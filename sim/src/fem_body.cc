@@ -407,24 +407,25 @@ struct FemBody::Impl {
   void PrepareWires(const Eigen::VectorXd& y) {
     wire_z.resize(3 * n, 0);
     if (tendons == nullptr) return;
-    std::vector<Eigen::VectorXd> g;
-    std::vector<double> k;
+    std::vector<const FemTendon*> rising;
+    std::vector<Vec3> u;
     for (const FemTendon& tendon : *tendons) {
       const TendonState s = EvaluateTendon(tendon, y);
       if (!(s.tension > 0 && s.tension < tendon.max_tension_n)) continue;
-      Eigen::VectorXd gj = Eigen::VectorXd::Zero(3 * n);
-      AddOverTendon(tendon, s.u, &gj);
-      g.push_back(gj.cwiseProduct(mask));
-      k.push_back(tendon.stiffness_n_m);
+      rising.push_back(&tendon);
+      u.push_back(s.u);
     }
-    const int count = static_cast<int>(g.size());
+    const int count = static_cast<int>(rising.size());
     if (count == 0) return;
-    wire_z.resize(3 * n, count);
-    for (int j = 0; j < count; ++j) wire_z.col(j) = SolveBase(g[j]);
-    Eigen::MatrixXd s(count, count);
-    for (int i = 0; i < count; ++i) {
-      for (int j = 0; j < count; ++j) s(i, j) = g[i].dot(wire_z.col(j)) + (i == j ? 1.0 / k[i] : 0.0);
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(3 * n, count);
+    for (int j = 0; j < count; ++j) {
+      Eigen::VectorXd gj = Eigen::VectorXd::Zero(3 * n);
+      AddOverTendon(*rising[j], u[j], &gj);
+      g.col(j) = gj.cwiseProduct(mask);
     }
+    wire_z = SolveBase(g);  // the wires' columns in one pass over the factor
+    Eigen::MatrixXd s = g.transpose() * wire_z;
+    for (int j = 0; j < count; ++j) s(j, j) += 1.0 / rising[j]->stiffness_n_m;
     wire_s.compute(s);
   }
 
@@ -436,13 +437,17 @@ struct FemBody::Impl {
   }
 
   // A^-1 q on the free coordinates, A the factored matrix turned with the body.
-  Eigen::VectorXd SolveBase(const Eigen::VectorXd& q) const {
-    Eigen::VectorXd local(3 * n);
-    for (int i = 0; i < n; ++i) local.segment<3>(3 * i) = rotation.transpose() * q.segment<3>(3 * i);
-    const Eigen::VectorXd solved = factor->Solve(local);
-    Eigen::VectorXd r(3 * n);
-    for (int i = 0; i < n; ++i) r.segment<3>(3 * i) = rotation * solved.segment<3>(3 * i);
-    return r.cwiseProduct(mask);
+  // Each column of q alike (a vector, or a block solved in one pass over the factor).
+  template <typename Matrix>
+  Matrix SolveBase(const Matrix& q) const {
+    Matrix local(3 * n, q.cols());
+    for (int i = 0; i < n; ++i) {
+      local.template middleRows<3>(3 * i) = rotation.transpose() * q.template middleRows<3>(3 * i);
+    }
+    const Matrix solved = factor->Solve(local);
+    Matrix r(3 * n, q.cols());
+    for (int i = 0; i < n; ++i) r.template middleRows<3>(3 * i) = rotation * solved.template middleRows<3>(3 * i);
+    return mask.asDiagonal() * r;
   }
 
   // The incremental potential at y and, if asked, its gradient (all coordinates).

@@ -28,9 +28,39 @@ struct HeldFactor::Impl {
   Eigen::VectorXd free;
   Eigen::VectorXd extra;              // added to the diagonal of each free coordinate
   long since_refresh{0};
-  // cholmod_solve2's reused workspace.
-  mutable cholmod_dense *x{nullptr}, *y{nullptr}, *e{nullptr};
-  mutable cholmod_dense* b{nullptr};
+  // cholmod_solve2's reused workspace, one for single right-hand sides and
+  // one for blocks, so neither is reallocated when the other is used.
+  struct Workspace {
+    cholmod_dense *x{nullptr}, *y{nullptr}, *e{nullptr}, *b{nullptr};
+  };
+  mutable Workspace single, block;
+
+  void Release(Workspace* s) {
+    for (cholmod_dense** d : {&s->x, &s->y, &s->e, &s->b}) cholmod_free_dense(d, &common);
+  }
+
+  // The solution of A_ff X_f = B_f column by column, 0 at held rows; CHOLMOD
+  // solves several columns in one pass over the factor.
+  template <typename Matrix>
+  Matrix SolveInto(const Matrix& rhs, Workspace* s) const {
+    const int n = static_cast<int>(a.rows()), k = static_cast<int>(rhs.cols());
+    Matrix out(n, k);
+    if (k == 0) return out;
+    if (s->b != nullptr && static_cast<int>(s->b->ncol) != k) cholmod_free_dense(&s->b, &common);
+    if (s->b == nullptr) s->b = cholmod_allocate_dense(n, k, n, CHOLMOD_REAL, &common);
+    Check(s->b != nullptr, "allocate");
+    double* b = static_cast<double*>(s->b->x);
+    for (int c = 0; c < k; ++c) {
+      for (int j = 0; j < n; ++j) b[j + n * c] = free[j] != 0.0 ? rhs(j, c) : 0.0;
+    }
+    Check(cholmod_solve2(CHOLMOD_A, factor, s->b, nullptr, &s->x, nullptr, &s->y, &s->e, &common), "solve");
+    const double* x = static_cast<const double*>(s->x->x);
+    const int ld = static_cast<int>(s->x->d);
+    for (int c = 0; c < k; ++c) {
+      for (int j = 0; j < n; ++j) out(j, c) = free[j] != 0.0 ? x[j + ld * c] : 0.0;
+    }
+    return out;
+  }
 
   void Check(bool ok, const char* what) const {
     if (!ok || common.status < CHOLMOD_OK) {
@@ -126,10 +156,8 @@ HeldFactor::~HeldFactor() {
   Impl& w = *impl_;
   cholmod_free_factor(&w.factor, &w.common);
   cholmod_free_factor(&w.symbolic, &w.common);
-  cholmod_free_dense(&w.x, &w.common);
-  cholmod_free_dense(&w.y, &w.common);
-  cholmod_free_dense(&w.e, &w.common);
-  cholmod_free_dense(&w.b, &w.common);
+  w.Release(&w.single);
+  w.Release(&w.block);
   cholmod_finish(&w.common);
 }
 
@@ -173,17 +201,11 @@ void HeldFactor::SetFree(const Eigen::VectorXd& free, const Eigen::VectorXd& ext
 }
 
 Eigen::VectorXd HeldFactor::Solve(const Eigen::VectorXd& rhs) const {
-  Impl& w = *impl_;
-  const int n = static_cast<int>(w.a.rows());
-  if (w.b == nullptr) w.b = cholmod_allocate_dense(n, 1, n, CHOLMOD_REAL, &w.common);
-  w.Check(w.b != nullptr, "allocate");
-  double* b = static_cast<double*>(w.b->x);
-  for (int j = 0; j < n; ++j) b[j] = w.free[j] != 0.0 ? rhs[j] : 0.0;
-  w.Check(cholmod_solve2(CHOLMOD_A, w.factor, w.b, nullptr, &w.x, nullptr, &w.y, &w.e, &w.common), "solve");
-  const double* x = static_cast<const double*>(w.x->x);
-  Eigen::VectorXd out(n);
-  for (int j = 0; j < n; ++j) out[j] = w.free[j] != 0.0 ? x[j] : 0.0;
-  return out;
+  return impl_->SolveInto(rhs, &impl_->single);
+}
+
+Eigen::MatrixXd HeldFactor::Solve(const Eigen::MatrixXd& rhs) const {
+  return impl_->SolveInto(rhs, &impl_->block);
 }
 
 }  // namespace softlab

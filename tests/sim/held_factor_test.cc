@@ -1,6 +1,7 @@
 // The held factor (sim/held_factor.h) against a dense solve of the free
 // coordinates' own system, after sequences of holds, releases and changes of
-// added diagonals taken one row at a time and all at once.
+// added diagonals taken one row at a time and all at once, for single
+// right-hand sides and blocks.
 
 #include "softlab/sim/held_factor.h"
 
@@ -126,6 +127,34 @@ TEST(HeldFactorTest, AddedDiagonalsAreSolvedWithTheHolds) {
   for (int i = 0; i < n; ++i) with.coeffRef(i, i) += extra[i];
   b.setOnes();
   EXPECT_LT((factor.Solve(b) - DenseSolve(with, free, b)).norm(), kSolveTolerance * DenseSolve(with, free, b).norm());
+}
+
+TEST(HeldFactorTest, BlockSolvesMatchTheDenseSolveColumnByColumn) {
+  const Eigen::SparseMatrix<double> a = GridMatrix(5);
+  const int n = static_cast<int>(a.rows());
+  HeldFactor factor(a);
+  std::mt19937 random(13);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  Eigen::VectorXd free = Eigen::VectorXd::Ones(n);
+  // Blocks of changing widths between single solves, holds changing between
+  // them, so neither kind's reused workspace can be left the wrong size.
+  for (int round = 0; round < 12; ++round) {
+    for (int c = 0; c < 1 + round % 4; ++c) free[random() % n] = round % 2;
+    factor.SetFree(free);
+    const int columns = round % 6;  // 0 (an empty block) to 5
+    Eigen::MatrixXd b(n, columns);
+    for (int i = 0; i < b.size(); ++i) b.data()[i] = uniform(random);
+    const Eigen::MatrixXd x = factor.Solve(b);
+    ASSERT_EQ(x.rows(), n);
+    ASSERT_EQ(x.cols(), columns);
+    for (int c = 0; c < columns; ++c) {
+      const Eigen::VectorXd reference = DenseSolve(a, free, b.col(c));
+      EXPECT_LT((x.col(c) - reference).norm(), kSolveTolerance * reference.norm()) << "round " << round;
+    }
+    const Eigen::VectorXd single = Eigen::VectorXd::Ones(n);
+    const Eigen::VectorXd reference = DenseSolve(a, free, single);
+    EXPECT_LT((factor.Solve(single) - reference).norm(), kSolveTolerance * reference.norm()) << "round " << round;
+  }
 }
 
 TEST(HeldFactorTest, SameMasksGiveBitIdenticalSolves) {

@@ -30,6 +30,9 @@ class HeldFactor {
   void SetFree(const Eigen::VectorXd& free, const Eigen::VectorXd& extra);
   /// The solution x of A_ff x_f = b_f, with x = 0 at held coordinates.
   Eigen::VectorXd Solve(const Eigen::VectorXd& b) const;
+  /// The same for each column of `b`, in one pass over the factor (several
+  /// columns cost much less than as many single solves).
+  Eigen::MatrixXd Solve(const Eigen::MatrixXd& b) const;
 
   long updates() const { return updates_; }            // coordinates held or freed one at a time
   long factorizations() const { return factorizations_; }  // full numeric factorizations
