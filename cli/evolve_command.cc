@@ -72,6 +72,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     RobotFlags robot;
     GaOptions ga;
     std::string crossover{"uniform"};
+    std::string selection{"roulette"};
     std::string period_range{"0.2s:2s"};
     int threads{0};
     std::string run_dir;
@@ -88,6 +89,10 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
   command->add_option("--generations", args->ga.generations, "generations in all (a resumed run may ask for more)")
       ->capture_default_str();
   command->add_option("--elites", args->ga.elites, "hall of fame copied unchanged into the next generation")
+      ->capture_default_str();
+  command->add_option("--selection", args->selection,
+                      "parents drawn by roulette (weights: fitness shifted by the worst, the paper's) or rank "
+                      "(weights: rank, the same pressure whatever the spread)")
       ->capture_default_str();
   command->add_option("--crossover", args->crossover, "uniform, one-point or blend")->capture_default_str();
   command->add_option("--crossover-rate", args->ga.crossover_rate, "probability a selected pair is recombined")
@@ -120,6 +125,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
   return [args, command]() {
     EvolutionOptions options;
     args->ga.crossover = ParseCrossover(args->crossover);
+    args->ga.selection = ParseSelection(args->selection);
     options.ga = args->ga;
     options.threads = args->threads;
     options.run_dir = args->run_dir;

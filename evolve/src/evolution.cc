@@ -27,6 +27,7 @@ Json NumberOrNull(double value) {
 
 Json OptionsJson(const GaOptions& ga) {
   return {{"population", ga.population},         {"elites", ga.elites},
+          {"selection", SelectionName(ga.selection)},
           {"crossover", CrossoverName(ga.crossover)}, {"crossover_rate", ga.crossover_rate},
           {"mutation_rate", ga.mutation_rate},   {"mutation_sigma", ga.mutation_sigma},
           {"seed", std::to_string(ga.seed)}};
@@ -162,6 +163,12 @@ Checkpoint ParseCheckpoint(const std::string& text, const std::string& origin, c
   }
   const Json ours = OptionsJson(options.ga);
   for (auto it = ours.begin(); it != ours.end(); ++it) {
+    // Checkpoints from before the selection option drew by roulette.
+    if (it.key() == "selection" && !root["options"].Has("selection")) {
+      if (options.ga.selection == SelectionKind::kRoulette) continue;
+      root["options"].Fail("the run drew parents by roulette, this call asks for " + it.value().dump() +
+                           "; resume with the same settings");
+    }
     const JsonField theirs = root["options"][it.key()];
     if (theirs.json() != it.value()) {
       theirs.Fail("the run used " + theirs.json().dump() + ", this call asks for " + it.value().dump() +

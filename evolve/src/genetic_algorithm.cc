@@ -28,6 +28,17 @@ const char* CrossoverName(CrossoverKind kind) {
   return "?";
 }
 
+SelectionKind ParseSelection(const std::string& name) {
+  for (SelectionKind kind : {SelectionKind::kRoulette, SelectionKind::kRank}) {
+    if (name == SelectionName(kind)) return kind;
+  }
+  throw InputError("unknown selection '" + name + "' (roulette, rank)");
+}
+
+const char* SelectionName(SelectionKind kind) {
+  return kind == SelectionKind::kRank ? "rank" : "roulette";
+}
+
 bool GaOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& what) {
     *error = what;
@@ -84,6 +95,32 @@ std::vector<double> RouletteWeights(const std::vector<Individual>& population) {
   return weights;
 }
 
+std::vector<double> RankWeights(const std::vector<Individual>& population) {
+  std::vector<int> order;
+  for (size_t i = 0; i < population.size(); ++i) {
+    if (!population[i].failed) order.push_back(static_cast<int>(i));
+  }
+  std::vector<double> weights(population.size(), 0.0);
+  if (order.empty()) {
+    std::fill(weights.begin(), weights.end(), 1.0);  // nothing valid: uniform
+    return weights;
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return population[a].fitness < population[b].fitness; });
+  for (size_t first = 0; first < order.size();) {
+    size_t last = first + 1;  // [first, last): equal fitness, sharing the mean of ranks first + 1 to last
+    while (last < order.size() && population[order[last]].fitness == population[order[first]].fitness) ++last;
+    const double rank = 0.5 * static_cast<double>(first + 1 + last);
+    for (size_t k = first; k < last; ++k) weights[order[k]] = rank;
+    first = last;
+  }
+  return weights;
+}
+
+std::vector<double> SelectionWeights(const std::vector<Individual>& population, SelectionKind kind) {
+  return kind == SelectionKind::kRank ? RankWeights(population) : RouletteWeights(population);
+}
+
 int SpinRoulette(const std::vector<double>& weights, Random* random) {
   const double total = std::accumulate(weights.begin(), weights.end(), 0.0);
   double target = random->Uniform() * total;
@@ -121,7 +158,7 @@ std::vector<Individual> Breed(const std::vector<Individual>& population, const s
   std::vector<Individual> next;
   for (int i : RankDistinct(population, options.elites)) next.push_back(population[i]);
 
-  const std::vector<double> weights = RouletteWeights(population);
+  const std::vector<double> weights = SelectionWeights(population, options.selection);
   const size_t n = specs.size();
   auto mutate = [&](std::vector<double>* genes) {
     for (size_t k = 0; k < n; ++k) {

@@ -41,6 +41,14 @@ int CountLines(const std::string& text) {
   return lines;
 }
 
+// Bad input: exit 1, one line holding `message`, and nothing at `output`.
+void ExpectOneLineError(const Outcome& run, const std::string& message, const std::string& output) {
+  EXPECT_EQ(run.exit_code, 1) << run.out;
+  EXPECT_NE(run.out.find(message), std::string::npos) << run.out;
+  EXPECT_EQ(CountLines(run.out), 1) << run.out;
+  EXPECT_FALSE(Exists(output)) << output;
+}
+
 TEST(CliTest, HelpListsCommandsAndVersionPrints) {
   const Outcome help = Softlab("--help");
   EXPECT_EQ(help.exit_code, 0);
@@ -398,6 +406,8 @@ TEST(CliTest, GaitCommandsRejectBadInputWithOneLine) {
   const Outcome range = Softlab("evolve --period-range 2s:1s -o " + folder + "/run2");
   EXPECT_EQ(range.exit_code, 1);
   EXPECT_NE(range.out.find("the period range must be 0 < min < max"), std::string::npos) << range.out;
+  ExpectOneLineError(Softlab("evolve --selection tournament -o " + folder + "/run3"),
+                     "unknown selection 'tournament' (roulette, rank)", folder + "/run3");
   std::system(("rm -rf " + folder).c_str());
 }
 
@@ -464,12 +474,8 @@ TEST(CliSoftRobotTest, SoftRobotCommandsRejectBadInputWithOneLine) {
   const Outcome shared = Softlab("evolve --robot pneumatic --shared-networks -o " + folder + "/run");
   EXPECT_NE(shared.out.find("--shared-networks applies to the spiking controllers of soft robots"), std::string::npos)
       << shared.out;
-  const Outcome fitness = Softlab("evolve --robot caterpillar --fitness head -o " + folder + "/run");
-  EXPECT_EQ(fitness.exit_code, 1);
-  EXPECT_NE(fitness.out.find("--fitness: unknown fitness 'head' (expected com or leading-edge)"), std::string::npos)
-      << fitness.out;
-  EXPECT_EQ(CountLines(fitness.out), 1) << fitness.out;
-  EXPECT_FALSE(Exists(folder + "/run"));
+  ExpectOneLineError(Softlab("evolve --robot caterpillar --fitness head -o " + folder + "/run"),
+                     "--fitness: unknown fitness 'head' (expected com or leading-edge)", folder + "/run");
   // A controller genome of the wrong length.
   {
     std::ofstream genome(folder + "/short.json");

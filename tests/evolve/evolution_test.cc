@@ -91,6 +91,27 @@ TEST(GeneticAlgorithmTest, RouletteHandlesNegativeFitnessAndFailures) {
   EXPECT_NEAR(hits[2] / 100000.0, weights[2] / total, 0.01);
 }
 
+TEST(GeneticAlgorithmTest, RankWeightsKeepThePressureWhenOneGenomeWalksFarBackwards) {
+  // One genome far behind: the shifted roulette weights of the others are
+  // nearly equal, the best drawn less than 1.01 times as often as the worst
+  // of them; ranks draw it 4 / 2 times as often, whatever the spread.
+  std::vector<Individual> population = Population({0.002, -1.0, 0.001, 0.003, 0.001, -0.5});
+  population[5].failed = true;
+  const std::vector<double> roulette = SelectionWeights(population, SelectionKind::kRoulette);
+  EXPECT_LT(roulette[3] / roulette[2], 1.01);
+  const std::vector<double> rank = SelectionWeights(population, SelectionKind::kRank);
+  EXPECT_EQ(rank, (std::vector<double>{4.0, 1.0, 2.5, 5.0, 2.5, 0.0}));  // equal fitness share ranks 2 and 3
+  // Scaling and shifting the fitness leaves the rank weights alone.
+  std::vector<Individual> scaled = population;
+  for (Individual& individual : scaled) individual.fitness = 1e3 * individual.fitness + 7.0;
+  EXPECT_EQ(RankWeights(scaled), rank);
+  for (Individual& individual : scaled) individual.failed = true;
+  EXPECT_EQ(RankWeights(scaled), std::vector<double>(6, 1.0));  // nothing valid: uniform
+  EXPECT_EQ(ParseSelection("rank"), SelectionKind::kRank);
+  EXPECT_STREQ(SelectionName(ParseSelection("roulette")), "roulette");
+  EXPECT_THROW(ParseSelection("tournament"), InputError);
+}
+
 TEST(GeneticAlgorithmTest, ElitesAreTheBestDistinctGenomesCopiedUnchanged) {
   std::vector<Individual> population = Population({0.1, 0.5, 0.3, 0.5, 0.2, -1.0});
   population[3].genes = population[1].genes;  // a duplicate of the best
@@ -224,6 +245,32 @@ TEST(EvolutionTest, RunFoldersAreNeverOverwrittenOrMixedUp) {
   EvolutionOptions missing = Options(MakeTempFolder("evolve_empty"), 2, 2);
   missing.resume = true;
   EXPECT_THROW(RunEvolution(kSpecs, Sphere, Describe, missing), InputError);
+}
+
+TEST(EvolutionTest, RankSelectionIsKeptInTheCheckpointAndOlderCheckpointsDrewByRoulette) {
+  const std::string folder = MakeTempFolder("evolve_rank"), roulette_folder = MakeTempFolder("evolve_roulette");
+  EvolutionOptions rank = Options(folder, 3, 2);
+  rank.ga.selection = SelectionKind::kRank;
+  RunEvolution(kSpecs, Sphere, Describe, rank);
+  const EvolutionOptions roulette = Options(roulette_folder, 3, 2);
+  RunEvolution(kSpecs, Sphere, Describe, roulette);
+  const std::string path = JoinPath(folder, "checkpoint.json");
+  const std::string text = ReadText(path);
+  // The same seed breeds other parents.
+  const Json other = Json::parse(ReadText(JoinPath(roulette_folder, "checkpoint.json")));
+  EXPECT_NE(Json::parse(text)["population"], other["population"]);
+  EXPECT_EQ(ParseCheckpoint(text, path, rank, kSpecs.size()).generation, 3);
+  EXPECT_THROW(ParseCheckpoint(text, path, roulette, kSpecs.size()), InputError);
+  Json older = Json::parse(text);
+  older["options"].erase("selection");
+  EXPECT_EQ(ParseCheckpoint(older.dump(), path, roulette, kSpecs.size()).generation, 3);
+  try {
+    ParseCheckpoint(older.dump(), path, rank, kSpecs.size());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("drew parents by roulette, this call asks for \"rank\""), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(EvolutionTest, DamagedCheckpointsNameTheFieldAndTheFile) {

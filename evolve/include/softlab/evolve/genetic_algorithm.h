@@ -10,6 +10,12 @@
 // worst valid fitness of the generation and eps = 1e-3 (f_max - f_min) (or
 // equal weights when all fitness values are equal). Failed evaluations (blown-up
 // simulations) get weight 0 and never become elites.
+// The shift makes the selection pressure hang on the worst genome: when one
+// walks far backwards, every other weight is about -f_min and the best is
+// drawn hardly more often than the average. Rank selection (an option, not
+// the paper's) spins the same wheel with w_i = the rank of f_i among the
+// valid genomes (1 for the worst, equal fitness sharing the mean rank): the
+// best is drawn about twice as often as the average, whatever the spread.
 
 #include <string>
 #include <vector>
@@ -32,10 +38,17 @@ enum class CrossoverKind { kUniform, kOnePoint, kBlend };
 CrossoverKind ParseCrossover(const std::string& name);
 const char* CrossoverName(CrossoverKind kind);
 
+enum class SelectionKind { kRoulette, kRank };
+
+/// "roulette", "rank"; InputError otherwise.
+SelectionKind ParseSelection(const std::string& name);
+const char* SelectionName(SelectionKind kind);
+
 struct GaOptions {
   int population{200};
   int generations{150};
   int elites{10};               // the hall of fame copied unchanged
+  SelectionKind selection{SelectionKind::kRoulette};  // the weights the parents are drawn with
   CrossoverKind crossover{CrossoverKind::kUniform};
   double crossover_rate{0.8};   // probability that a pair is recombined (else copied)
   double mutation_rate{0.15};   // per-gene probability of a Gaussian step
@@ -62,6 +75,12 @@ double ConstrainGene(const GeneSpec& spec, double value);
 
 /// Roulette weights (#population), shifted as described above.
 std::vector<double> RouletteWeights(const std::vector<Individual>& population);
+
+/// Rank weights (#population) as described above; 0 for failed genomes.
+std::vector<double> RankWeights(const std::vector<Individual>& population);
+
+/// The weights of `kind`.
+std::vector<double> SelectionWeights(const std::vector<Individual>& population, SelectionKind kind);
 
 /// Index drawn with probability proportional to weights (sum > 0).
 int SpinRoulette(const std::vector<double>& weights, Random* random);
