@@ -301,16 +301,15 @@ HandWiredController RelayController(const SoftRobotModel& model, bool head_first
   c.options.evolve_thresholds = true;
   c.options.shared_networks = false;
   const SnnOptions& o = c.options;
-  const int inputs = NetworkInputs(o), per = GenesPerNetwork(o);
+  const int per = GenesPerNetwork(o);
   CheckGroups(model, o);
   c.genes.assign(ControllerGenes(model, o), 0.0);
   const int groups = static_cast<int>(model.groups.size());
   const int pacemaker = head_first ? groups - 1 : 0;
   for (int g = 0; g < groups; ++g) {
     for (int m : model.groups[g]) {
-      double* w = c.genes.data() + m * per;  // hidden 0's inputs first, then hidden 1's, ...
-      double* v = w + inputs * o.hidden;     // the output's weights
-      double* thresholds = v + o.hidden;     // (offset, limit) per hidden node, then the output's
+      const NetworkGenes<double> layout = NetworkGeneLayout(o, c.genes.data() + m * per);
+      double *w = layout.input_weights, *v = layout.output_weights, *thresholds = layout.thresholds;
       for (int h = 0; h <= o.hidden; ++h) thresholds[2 * h + 1] = 1.0;  // idle nodes never fire
       v[0] = 1.0;
       thresholds[2 * o.hidden + 1] = 0.5;

@@ -98,17 +98,14 @@ int GenesPerNetwork(const SnnOptions& o) {
 
 MuscleNetwork::MuscleNetwork(const SnnOptions& o, const double* genes)
     : inputs_(NetworkInputs(o)), output_(o.node), spikes_(o.hidden, 0.0) {
-  const double* g = genes;
-  input_weights_.assign(g, g + inputs_ * o.hidden);
-  g += inputs_ * o.hidden;
-  output_weights_.assign(g, g + o.hidden);
-  g += o.hidden;
+  const NetworkGenes<const double> layout = NetworkGeneLayout(o, genes);
+  input_weights_.assign(layout.input_weights, layout.input_weights + inputs_ * o.hidden);
+  output_weights_.assign(layout.output_weights, layout.output_weights + o.hidden);
   for (int h = 0; h <= o.hidden; ++h) {
     SpikingNodeParams params = o.node;
-    if (o.evolve_thresholds) {
-      params.offset = g[0];
-      params.limit = g[1];
-      g += 2;
+    if (layout.thresholds != nullptr) {
+      params.offset = layout.thresholds[2 * h];
+      params.limit = layout.thresholds[2 * h + 1];
     }
     if (h < o.hidden) {
       hidden_.emplace_back(params);

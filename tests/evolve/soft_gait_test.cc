@@ -40,20 +40,29 @@ TEST(SoftGaitTest, GenomeHoldsEveryNetworksWeights) {
   SnnOptions thresholds = snn;
   thresholds.evolve_thresholds = true;
   EXPECT_EQ(SnnGeneSpecs(Caterpillar(), thresholds).size(), 16u * (5 * snn.hidden + 2 * (snn.hidden + 1)));
+  // The layout the networks read is the one the gene names describe.
+  thresholds.neighbour_inputs = true;
+  const std::vector<GeneSpec> named = SnnGeneSpecs(Caterpillar(), thresholds);
+  const std::vector<double> values(named.size());
+  const double* genes = values.data();
+  const NetworkGenes<const double> layout = NetworkGeneLayout(thresholds, genes + GenesPerNetwork(thresholds));
+  EXPECT_EQ(named[layout.input_weights - genes + NetworkInputs(thresholds) + 2].name, "gap1_top_right.w1_2");
+  EXPECT_EQ(named[layout.output_weights - genes + 1].name, "gap1_top_right.v1");
+  EXPECT_EQ(named[layout.thresholds - genes + 2 * snn.hidden + 1].name, "gap1_top_right.limit3");
+  EXPECT_EQ(NetworkGeneLayout(snn, genes).thresholds, nullptr);
 }
 
 // A genome in which one end's gap is heated for good and every other gap
 // fires only while a neighbour is contracted: with `from_tail`, the group
 // behind it (before it in the file), otherwise the group ahead.
 std::vector<double> RelayGenome(const SoftRobotModel& model, const SnnOptions& o, bool from_tail) {
-  const int inputs = NetworkInputs(o), per = GenesPerNetwork(o);
+  const int per = GenesPerNetwork(o);
   std::vector<double> genes(per * model.muscles.size(), 0.0);
   const int pacemaker = from_tail ? 0 : static_cast<int>(model.groups.size()) - 1;
   for (size_t g = 0; g < model.groups.size(); ++g) {
     for (int m : model.groups[g]) {
-      double* w = genes.data() + m * per;    // hidden 0's weights come first
-      double* v = w + inputs * o.hidden;     // then the output's weights
-      double* thresholds = v + o.hidden;     // then (offset, limit) per node, the output's last
+      const NetworkGenes<double> layout = NetworkGeneLayout(o, genes.data() + m * per);
+      double *w = layout.input_weights, *v = layout.output_weights, *thresholds = layout.thresholds;
       for (int h = 0; h <= o.hidden; ++h) thresholds[2 * h + 1] = 1.0;
       v[0] = 1.0;
       thresholds[2 * o.hidden + 1] = 0.5;  // the output fires with hidden 0

@@ -81,6 +81,25 @@ int NetworkInputs(const SnnOptions& options);
 /// each hidden node and the output node.
 int GenesPerNetwork(const SnnOptions& options);
 
+/// Where one network's genes lie, in that order. T is double or const double.
+template <typename T>
+struct NetworkGenes {
+  T* input_weights;   // [h * NetworkInputs + i]: hidden node h's weight of input i
+  T* output_weights;  // [h]: the output's weight of hidden node h
+  T* thresholds;      // [2 k] offset, [2 k + 1] limit of node k (k = hidden: the output); null without
+                      // evolve_thresholds
+};
+
+/// The layout of the GenesPerNetwork(options) values at `genes`.
+template <typename T>
+NetworkGenes<T> NetworkGeneLayout(const SnnOptions& options, T* genes) {
+  NetworkGenes<T> layout;
+  layout.input_weights = genes;
+  layout.output_weights = genes + NetworkInputs(options) * options.hidden;
+  layout.thresholds = options.evolve_thresholds ? layout.output_weights + options.hidden : nullptr;
+  return layout;
+}
+
 /// One muscle's network: inputs -> hidden spiking nodes -> one spiking output.
 /// A hidden node's input sum is its weighted inputs; the output's is the
 /// weighted hidden spikes (1 for a spike, 0 otherwise) of the same step.
