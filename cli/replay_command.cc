@@ -109,8 +109,10 @@ CommandRunner AddReplayCommand(CLI::App* app) {
       WriteFileAtomic(args->output, MarkerTraceCsv(names, trace.samples.time_s, trace.samples.markers));
       if (!args->video.empty()) WriteSoftGaitVideo(model, trace.samples, video, args->video);
       std::cout << "replay: " << trace.samples.time_s.size() << " samples of " << model.markers.size()
-                << " markers over " << FormatNumber(trace.result.simulated_s) << " s; in " << options.steps
-                << " steps the centre of mass travelled " << Millimetres(trace.result.com_travel_m)
+                << " markers over " << FormatNumber(trace.result.simulated_s) << " s at a "
+                << FormatNumber(trace.result.dt_s * 1e3) << " ms step; in " << options.steps << " controller steps of "
+                << FormatNumber(trace.result.control_dt_s * 1e3) << " ms the centre of mass travelled "
+                << Millimetres(trace.result.com_travel_m)
                 << " mm and the leading edge " << Millimetres(trace.result.travel_m) << " mm -> " << args->output
                 << (args->video.empty() ? "" : ", " + args->video) << "\n";
       return 0;

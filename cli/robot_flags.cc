@@ -33,7 +33,7 @@ void RobotFlags::Register(CLI::App* c) {
                 "material.json from softlab calibrate: body masses from its density and joint springs "
                 "from its E, nu and damping (default: the robot file's own material)");
   c->add_option("--dt", dt, "simulation step (s, ms); soft robots: default 10 ms (softlab-fem), 1 ms (fem) or the material's pbd "
-                "step (pbd)")
+                "step (pbd); replay: the genome's, unless --model names another body")
       ->capture_default_str();
   c->add_option("--solver-iterations", solver_iterations, "constraint-solver iterations per step")
       ->capture_default_str();
@@ -108,7 +108,13 @@ SoftRobotModel RobotFlags::LoadSoftModel(std::string* material_name) const {
 SoftGaitOptions RobotFlags::ToSoftGaitOptions(const SoftGaitOptions& defaults) const {
   SoftGaitOptions o = defaults;
   auto given = [this](const char* flag) { return command_ && command_->count(flag) > 0; };
-  if (given("--model")) o.sim.body = ParseSoftBodyKind(body_model);
+  if (given("--model")) {
+    const SoftBodyKind body = ParseSoftBodyKind(body_model);
+    // A step chosen for one body (a genome evolved with --dt) is not another's: Bullet's fem diverges at
+    // softlab-fem's 10 ms. Another body starts from its own default step, the controller's step kept.
+    if (body != o.sim.body) o.sim.dt_s = 0.0;
+    o.sim.body = body;
+  }
   if (given("--dt")) o.sim.dt_s = ParseQuantity(dt, Dimension::kTime, "--dt");
   if (given("--pbd-iterations")) o.sim.pbd_iterations = pbd_iterations;
   if (given("--softlab-fem-tolerance")) o.sim.softlab_fem_tolerance = softlab_fem_tolerance;

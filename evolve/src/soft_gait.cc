@@ -222,7 +222,9 @@ SoftGaitResult RunSoftGait(const SoftRobotModel& model, const SnnOptions& snn, c
     result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
   };
-  const long substeps = std::lround(ControlStep(model, options) / world.dt_s());
+  result.dt_s = world.dt_s();
+  result.control_dt_s = ControlStep(model, options);
+  const long substeps = std::lround(result.control_dt_s / result.dt_s);
   sample(world);
   // Settle with the muscles cold.
   const long settle_steps = std::lround(options.settle_s / world.dt_s());

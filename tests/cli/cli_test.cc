@@ -437,6 +437,21 @@ TEST(CliSoftRobotTest, CaterpillarShapeMeshEvolveAndReplay) {
   // 100 Hz over the 0.05 s settle and 60 steps of softlab-fem's 10 ms.
   EXPECT_NEAR(CountLines(trace) - 1, (0.05 + 60 * 0.01) * 100 + 1, 1.5);
   EXPECT_TRUE(Exists(folder + "/cat.avi"));
+  EXPECT_NE(replay.out.find("at a 10 ms step; in 60 controller steps of 10 ms"), std::string::npos) << replay.out;
+  // A genome evolved with --dt 10ms replayed on Bullet's fem body, which diverges at that step, runs
+  // at fem's own 1 ms (it blows up at 2 ms) with the controller's 10 ms kept; --dt still overrides.
+  nlohmann::json stepped = best;
+  stepped["evaluation"]["dt_s"] = 0.01;
+  {
+    std::ofstream(folder + "/stepped.json") << stepped.dump();
+  }
+  const std::string fem =
+      "replay " + folder + "/stepped.json --robot " + folder + "/cat.json --model fem --steps 2 -o ";
+  const Outcome on_fem = Softlab(fem + folder + "/fem.csv");
+  ASSERT_EQ(on_fem.exit_code, 0) << on_fem.out;
+  EXPECT_NE(on_fem.out.find("at a 1 ms step; in 2 controller steps of 10 ms"), std::string::npos) << on_fem.out;
+  const Outcome given = Softlab(fem + folder + "/fem2.csv --dt 0.5ms");
+  EXPECT_NE(given.out.find("at a 0.5 ms step; in 2 controller steps of 10 ms"), std::string::npos) << given.out;
   std::system(("rm -rf " + folder).c_str());
 }
 

@@ -93,6 +93,8 @@ struct SoftGaitResult {
   double lateral_m{0.0};            // centre-of-mass |y| drift
   std::vector<double> on_fraction;  // per muscle
   double simulated_s{0.0};
+  double dt_s{0.0};                 // the simulation step the run took (s)
+  double control_dt_s{0.0};         // and the controller's
   bool failed{false};
   std::string failure;
   double wall_s{0.0};
