@@ -346,9 +346,11 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
     summary.evaluations += stats.evaluations;
     summary.failures += stats.failures;
     save();
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    progress.Generation(stats, total, stats.evaluations / std::max(stats.wall_s, 1e-9),
-                        elapsed / run_now * (total - generation));
+    // Time left at the latest generation's rate: evaluations slow down as controllers grow busier.
+    const double rate = stats.evaluations / std::max(stats.wall_s, 1e-9);
+    const int per_generation = options.ga.population - std::min(options.ga.elites, options.ga.population);
+    progress.Generation(stats, total, rate,
+                        stats.evaluations > 0 ? per_generation * (total - generation) / rate : 0.0);
     if (options.stop != nullptr && options.stop->load() && generation < total) {
       summary.interrupted = true;
       break;
