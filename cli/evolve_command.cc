@@ -2,7 +2,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <cstdio>
 #include <csignal>
 #include <iostream>
 #include <memory>
@@ -61,6 +64,32 @@ class StopSignals {
   void (*previous_term_)(int);
 };
 
+// A fitness the GA reports must be the robot's, not the step's: at the end of a
+// run the best genome is scored again at half the step, and a change of more
+// than kStepTolerance is a warning.
+constexpr double kStepTolerance = 0.05;
+
+void StepCheck(const Individual& best, const Evaluator& halved, double step_s, const std::string& unit) {
+  const Evaluation again = halved(best.genes);
+  const std::string half = FormatNumber(step_s * 0.5e3) + " ms";
+  if (again.failed) {
+    std::cerr << "softlab: warning: the best genome blows up at half the step (" << half << "): " << again.failure
+              << "\n";
+    return;
+  }
+  const double change = (again.fitness - best.fitness) / std::max(std::abs(best.fitness), 1e-12);
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "evolve: step check: the best scores %+.4g %s at the %s ms step, %+.4g at %s (%+.1f%%)", best.fitness * 1e3, unit.c_str(), FormatNumber(step_s * 1e3).c_str(), again.fitness * 1e3,
+                half.c_str(), 100 * change);
+  std::cout << line << "\n";
+  if (!(std::abs(change) <= kStepTolerance)) {
+    std::cerr << "softlab: warning: halving the step changes the best genome's fitness by more than "
+              << FormatNumber(100 * kStepTolerance) << "%: it is not converged in the step; re-score the hall of "
+              << "fame with softlab replay --dt, or evolve at a smaller --dt\n";
+  }
+}
+
 }  // namespace
 
 CommandRunner AddEvolveCommand(CLI::App* app) {
@@ -78,6 +107,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     std::string run_dir;
     bool resume{false};
     bool quiet{false};
+    bool no_step_check{false};
     bool evolve_thresholds{false};
     bool neighbour_inputs{false};
     bool shared_networks{false};
@@ -110,6 +140,8 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       ->required();
   command->add_flag("--resume", args->resume, "continue the run in the folder from its last checkpoint");
   command->add_flag("--quiet", args->quiet, "no progress on stderr");
+  command->add_flag("--no-step-check", args->no_step_check,
+                    "skip scoring the best genome again at half the step at the end of the run");
   command->add_flag("--mpi", args->mpi,
                     "evaluate on MPI ranks (mpirun -np N): rank 0 runs the GA and writes the folder, the others "
                     "evaluate, each with --threads threads; on by itself under mpirun with more than one rank");
@@ -135,8 +167,10 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     // evaluator; rank 0 runs the GA, the others serve evaluations.
     std::unique_ptr<MpiPool> mpi;
     if (args->mpi || LaunchedRanks() > 1) mpi = std::make_unique<MpiPool>();
+    // `halved` scores a genome as `evaluate` does at half the simulation step (the controller's kept);
+    // `step_s` is the step, `unit` the fitness's in mm.
     auto run = [&](const std::string& robot, const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
-                   const GenomeDescriber& describe) {
+                   const GenomeDescriber& describe, const Evaluator& halved, double step_s, const std::string& unit) {
       const bool root = mpi == nullptr || mpi->rank() == 0;
       if (mpi) {
         mpi->Handshake(std::string("softlab ") + SOFTLAB_VERSION + "\n" + options.problem.dump() + "\n" +
@@ -168,6 +202,9 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       if (mpi) mpi->Stop();
       std::cout << "evolve: " << summary.BriefReport() << "; best.json, hall_of_fame.json, log.csv in "
                 << args->run_dir << "\n";
+      if (!summary.interrupted && !args->no_step_check && !summary.hall_of_fame.empty()) {
+        StepCheck(summary.population[summary.hall_of_fame[0]], halved, step_s, unit);
+      }
       if (summary.interrupted) {
         std::cout << "evolve: interrupted after generation " << summary.log.back().generation << " of "
                   << args->ga.generations << ", checkpointed; continue with the same command and --resume\n";
@@ -207,7 +244,10 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       const GenomeDescriber describe = [&](const std::vector<double>& genes) {
         return SoftGenomeJson(model, material, snn, scoring, genes);
       };
-      return run(model.name, SnnGeneSpecs(model, snn), SoftGaitEvaluator(model, snn, scoring), describe);
+      SoftGaitOptions halved = scoring;
+      halved.sim.dt_s = check.dt_s() / 2;
+      return run(model.name, SnnGeneSpecs(model, snn), SoftGaitEvaluator(model, snn, scoring), describe,
+                 SoftGaitEvaluator(model, snn, halved), check.dt_s(), "mm");
     }
     if (args->evolve_thresholds) throw InputError("--evolve-thresholds applies to the spiking controllers of soft robots");
     if (args->neighbour_inputs) throw InputError("--neighbour-inputs applies to the spiking controllers of soft robots");
@@ -230,7 +270,9 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     const GenomeDescriber describe = [&](const std::vector<double>& genes) {
       return GenomeJson(model, material, GenesToGait(model, genes), scoring);
     };
-    return run(model.name, specs, evaluate, describe);
+    GaitOptions halved = scoring;
+    halved.dt_s /= 2;
+    return run(model.name, specs, evaluate, describe, GaitEvaluator(model, halved), scoring.dt_s, "mm per period");
   };
 }
 

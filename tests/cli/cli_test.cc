@@ -354,12 +354,16 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   const nlohmann::json best = nlohmann::json::parse(ReadText(run + "/best.json"));
   EXPECT_EQ(best["format"], "softlab.genome/1");
   EXPECT_EQ(best["gait"]["actuators"].size(), 4u);
+  // The best genome scored again at half the step.
+  EXPECT_NE(evolve.out.find("mm per period at the 0.5 ms step, "), std::string::npos) << evolve.out;
+  EXPECT_NE(evolve.out.find(" at 0.25 ms ("), std::string::npos) << evolve.out;
   // A second fresh run into the same folder is refused; --resume extends it.
   const Outcome again = Softlab(std::string(kTinyEvolve) + " --generations 2 -o " + run);
   EXPECT_EQ(again.exit_code, 1);
   EXPECT_NE(again.out.find("already holds a run"), std::string::npos) << again.out;
-  const Outcome more = Softlab(std::string(kTinyEvolve) + " --generations 3 --resume -o " + run);
+  const Outcome more = Softlab(std::string(kTinyEvolve) + " --generations 3 --resume --no-step-check -o " + run);
   ASSERT_EQ(more.exit_code, 0) << more.out;
+  EXPECT_EQ(more.out.find("step check"), std::string::npos) << more.out;
   EXPECT_NE(more.out.find("resumed from generation 2"), std::string::npos) << more.out;
   EXPECT_EQ(CountLines(ReadText(run + "/log.csv")), 4);
 
@@ -428,6 +432,8 @@ TEST(CliSoftRobotTest, CaterpillarShapeMeshEvolveAndReplay) {
   EXPECT_EQ(best["format"], "softlab.snn_genome/1");
   EXPECT_EQ(best["genes"].size(), 8u * 15u);
   EXPECT_EQ(best["evaluation"]["model"], "softlab-fem");  // evolve's default body for soft robots
+  EXPECT_NE(evolve.out.find("mm at the 10 ms step, "), std::string::npos) << evolve.out;
+  EXPECT_NE(evolve.out.find(" at 5 ms ("), std::string::npos) << evolve.out;
   const Outcome replay = Softlab("replay " + folder + "/run/best.json --robot " + folder + "/cat.json -o " + folder +
                                  "/trace.csv --video " + folder + "/cat.avi");
   ASSERT_EQ(replay.exit_code, 0) << replay.out;
