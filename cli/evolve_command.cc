@@ -80,7 +80,8 @@ void StepCheck(const Individual& best, const Evaluator& halved, double step_s, c
   const double change = (again.fitness - best.fitness) / std::max(std::abs(best.fitness), 1e-12);
   char line[256];
   std::snprintf(line, sizeof(line),
-                "evolve: step check: the best scores %+.4g %s at the %s ms step, %+.4g at %s (%+.1f%%)", best.fitness * 1e3, unit.c_str(), FormatNumber(step_s * 1e3).c_str(), again.fitness * 1e3,
+                "evolve: step check: the best scores %+.4g %s at the %s ms step, %+.4g at %s (%+.1f%%)",
+                best.fitness * 1e3, unit.c_str(), FormatNumber(step_s * 1e3).c_str(), again.fitness * 1e3,
                 half.c_str(), 100 * change);
   std::cout << line << "\n";
   if (!(std::abs(change) <= kStepTolerance)) {
