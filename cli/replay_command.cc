@@ -115,6 +115,7 @@ CommandRunner AddReplayCommand(CLI::App* app) {
                 << Millimetres(trace.result.com_travel_m)
                 << " mm and the leading edge " << Millimetres(trace.result.travel_m) << " mm -> " << args->output
                 << (args->video.empty() ? "" : ", " + args->video) << "\n";
+      if (trace.result.solver.steps > 0) std::cout << "replay: softlab-fem: " << trace.result.solver.Summary() << "\n";
       return 0;
     }
     const Loaded loaded = Load(args->robot, args->genome, args->entry, command, 5);

@@ -220,6 +220,7 @@ SoftGaitResult RunSoftGait(const SoftRobotModel& model, const SnnOptions& snn, c
     result.simulated_s = world.time_s();
     result.on_fraction = controller.OnFraction();
     result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (const FemTotals* totals = world.SolverTotals()) result.solver = *totals;
     return result;
   };
   result.dt_s = world.dt_s();

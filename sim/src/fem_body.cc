@@ -36,6 +36,17 @@ bool FemBodyOptions::IsValid(std::string* error) const {
   return why.str().empty();
 }
 
+std::string FemTotals::Summary() const {
+  std::ostringstream out;
+  out.precision(3);
+  out << steps << " steps, " << static_cast<double>(iterations) / std::max(1L, steps)
+      << " quasi-Newton iterations a step, " << fallbacks << " needed projected Newton (" << newton_iterations
+      << " iterations), " << unconverged << " ended above the tolerance; the factor: "
+      << static_cast<double>(factor_updates) / std::max(1L, steps) << " coordinates held or freed a step, "
+      << refactorizations << " refactorisations";
+  return out.str();
+}
+
 namespace {
 
 using Mat3 = Eigen::Matrix3d;
@@ -399,55 +410,68 @@ struct FemBody::Impl {
   }
 
   // The stiff wires' part of the initial Hessian, k g g^T for each wire on
-  // its spring's rise (g the gradient of its length), by Woodbury: with Z =
-  // A^-1 G and S = K^-1 + G^T Z, H0^-1 = A^-1 - Z S^-1 Z^T. Set when the holds are.
-  Eigen::MatrixXd wire_z;
+  // its spring's rise (g the gradient of its length), by Woodbury in the
+  // body's frame: with Z = A^-1 G and S = K^-1 + G^T Z, H0^-1 = A^-1 - Z
+  // S^-1 Z^T. Set when the holds are, and kept while the factor and the
+  // rising wires are the same and none of their directions has turned in
+  // the body's frame by more than kWireTurn: it is then the exact inverse of
+  // A + G' K G'^T for the directions G' it was made with, turned with the
+  // body, a preconditioner as good as a fresh one.
+  Eigen::MatrixXd wire_z;  // in the body's frame
   Eigen::LDLT<Eigen::MatrixXd> wire_s;
+  struct WireBasis {
+    long factor_changes{-1};
+    std::vector<int> rising;
+    std::vector<Vec3> u;  // in the body's frame
+  } wire_basis;
+  static constexpr double kWireTurn = 0.02;  // rad
 
   void PrepareWires(const Eigen::VectorXd& y) {
-    wire_z.resize(3 * n, 0);
-    if (tendons == nullptr) return;
-    std::vector<const FemTendon*> rising;
+    std::vector<int> rising;
     std::vector<Vec3> u;
-    for (const FemTendon& tendon : *tendons) {
-      const TendonState s = EvaluateTendon(tendon, y);
-      if (!(s.tension > 0 && s.tension < tendon.max_tension_n)) continue;
-      rising.push_back(&tendon);
-      u.push_back(s.u);
+    if (tendons != nullptr) {
+      for (int j = 0; j < static_cast<int>(tendons->size()); ++j) {
+        const FemTendon& tendon = (*tendons)[j];
+        const TendonState s = EvaluateTendon(tendon, y);
+        if (!(s.tension > 0 && s.tension < tendon.max_tension_n)) continue;
+        rising.push_back(j);
+        u.push_back(rotation.transpose() * s.u);
+      }
     }
+    const long factor_changes = factor->updates() + factor->factorizations();
     const int count = static_cast<int>(rising.size());
+    bool same = wire_basis.factor_changes == factor_changes && wire_basis.rising == rising;
+    for (int j = 0; same && j < count; ++j) same = u[j].dot(wire_basis.u[j]) >= std::cos(kWireTurn);
+    if (same) return;
+    wire_basis = {factor_changes, rising, u};
+    wire_z.resize(3 * n, 0);
     if (count == 0) return;
     Eigen::MatrixXd g = Eigen::MatrixXd::Zero(3 * n, count);
     for (int j = 0; j < count; ++j) {
       Eigen::VectorXd gj = Eigen::VectorXd::Zero(3 * n);
-      AddOverTendon(*rising[j], u[j], &gj);
-      g.col(j) = gj.cwiseProduct(mask);
+      AddOverTendon((*tendons)[rising[j]], u[j], &gj);
+      g.col(j) = gj.cwiseProduct(mask);  // the holds are the same in the body's frame
     }
-    wire_z = SolveBase(g);  // the wires' columns in one pass over the factor
+    wire_z = factor->Solve(g);  // the wires' columns in one pass over the factor
     Eigen::MatrixXd s = g.transpose() * wire_z;
-    for (int j = 0; j < count; ++j) s(j, j) += 1.0 / rising[j]->stiffness_n_m;
+    for (int j = 0; j < count; ++j) s(j, j) += 1.0 / (*tendons)[rising[j]].stiffness_n_m;
     wire_s.compute(s);
   }
 
-  // H0^-1 q on the free coordinates.
+  // H0^-1 q on the free coordinates: A turned with the body, A^-1 = R
+  // A_body^-1 R^T node by node.
   Eigen::VectorXd Precondition(const Eigen::VectorXd& q) const {
-    Eigen::VectorXd r = SolveBase(q);
-    if (wire_z.cols() > 0) r -= wire_z * wire_s.solve(wire_z.transpose() * q);
-    return r;
+    Eigen::VectorXd local = Turn(rotation.transpose(), q);
+    Eigen::VectorXd r = factor->Solve(local);
+    if (wire_z.cols() > 0) r -= wire_z * wire_s.solve(wire_z.transpose() * local);
+    return mask.asDiagonal() * Turn(rotation, r);
   }
 
-  // A^-1 q on the free coordinates, A the factored matrix turned with the body.
-  // Each column of q alike (a vector, or a block solved in one pass over the factor).
-  template <typename Matrix>
-  Matrix SolveBase(const Matrix& q) const {
-    Matrix local(3 * n, q.cols());
-    for (int i = 0; i < n; ++i) {
-      local.template middleRows<3>(3 * i) = rotation.transpose() * q.template middleRows<3>(3 * i);
-    }
-    const Matrix solved = factor->Solve(local);
-    Matrix r(3 * n, q.cols());
-    for (int i = 0; i < n; ++i) r.template middleRows<3>(3 * i) = rotation * solved.template middleRows<3>(3 * i);
-    return mask.asDiagonal() * r;
+  // Each node's 3-vector of q turned by `r`.
+  Eigen::VectorXd Turn(const Mat3& r, const Eigen::VectorXd& q) const {
+    Eigen::VectorXd out(3 * n);
+    for (int i = 0; i < n; ++i) out.segment<3>(3 * i) = r * q.segment<3>(3 * i);
+    return out;
   }
 
   // The incremental potential at y and, if asked, its gradient (all coordinates).
@@ -514,11 +538,13 @@ struct FemBody::Impl {
     return step.lpNorm<Eigen::Infinity>() <= tolerance * forced + 1e-7 * m.mean_edge_m;
   }
 
-  // Backtracking (Armijo) along d from y; false if no decrease was found.
+  // Backtracking (Armijo) along d from y, each shorter step the minimum of
+  // the quadratic through the energy, its slope at y and the failed trial,
+  // kept within [0.1, 0.5] of the failed one; false if no decrease was found.
   bool LineSearch(Eigen::VectorXd* y, double* e, Eigen::VectorXd* g, const Eigen::VectorXd& d) {
     const double slope = g->dot(d);
     double step = 1.0;
-    for (int tries = 0; tries < 40; ++tries, step *= 0.5) {
+    for (int tries = 0; tries < 40; ++tries) {
       const Eigen::VectorXd trial = *y + step * d;
       Eigen::VectorXd trial_g;
       const double trial_e = Evaluate(trial, &trial_g);
@@ -529,6 +555,9 @@ struct FemBody::Impl {
         *g = trial_g.cwiseProduct(mask);
         return true;
       }
+      const double curvature = (trial_e - *e - slope * step) / (step * step);
+      const double shorter = curvature > 0 && std::isfinite(curvature) ? -slope / (2 * curvature) : 0.5 * step;
+      step = std::clamp(shorter, 0.1 * step, 0.5 * step);
     }
     return false;
   }

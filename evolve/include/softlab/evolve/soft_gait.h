@@ -98,6 +98,7 @@ struct SoftGaitResult {
   bool failed{false};
   std::string failure;
   double wall_s{0.0};
+  FemTotals solver;                 // softlab-fem's solver over the run (zero on the other bodies)
 };
 
 struct SoftGaitTrace {

@@ -10,11 +10,13 @@
 // solved by L-BFGS whose initial inverse Hessian is a sparse Cholesky factor
 // (after Liu, Bouaziz and Kavan 2017), with a backtracking line search, to a
 // tolerance on the correction, and projected Newton when the quasi-Newton
-// iteration stalls. The initial Hessian is M / h^2 plus the rest
-// state's small-strain stiffness (exact for rigid motion; turned with the
-// body), updated row by row as coordinates are held and freed
+// iteration stalls; the line search's shorter steps are the minima of the
+// quadratic through the failed trial. The initial Hessian is M / h^2 plus
+// the rest state's small-strain stiffness (exact for rigid motion; turned
+// with the body), updated row by row as coordinates are held and freed
 // (held_factor.h), plus the stiffness of the wires on their spring's rise
-// (Woodbury). Wires (FemTendon) are part of the potential.
+// (Woodbury, kept while the wires' directions in the body's frame hold).
+// Wires (FemTendon) are part of the potential.
 // The ground z = 0 holds a node's z while it pushes (Signorini, from the
 // solve's reactions). Coulomb friction is an augmented Lagrangian inside the
 // step: a node on the ground feels Proj_{|f| <= mu N}(lambda - rho s), s its
@@ -133,6 +135,10 @@ struct FemTotals {
   long refactorizations{0};
   long factor_updates{0};
   long unconverged{0};       // steps that ended above the tolerance
+  /// "S steps, I quasi-Newton iterations a step, F needed projected Newton
+  /// (N iterations), U ended above the tolerance; the factor: C coordinates
+  /// held or freed a step, R refactorisations".
+  std::string Summary() const;
 };
 
 class FemBody {
