@@ -1,4 +1,5 @@
-// softlab evolve: the paper's genetic algorithm on a lumped robot's gait.
+// softlab evolve: the paper's genetic algorithm on a lumped robot's open-loop gait or a soft robot's
+// spiking controllers.
 
 #include <unistd.h>
 
@@ -64,25 +65,42 @@ class StopSignals {
   void (*previous_term_)(int);
 };
 
-// A fitness the GA reports must be the robot's, not the step's: at the end of a
-// run the best genome is scored again at half the step, and a change of more
-// than kStepTolerance is a warning.
+// A fitness the GA reports must be the robot's, not the step's. By default
+// (--step-check elites) every genome that reaches the elites is scored again
+// at half the step and keeps the lower of its two scores; with best, only the
+// best genome is scored again, at the end of the run. Either way its two
+// scores are printed, and a change of more than kStepTolerance is a warning.
 constexpr double kStepTolerance = 0.05;
 
+enum class StepCheckMode { kElites, kBest, kNone };
+
+StepCheckMode ParseStepCheck(const std::string& name) {
+  if (name == "elites") return StepCheckMode::kElites;
+  if (name == "best") return StepCheckMode::kBest;
+  if (name == "none") return StepCheckMode::kNone;
+  throw InputError("--step-check: expected elites, best or none, not '" + name + "'");
+}
+
 void StepCheck(const Individual& best, const Evaluator& halved, double step_s, const std::string& unit) {
-  const Evaluation again = halved(best.genes);
   const std::string half = FormatNumber(step_s * 0.5e3) + " ms";
-  if (again.failed) {
-    std::cerr << "softlab: warning: the best genome blows up at half the step (" << half << "): " << again.failure
-              << "\n";
-    return;
+  double scored = best.fitness, again = best.fitness_rescored;
+  if (!best.rescored) {
+    const Evaluation result = halved(best.genes);
+    if (result.failed) {
+      std::cerr << "softlab: warning: the best genome blows up at half the step (" << half << "): " << result.failure
+                << "\n";
+      return;
+    }
+    again = result.fitness;
+  } else {
+    scored = best.fitness_scored;
   }
-  const double change = (again.fitness - best.fitness) / std::max(std::abs(best.fitness), 1e-12);
-  char line[256];
+  const double change = (again - scored) / std::max(std::abs(scored), 1e-12);
+  char line[320];
   std::snprintf(line, sizeof(line),
-                "evolve: step check: the best scores %+.4g %s at the %s ms step, %+.4g at %s (%+.1f%%)",
-                best.fitness * 1e3, unit.c_str(), FormatNumber(step_s * 1e3).c_str(), again.fitness * 1e3,
-                half.c_str(), 100 * change);
+                "evolve: step check: the best scores %+.4g %s at the %s ms step, %+.4g at %s (%+.1f%%)%s", scored * 1e3,
+                unit.c_str(), FormatNumber(step_s * 1e3).c_str(), again * 1e3, half.c_str(), 100 * change,
+                best.rescored ? "; its fitness is the lower" : "");
   std::cout << line << "\n";
   if (!(std::abs(change) <= kStepTolerance)) {
     std::cerr << "softlab: warning: halving the step changes the best genome's fitness by more than "
@@ -109,6 +127,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     bool resume{false};
     bool quiet{false};
     bool no_step_check{false};
+    std::string step_check{"elites"};
     bool evolve_thresholds{false};
     bool neighbour_inputs{false};
     bool shared_networks{false};
@@ -141,8 +160,12 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       ->required();
   command->add_flag("--resume", args->resume, "continue the run in the folder from its last checkpoint");
   command->add_flag("--quiet", args->quiet, "no progress on stderr");
-  command->add_flag("--no-step-check", args->no_step_check,
-                    "skip scoring the best genome again at half the step at the end of the run");
+  command->add_option("--step-check", args->step_check,
+                      "elites: every genome that reaches the elites is scored again at half the simulation step "
+                      "(the controller's kept) and its fitness is the lower of the two; best: only the best, at the "
+                      "end of the run; none: no check")
+      ->capture_default_str();
+  command->add_flag("--no-step-check", args->no_step_check, "the same as --step-check none");
   command->add_flag("--mpi", args->mpi,
                     "evaluate on MPI ranks (mpirun -np N): rank 0 runs the GA and writes the folder, the others "
                     "evaluate, each with --threads threads; on by itself under mpirun with more than one rank");
@@ -159,6 +182,11 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     EvolutionOptions options;
     args->ga.crossover = ParseCrossover(args->crossover);
     args->ga.selection = ParseSelection(args->selection);
+    const StepCheckMode step_check = args->no_step_check ? StepCheckMode::kNone : ParseStepCheck(args->step_check);
+    if (args->no_step_check && command->count("--step-check") > 0) {
+      throw UsageError("give --step-check or --no-step-check, not both");
+    }
+    args->ga.rescore_elites = step_check == StepCheckMode::kElites;
     options.ga = args->ga;
     options.threads = args->threads;
     options.run_dir = args->run_dir;
@@ -173,6 +201,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     auto run = [&](const std::string& robot, const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
                    const GenomeDescriber& describe, const Evaluator& halved, double step_s, const std::string& unit) {
       const bool root = mpi == nullptr || mpi->rank() == 0;
+      options.rescore = halved;
       if (mpi) {
         mpi->Handshake(std::string("softlab ") + SOFTLAB_VERSION + "\n" + options.problem.dump() + "\n" +
                            std::to_string(specs.size()) + " genes",
@@ -203,7 +232,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       if (mpi) mpi->Stop();
       std::cout << "evolve: " << summary.BriefReport() << "; best.json, hall_of_fame.json, log.csv in "
                 << args->run_dir << "\n";
-      if (!summary.interrupted && !args->no_step_check && !summary.hall_of_fame.empty()) {
+      if (!summary.interrupted && step_check != StepCheckMode::kNone && !summary.hall_of_fame.empty()) {
         StepCheck(summary.population[summary.hall_of_fame[0]], halved, step_s, unit);
       }
       if (summary.interrupted) {

@@ -30,7 +30,7 @@ Json OptionsJson(const GaOptions& ga) {
           {"selection", SelectionName(ga.selection)},
           {"crossover", CrossoverName(ga.crossover)}, {"crossover_rate", ga.crossover_rate},
           {"mutation_rate", ga.mutation_rate},   {"mutation_sigma", ga.mutation_sigma},
-          {"seed", std::to_string(ga.seed)}};
+          {"seed", std::to_string(ga.seed)},        {"rescore_elites", ga.rescore_elites}};
 }
 
 Json IndividualJson(const Individual& individual) {
@@ -38,13 +38,17 @@ Json IndividualJson(const Individual& individual) {
                {"fitness", individual.failed ? Json(nullptr) : NumberOrNull(individual.fitness)},
                {"failed", individual.failed}};
   if (individual.failed) json["failure"] = individual.failure;
+  if (individual.rescored) {
+    json["fitness_scored"] = NumberOrNull(individual.fitness_scored);
+    json["fitness_rescored"] = NumberOrNull(individual.fitness_rescored);
+  }
   return json;
 }
 
 Json StatsJson(const GenerationStats& s) {
   return {{"generation", s.generation}, {"best", NumberOrNull(s.best)},     {"mean", NumberOrNull(s.mean)},
           {"median", NumberOrNull(s.median)}, {"std", NumberOrNull(s.std)}, {"evaluations", s.evaluations},
-          {"failures", s.failures},       {"wall_s", s.wall_s}};
+          {"failures", s.failures},       {"wall_s", s.wall_s},         {"rescored", s.rescored}};
 }
 
 double NumberOrNan(const JsonField& field, const std::string& key) {
@@ -54,11 +58,11 @@ double NumberOrNan(const JsonField& field, const std::string& key) {
 
 std::string LogCsv(const std::vector<GenerationStats>& log) {
   CsvTable table;
-  table.header = {"generation", "best", "mean", "median", "std", "evaluations", "failures", "wall_s"};
+  table.header = {"generation", "best", "mean", "median", "std", "evaluations", "failures", "rescored", "wall_s"};
   for (const GenerationStats& s : log) {
     table.rows.push_back({std::to_string(s.generation), FormatNumber(s.best), FormatNumber(s.mean),
                           FormatNumber(s.median), FormatNumber(s.std), std::to_string(s.evaluations),
-                          std::to_string(s.failures), FormatNumber(s.wall_s)});
+                          std::to_string(s.failures), std::to_string(s.rescored), FormatNumber(s.wall_s)});
   }
   return table.ToString();
 }
@@ -169,6 +173,12 @@ Checkpoint ParseCheckpoint(const std::string& text, const std::string& origin, c
       root["options"].Fail("the run drew parents by roulette, this call asks for " + it.value().dump() +
                            "; resume with the same settings");
     }
+    // ... and from before rescoring did not rescore its elites.
+    if (it.key() == "rescore_elites" && !root["options"].Has("rescore_elites")) {
+      if (!options.ga.rescore_elites) continue;
+      root["options"].Fail("the run did not score its elites again, this call asks it to; resume with the same "
+                           "settings (softlab evolve: --step-check best)");
+    }
     const JsonField theirs = root["options"][it.key()];
     if (theirs.json() != it.value()) {
       theirs.Fail("the run used " + theirs.json().dump() + ", this call asks for " + it.value().dump() +
@@ -200,6 +210,11 @@ Checkpoint ParseCheckpoint(const std::string& text, const std::string& origin, c
     } else {
       individual.fitness = item["fitness"].Number();
     }
+    if (item.Has("fitness_rescored")) {
+      individual.rescored = true;
+      individual.fitness_scored = NumberOrNan(item, "fitness_scored");
+      individual.fitness_rescored = NumberOrNan(item, "fitness_rescored");
+    }
     checkpoint.population.push_back(individual);
   }
   const JsonField log = root["log"];
@@ -214,6 +229,7 @@ Checkpoint ParseCheckpoint(const std::string& text, const std::string& origin, c
     s.evaluations = row["evaluations"].Integer();
     s.failures = row["failures"].Integer();
     s.wall_s = row["wall_s"].Number();
+    s.rescored = row.Has("rescored") ? row["rescored"].Integer() : 0;
     checkpoint.log.push_back(s);
   }
   checkpoint.evaluations = root["evaluations"].Count();
@@ -225,6 +241,7 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
                               const GenomeDescriber& describe, const EvolutionOptions& options) {
   std::string error;
   if (!options.ga.IsValid(&error)) throw InputError(error);
+  if (options.ga.rescore_elites && !options.rescore) throw InputError("rescoring the elites needs a second scoring");
   if (specs.empty()) throw InputError("the genome has no genes");
   const std::string checkpoint_path = JoinPath(options.run_dir, "checkpoint.json");
   MakeDirectories(options.run_dir);
@@ -261,6 +278,10 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
     auto record = [&](int index, int rank) {
       Json json = describe(population[index].genes);
       json["fitness"] = population[index].fitness;
+      if (population[index].rescored) {
+        json["fitness_scored"] = population[index].fitness_scored;
+        json["fitness_rescored"] = population[index].fitness_rescored;
+      }
       json["rank"] = rank;
       json["generation"] = generation;
       json["seed"] = std::to_string(options.ga.seed);
@@ -323,6 +344,43 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
     for (int i : todo) stats->failures += population[i].failed ? 1 : 0;
   };
 
+  // Scores the elites not yet rescored the second way, their fitness the
+  // lower of the two, until the elites are all rescored.
+  auto rescore_elites = [&](GenerationStats* stats) {
+    if (!options.ga.rescore_elites) return;
+    for (;;) {
+      std::vector<int> todo;
+      for (int i : RankDistinct(population, std::max(1, options.ga.elites))) {
+        if (!population[i].rescored) todo.push_back(i);
+      }
+      if (todo.empty()) return;
+      std::vector<Evaluation> results(todo.size());
+      ParallelFor(static_cast<int>(todo.size()), options.threads, [&](int k) {
+        try {
+          results[k] = options.rescore(population[todo[k]].genes);
+        } catch (const std::exception& e) {
+          results[k].failed = true;
+          results[k].failure = e.what();
+        }
+      });
+      for (size_t k = 0; k < todo.size(); ++k) {
+        Individual& individual = population[todo[k]];
+        const Evaluation& result = results[k];
+        individual.rescored = true;
+        individual.fitness_scored = individual.fitness;
+        individual.fitness_rescored = result.failed ? -INFINITY : result.fitness;
+        if (result.failed || !std::isfinite(result.fitness)) {
+          individual.failed = true;
+          individual.fitness = -INFINITY;
+          individual.failure = "scored again: " + (result.failed ? result.failure : std::string("non-finite fitness"));
+        } else {
+          individual.fitness = std::min(individual.fitness, result.fitness);
+        }
+      }
+      stats->rescored += static_cast<int>(todo.size());
+    }
+  };
+
   Progress progress(options.progress);
   const int total = options.ga.generations;
   int run_now = 0;
@@ -336,11 +394,13 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
     }
     GenerationStats counts;
     evaluate_all(&counts);
+    rescore_elites(&counts);
     ++generation;
     ++run_now;
     GenerationStats stats = ComputeGenerationStats(population, generation);
     stats.evaluations = counts.evaluations;
     stats.failures = counts.failures;
+    stats.rescored = counts.rescored;
     stats.wall_s = std::chrono::duration<double>(Clock::now() - generation_start).count();
     summary.log.push_back(stats);
     summary.evaluations += stats.evaluations;

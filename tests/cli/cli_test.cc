@@ -350,22 +350,38 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   const Outcome evolve = Softlab(std::string(kTinyEvolve) + " --generations 2 -o " + run);
   ASSERT_EQ(evolve.exit_code, 0) << evolve.out;
   EXPECT_EQ(CountLines(ReadText(run + "/log.csv")), 3);
-  EXPECT_EQ(ReadText(run + "/log.csv").rfind("generation,best,mean,median,std,evaluations,failures,wall_s\n", 0), 0u);
+  EXPECT_EQ(ReadText(run + "/log.csv").rfind("generation,best,mean,median,std,evaluations,failures,rescored,wall_s\n", 0), 0u);
   const nlohmann::json best = nlohmann::json::parse(ReadText(run + "/best.json"));
   EXPECT_EQ(best["format"], "softlab.genome/1");
   EXPECT_EQ(best["gait"]["actuators"].size(), 4u);
-  // The best genome scored again at half the step.
+  // The elites scored again at half the step, the best's two scores printed.
   EXPECT_NE(evolve.out.find("mm per period at the 0.5 ms step, "), std::string::npos) << evolve.out;
   EXPECT_NE(evolve.out.find(" at 0.25 ms ("), std::string::npos) << evolve.out;
+  EXPECT_NE(evolve.out.find("; its fitness is the lower"), std::string::npos) << evolve.out;
+  EXPECT_TRUE(best.contains("fitness_rescored")) << best.dump();
+  EXPECT_EQ(best["fitness"].get<double>(),
+            std::min(best["fitness_scored"].get<double>(), best["fitness_rescored"].get<double>()));
   // A second fresh run into the same folder is refused; --resume extends it.
   const Outcome again = Softlab(std::string(kTinyEvolve) + " --generations 2 -o " + run);
   EXPECT_EQ(again.exit_code, 1);
   EXPECT_NE(again.out.find("already holds a run"), std::string::npos) << again.out;
-  const Outcome more = Softlab(std::string(kTinyEvolve) + " --generations 3 --resume --no-step-check -o " + run);
+  // Resuming with another step check is refused: the elites were scored otherwise.
+  const Outcome other = Softlab(std::string(kTinyEvolve) + " --generations 3 --resume --step-check best -o " + run);
+  EXPECT_EQ(other.exit_code, 1) << other.out;
+  EXPECT_NE(other.out.find("/options/rescore_elites: the run used true"), std::string::npos) << other.out;
+  const Outcome more = Softlab(std::string(kTinyEvolve) + " --generations 3 --resume -o " + run);
   ASSERT_EQ(more.exit_code, 0) << more.out;
-  EXPECT_EQ(more.out.find("step check"), std::string::npos) << more.out;
   EXPECT_NE(more.out.find("resumed from generation 2"), std::string::npos) << more.out;
   EXPECT_EQ(CountLines(ReadText(run + "/log.csv")), 4);
+  // Without the check: no rescoring, no line. With best, the line at the end alone.
+  const Outcome unchecked = Softlab(std::string(kTinyEvolve) + " --generations 1 --no-step-check -o " + folder + "/u");
+  ASSERT_EQ(unchecked.exit_code, 0) << unchecked.out;
+  EXPECT_EQ(unchecked.out.find("step check"), std::string::npos) << unchecked.out;
+  EXPECT_FALSE(nlohmann::json::parse(ReadText(folder + "/u/best.json")).contains("fitness_rescored"));
+  const Outcome best_only = Softlab(std::string(kTinyEvolve) + " --generations 1 --step-check best -o " + folder + "/b");
+  ASSERT_EQ(best_only.exit_code, 0) << best_only.out;
+  EXPECT_NE(best_only.out.find(" at 0.25 ms ("), std::string::npos) << best_only.out;
+  EXPECT_EQ(best_only.out.find("its fitness is the lower"), std::string::npos) << best_only.out;
 
   // Replay: 100 Hz markers over settle + 2 periods, and a video.
   const Outcome replay = Softlab("replay " + run + "/best.json --periods 2 -o " + folder + "/trace.csv --video " +
@@ -373,7 +389,8 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   ASSERT_EQ(replay.exit_code, 0) << replay.out;
   const std::string trace = ReadText(folder + "/trace.csv");
   EXPECT_EQ(trace.rfind("time_s,M1_x,M1_y,M1_z,M2_x", 0), 0u);
-  const double period = best["gait"]["period_s"].get<double>();
+  // (best.json of the resumed run)
+  const double period = nlohmann::json::parse(ReadText(run + "/best.json"))["gait"]["period_s"].get<double>();
   EXPECT_NEAR(CountLines(trace) - 1, std::floor((0.1 + 2 * period) * 100) + 1, 1.5);
   struct stat video;
   ASSERT_EQ(stat((folder + "/gait.avi").c_str(), &video), 0);
@@ -412,6 +429,12 @@ TEST(CliTest, GaitCommandsRejectBadInputWithOneLine) {
   EXPECT_NE(range.out.find("the period range must be 0 < min < max"), std::string::npos) << range.out;
   ExpectOneLineError(Softlab("evolve --selection tournament -o " + folder + "/run3"),
                      "unknown selection 'tournament' (roulette, rank)", folder + "/run3");
+  ExpectOneLineError(Softlab("evolve --step-check all -o " + folder + "/run4"),
+                     "--step-check: expected elites, best or none, not 'all'", folder + "/run4");
+  const Outcome both = Softlab("evolve --step-check best --no-step-check -o " + folder + "/run5");
+  EXPECT_EQ(both.exit_code, 2) << both.out;  // a usage error
+  EXPECT_NE(both.out.find("give --step-check or --no-step-check, not both"), std::string::npos) << both.out;
+  EXPECT_EQ(CountLines(both.out), 1) << both.out;
   std::system(("rm -rf " + folder).c_str());
 }
 

@@ -273,6 +273,66 @@ TEST(EvolutionTest, RankSelectionIsKeptInTheCheckpointAndOlderCheckpointsDrewByR
   }
 }
 
+// Sphere's score plus an error that a second scoring does not repeat: a
+// genome with b > 0.8 scores 1 more than it is worth (a simulation's error
+// the GA would select for), and the second scoring gives its true worth.
+Evaluation NoisySphere(const std::vector<double>& x) {
+  Evaluation e = Sphere(x);
+  if (x[1] > 0.8) e.fitness += 1.0;
+  return e;
+}
+
+TEST(EvolutionTest, RescoredElitesKeepTheLowerScoreAndSurviveACheckpoint) {
+  const std::string folder = MakeTempFolder("evolve_rescore"), unchecked = MakeTempFolder("evolve_unchecked");
+  const std::string parts = MakeTempFolder("evolve_rescore_parts");
+  auto options = [&](const std::string& dir, int generations, bool rescore) {
+    EvolutionOptions o = Options(dir, generations, 2);
+    o.ga.rescore_elites = rescore;
+    o.rescore = Sphere;
+    return o;
+  };
+  // Without rescoring, the error wins.
+  const EvolutionSummary fooled = RunEvolution(kSpecs, NoisySphere, Describe, options(unchecked, 6, false));
+  EXPECT_GT(fooled.population[fooled.hall_of_fame[0]].genes[1], 0.8);
+  EXPECT_GT(fooled.log.back().best, 0.5);
+  // With it, every elite carries both scores and the lower, and the best is
+  // a true one.
+  const EvolutionSummary run = RunEvolution(kSpecs, NoisySphere, Describe, options(folder, 6, true));
+  ASSERT_EQ(run.hall_of_fame.size(), 4u);
+  for (int i : run.hall_of_fame) {
+    const Individual& elite = run.population[i];
+    ASSERT_TRUE(elite.rescored);
+    EXPECT_EQ(elite.fitness, std::min(elite.fitness_scored, elite.fitness_rescored));
+    EXPECT_EQ(elite.fitness_rescored, Sphere(elite.genes).fitness);
+    EXPECT_LE(elite.fitness, 0.01);
+  }
+  int rescored = 0;
+  for (const GenerationStats& s : run.log) rescored += s.rescored;
+  EXPECT_GE(rescored, 4);
+  EXPECT_EQ(run.evaluations, 24 + 5 * 20);  // rescoring is counted apart
+  const Json hall = Json::parse(ReadText(JoinPath(folder, "hall_of_fame.json")));
+  EXPECT_EQ(hall["entries"][0]["fitness"].get<double>(),
+            std::min(hall["entries"][0]["fitness_scored"].get<double>(),
+                     hall["entries"][0]["fitness_rescored"].get<double>()));
+  // Resumed from a checkpoint, the run is the same.
+  RunEvolution(kSpecs, NoisySphere, Describe, options(parts, 3, true));
+  EvolutionOptions resume = options(parts, 6, true);
+  resume.resume = true;
+  RunEvolution(kSpecs, NoisySphere, Describe, resume);
+  EXPECT_EQ(ReadText(JoinPath(folder, "hall_of_fame.json")), ReadText(JoinPath(parts, "hall_of_fame.json")));
+  EXPECT_EQ(LogWithoutWallTime(folder), LogWithoutWallTime(parts));
+  // A checkpoint from before the option did not rescore, and asking it to is refused.
+  const std::string path = JoinPath(unchecked, "checkpoint.json");
+  Json older = Json::parse(ReadText(path));
+  older["options"].erase("rescore_elites");
+  EXPECT_EQ(ParseCheckpoint(older.dump(), path, options(unchecked, 8, false), kSpecs.size()).generation, 6);
+  EXPECT_THROW(ParseCheckpoint(older.dump(), path, options(unchecked, 8, true), kSpecs.size()), InputError);
+  // Rescoring needs its scoring.
+  EvolutionOptions missing = options(MakeTempFolder("evolve_rescore_missing"), 2, true);
+  missing.rescore = nullptr;
+  EXPECT_THROW(RunEvolution(kSpecs, NoisySphere, Describe, missing), InputError);
+}
+
 TEST(EvolutionTest, DamagedCheckpointsNameTheFieldAndTheFile) {
   const std::string folder = MakeTempFolder("evolve_damaged");
   RunEvolution(kSpecs, Sphere, Describe, Options(folder, 2, 2));

@@ -5,12 +5,20 @@
 // seed gives the same run for any thread count. After every generation the
 // folder holds (each written atomically):
 //   checkpoint.json    everything needed to continue (population, fitness, random state, log)
-//   log.csv            generation,best,mean,median,std,evaluations,failures,wall_s
+//   log.csv            generation,best,mean,median,std,evaluations,failures,rescored,wall_s
 //   hall_of_fame.json  the elites of the last generation, best first
 //   best.json          the best genome
 // Resuming continues exactly where the checkpoint stopped; resuming a finished
 // run with more generations extends it exactly as if they had been asked for
 // from the start. Formats: docs/formats.md.
+//
+// A fitness found as the best of many noisy scores is biased upwards: a
+// genome whose score is its simulation's error is kept for that error. With
+// GaOptions::rescore_elites, every genome that reaches the elites is scored a
+// second way (`rescore`, in softlab evolve: at half the simulation step) and
+// its fitness becomes the lower of its two scores, until the elites are all
+// rescored; the elites (and the hall of fame) then carry fitnesses that the
+// second scoring confirms.
 
 #include <array>
 #include <atomic>
@@ -47,6 +55,9 @@ struct EvolutionOptions {
   /// If set, evaluates a generation's genomes instead of `threads` local
   /// threads (results by index; MPI ranks, for example).
   std::function<std::vector<Evaluation>(const std::vector<std::vector<double>>& genomes)> evaluate_batch;
+  /// The second scoring of ga.rescore_elites (required with it); run on
+  /// `threads` local threads, also when evaluate_batch is set.
+  Evaluator rescore;
   /// If set and true after a generation's checkpoint is written, the run
   /// stops there (EvolutionSummary::interrupted); set from a signal handler.
   const std::atomic<bool>* stop{nullptr};
@@ -60,6 +71,7 @@ struct GenerationStats {
   double std{0.0};
   int evaluations{0};  // simulations run in this generation (elites are not re-run)
   int failures{0};     // of those, blown up
+  int rescored{0};     // elites scored the second way in this generation (ga.rescore_elites)
   double wall_s{0.0};
 };
 

@@ -54,6 +54,8 @@ struct GaOptions {
   double mutation_rate{0.15};   // per-gene probability of a Gaussian step
   double mutation_sigma{0.1};   // step standard deviation, as a fraction of the gene's range
   uint64_t seed{1};
+  bool rescore_elites{false};   // every genome that reaches the elites is scored a second way
+                                // (evolution.h); its fitness is then the lower of the two
 
   /// False with a message naming the option and its value when out of range.
   bool IsValid(std::string* error) const;
@@ -65,6 +67,11 @@ struct Individual {
   bool evaluated{false};
   bool failed{false};
   std::string failure;        // why it failed
+  // With GaOptions::rescore_elites: scored the second way, and both scores
+  // (fitness is then the lower).
+  bool rescored{false};
+  double fitness_scored{0.0};
+  double fitness_rescored{0.0};
 };
 
 /// A genome drawn uniformly within the specs.
