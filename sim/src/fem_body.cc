@@ -413,7 +413,7 @@ struct FemBody::Impl {
   // its spring's rise (g the gradient of its length), by Woodbury in the
   // body's frame: with Z = A^-1 G and S = K^-1 + G^T Z, H0^-1 = A^-1 - Z
   // S^-1 Z^T. Set when the holds are, and kept while the factor and the
-  // rising wires are the same and none of their directions has turned in
+  // rising wires (of the same wire list) are the same and none of their directions has turned in
   // the body's frame by more than kWireTurn: it is then the exact inverse of
   // A + G' K G'^T for the directions G' it was made with, turned with the
   // body, a preconditioner as good as a fresh one.
@@ -421,6 +421,7 @@ struct FemBody::Impl {
   Eigen::LDLT<Eigen::MatrixXd> wire_s;
   struct WireBasis {
     long factor_changes{-1};
+    const std::vector<FemTendon>* tendons{nullptr};
     std::vector<int> rising;
     std::vector<Vec3> u;  // in the body's frame
   } wire_basis;
@@ -440,10 +441,11 @@ struct FemBody::Impl {
     }
     const long factor_changes = factor->updates() + factor->factorizations();
     const int count = static_cast<int>(rising.size());
-    bool same = wire_basis.factor_changes == factor_changes && wire_basis.rising == rising;
+    bool same = wire_basis.factor_changes == factor_changes && wire_basis.tendons == tendons &&
+                wire_basis.rising == rising;
     for (int j = 0; same && j < count; ++j) same = u[j].dot(wire_basis.u[j]) >= std::cos(kWireTurn);
     if (same) return;
-    wire_basis = {factor_changes, rising, u};
+    wire_basis = {factor_changes, tendons, rising, u};
     wire_z.resize(3 * n, 0);
     if (count == 0) return;
     Eigen::MatrixXd g = Eigen::MatrixXd::Zero(3 * n, count);
