@@ -83,7 +83,8 @@ StepCheckMode ParseStepCheck(const std::string& name) {
 
 void StepCheck(const Individual& best, const Evaluator& halved, double step_s, const std::string& unit) {
   const std::string half = FormatNumber(step_s * 0.5e3) + " ms";
-  double scored = best.fitness, again = best.fitness_rescored;
+  const double scored = best.rescored ? best.fitness_scored : best.fitness;
+  double again = best.fitness_rescored;
   if (!best.rescored) {
     const Evaluation result = halved(best.genes);
     if (result.failed) {
@@ -92,8 +93,6 @@ void StepCheck(const Individual& best, const Evaluator& halved, double step_s, c
       return;
     }
     again = result.fitness;
-  } else {
-    scored = best.fitness_scored;
   }
   const double change = (again - scored) / std::max(std::abs(scored), 1e-12);
   char line[320];

@@ -33,15 +33,31 @@ Json OptionsJson(const GaOptions& ga) {
           {"seed", std::to_string(ga.seed)},        {"rescore_elites", ga.rescore_elites}};
 }
 
+// `evaluate(genes)`, a thrown error a failed evaluation that says why.
+Evaluation EvaluateGuarded(const Evaluator& evaluate, const std::vector<double>& genes) {
+  try {
+    return evaluate(genes);
+  } catch (const std::exception& e) {
+    Evaluation failed;
+    failed.failed = true;
+    failed.failure = e.what();
+    return failed;
+  }
+}
+
+// A rescored genome's two scores, in its record.
+void AddRescoredScores(const Individual& individual, Json* json) {
+  if (!individual.rescored) return;
+  (*json)["fitness_scored"] = NumberOrNull(individual.fitness_scored);
+  (*json)["fitness_rescored"] = NumberOrNull(individual.fitness_rescored);
+}
+
 Json IndividualJson(const Individual& individual) {
   Json json = {{"genes", individual.genes},
                {"fitness", individual.failed ? Json(nullptr) : NumberOrNull(individual.fitness)},
                {"failed", individual.failed}};
   if (individual.failed) json["failure"] = individual.failure;
-  if (individual.rescored) {
-    json["fitness_scored"] = NumberOrNull(individual.fitness_scored);
-    json["fitness_rescored"] = NumberOrNull(individual.fitness_rescored);
-  }
+  AddRescoredScores(individual, &json);
   return json;
 }
 
@@ -278,10 +294,7 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
     auto record = [&](int index, int rank) {
       Json json = describe(population[index].genes);
       json["fitness"] = population[index].fitness;
-      if (population[index].rescored) {
-        json["fitness_scored"] = population[index].fitness_scored;
-        json["fitness_rescored"] = population[index].fitness_rescored;
-      }
+      AddRescoredScores(population[index], &json);
       json["rank"] = rank;
       json["generation"] = generation;
       json["seed"] = std::to_string(options.ga.seed);
@@ -329,16 +342,8 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
       const std::vector<Evaluation> results = options.evaluate_batch(genomes);
       for (size_t k = 0; k < todo.size(); ++k) store(&population[todo[k]], results.at(k));
     } else {
-      ParallelFor(static_cast<int>(todo.size()), options.threads, [&](int k) {
-        Evaluation result;
-        try {
-          result = evaluate(population[todo[k]].genes);
-        } catch (const std::exception& e) {
-          result.failed = true;
-          result.failure = e.what();
-        }
-        store(&population[todo[k]], result);
-      });
+      ParallelFor(static_cast<int>(todo.size()), options.threads,
+                  [&](int k) { store(&population[todo[k]], EvaluateGuarded(evaluate, population[todo[k]].genes)); });
     }
     stats->evaluations = static_cast<int>(todo.size());
     for (int i : todo) stats->failures += population[i].failed ? 1 : 0;
@@ -355,14 +360,8 @@ EvolutionSummary RunEvolution(const std::vector<GeneSpec>& specs, const Evaluato
       }
       if (todo.empty()) return;
       std::vector<Evaluation> results(todo.size());
-      ParallelFor(static_cast<int>(todo.size()), options.threads, [&](int k) {
-        try {
-          results[k] = options.rescore(population[todo[k]].genes);
-        } catch (const std::exception& e) {
-          results[k].failed = true;
-          results[k].failure = e.what();
-        }
-      });
+      ParallelFor(static_cast<int>(todo.size()), options.threads,
+                  [&](int k) { results[k] = EvaluateGuarded(options.rescore, population[todo[k]].genes); });
       for (size_t k = 0; k < todo.size(); ++k) {
         Individual& individual = population[todo[k]];
         const Evaluation& result = results[k];
