@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <csignal>
 #include <iostream>
 #include <memory>
@@ -70,8 +69,6 @@ class StopSignals {
 // at half the step and keeps the lower of its two scores; with best, only the
 // best genome is scored again, at the end of the run. Either way its two
 // scores are printed, and a change of more than kStepTolerance is a warning.
-constexpr double kStepTolerance = 0.05;
-
 enum class StepCheckMode { kElites, kBest, kNone };
 
 StepCheckMode ParseStepCheck(const std::string& name) {
@@ -82,29 +79,23 @@ StepCheckMode ParseStepCheck(const std::string& name) {
 }
 
 void StepCheck(const Individual& best, const Evaluator& halved, double step_s, const std::string& unit) {
-  const std::string half = FormatNumber(step_s * 0.5e3) + " ms";
   const double scored = best.rescored ? best.fitness_scored : best.fitness;
   double again = best.fitness_rescored;
   if (!best.rescored) {
     const Evaluation result = halved(best.genes);
     if (result.failed) {
-      std::cerr << "softlab: warning: the best genome blows up at half the step (" << half << "): " << result.failure
-                << "\n";
+      std::cerr << "softlab: warning: the best genome blows up at half the step (" << FormatNumber(step_s * 0.5e3)
+                << " ms): " << result.failure << "\n";
       return;
     }
     again = result.fitness;
   }
-  const double change = (again - scored) / std::max(std::abs(scored), 1e-12);
-  char line[320];
-  std::snprintf(line, sizeof(line),
-                "evolve: step check: the best scores %+.4g %s at the %s ms step, %+.4g at %s (%+.1f%%)%s", scored * 1e3,
-                unit.c_str(), FormatNumber(step_s * 1e3).c_str(), again * 1e3, half.c_str(), 100 * change,
-                best.rescored ? "; its fitness is the lower" : "");
-  std::cout << line << "\n";
-  if (!(std::abs(change) <= kStepTolerance)) {
+  std::cout << "evolve: step check: the best scores " << StepCheckText(scored, again, step_s, unit)
+            << (best.rescored ? "; its fitness is the lower" : "") << "\n";
+  if (!(std::abs(StepChange(scored, again)) <= kStepTolerance)) {
     std::cerr << "softlab: warning: halving the step changes the best genome's fitness by more than "
               << FormatNumber(100 * kStepTolerance) << "%: it is not converged in the step; re-score the hall of "
-              << "fame with softlab replay --dt, or evolve at a smaller --dt\n";
+              << "fame with softlab replay --check-step, or evolve at a smaller --dt\n";
   }
 }
 

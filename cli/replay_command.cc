@@ -2,6 +2,7 @@
 // (trace.csv) and video;
 // softlab period-sweep: the paper's Figure 5, distance per cycle against period.
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -49,6 +50,36 @@ Loaded Load(const RobotFlags& flags, const std::string& genome_path, int entry, 
   return loaded;
 }
 
+// Warns when a gait runs at another simulation step than it was evolved at:
+// its travel is then not the one its fitness reports.
+void WarnOnOtherStep(const std::string& genome_path, double evolved_s, double replayed_s) {
+  if (!(evolved_s > 0) || std::abs(replayed_s - evolved_s) <= 1e-9 * evolved_s) return;
+  std::cerr << "softlab: warning: " << genome_path << ": evolved at a " << FormatNumber(evolved_s * 1e3)
+            << " ms step, replayed at " << FormatNumber(replayed_s * 1e3)
+            << " ms: its travel may differ from its fitness\n";
+}
+
+// --check-step: the replay's score beside the same gait's at half the step.
+// Returns the exit code: 1 when the change exceeds the tolerance or the run
+// at half the step blows up.
+int ReportStepCheck(const std::string& genome_path, double scored_m, double halved_m, bool halved_failed,
+                    const std::string& failure, double step_s, const std::string& unit, double tolerance) {
+  if (halved_failed) {
+    std::cerr << "softlab: error: " << genome_path << ": the gait blows up at half the step ("
+              << FormatNumber(step_s * 0.5e3) << " ms): " << failure << "\n";
+    return 1;
+  }
+  const double change = StepChange(scored_m, halved_m);
+  std::cout << "replay: step check: " << StepCheckText(scored_m, halved_m, step_s, unit) << "\n";
+  if (std::abs(change) <= tolerance) return 0;
+  char percent[64];
+  std::snprintf(percent, sizeof(percent), "%.1f%%, more than the tolerance of %.3g%%", 100 * std::abs(change),
+                100 * tolerance);
+  std::cerr << "softlab: error: " << genome_path << ": halving the step changes the score by " << percent
+            << ": the travel is not converged in the step\n";
+  return 1;
+}
+
 void AddGenomeArguments(CLI::App* command, std::string* genome, int* entry) {
   command->add_option("genome", *genome, "best.json, or hall_of_fame.json with --entry")->required();
   command->add_option("--entry", *entry, "rank of the genome in a hall_of_fame.json (1 = best)")
@@ -70,6 +101,8 @@ CommandRunner AddReplayCommand(CLI::App* app) {
     std::string video;
     double video_speed{1.0};
     int stills{0};
+    bool check_step{false};
+    double step_tolerance{kStepTolerance};
   };
   auto args = std::make_shared<Args>();
   AddGenomeArguments(command, &args->genome, &args->entry);
@@ -85,10 +118,20 @@ CommandRunner AddReplayCommand(CLI::App* app) {
   command->add_option("--video-speed", args->video_speed, "video playback speed (2 = twice real time)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  command->add_flag("--check-step", args->check_step,
+                    "also score the gait at half the simulation step (the controller's step kept), print the "
+                    "change and exit 1 when it exceeds --step-tolerance");
+  command->add_option("--step-tolerance", args->step_tolerance,
+                      "the largest relative change --check-step accepts (0.03 = 3%)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
 
   return [args, command]() {
     CheckWritable(args->output);
     if (!args->video.empty()) CheckWritable(args->video);
+    if (command->count("--step-tolerance") > 0 && !args->check_step) {
+      throw UsageError("--step-tolerance needs --check-step");
+    }
     GaitVideoOptions video;
     video.speed = args->video_speed;
     if (args->stills < 0) throw UsageError("--stills must be 0 or more");
@@ -116,7 +159,14 @@ CommandRunner AddReplayCommand(CLI::App* app) {
                 << " mm and the leading edge " << Millimetres(trace.result.travel_m) << " mm -> " << args->output
                 << (args->video.empty() ? "" : ", " + args->video) << "\n";
       if (trace.result.solver.steps > 0) std::cout << "replay: softlab-fem: " << trace.result.solver.Summary() << "\n";
-      return 0;
+      WarnOnOtherStep(args->genome, SoftStep(model, genome.evaluation.sim), trace.result.dt_s);
+      if (!args->check_step) return 0;
+      SoftGaitOptions halved = options;
+      halved.sim.dt_s = trace.result.dt_s / 2;
+      halved.control_dt_s = trace.result.control_dt_s;
+      const SoftGaitResult again = EvaluateSoftGait(model, genome.controller, genome.genes, halved);
+      return ReportStepCheck(args->genome, trace.result.fitness_m, again.fitness_m, again.failed, again.failure,
+                             trace.result.dt_s, "mm", args->step_tolerance);
     }
     const Loaded loaded = Load(args->robot, args->genome, args->entry, command, 5);
     const GaitTrace trace = TraceGait(loaded.model, loaded.genome.gait, loaded.options, args->rate_hz);
@@ -128,7 +178,13 @@ CommandRunner AddReplayCommand(CLI::App* app) {
               << FormatNumber(trace.result.distance_per_period_m) << " m per period over "
               << loaded.options.periods << " periods -> " << args->output
               << (args->video.empty() ? "" : ", " + args->video) << "\n";
-    return 0;
+    WarnOnOtherStep(args->genome, loaded.genome.evaluation.dt_s, loaded.options.dt_s);
+    if (!args->check_step) return 0;
+    GaitOptions halved = loaded.options;
+    halved.dt_s /= 2;
+    const GaitResult again = EvaluateGait(loaded.model, loaded.genome.gait, halved);
+    return ReportStepCheck(args->genome, trace.result.distance_per_period_m, again.distance_per_period_m,
+                           again.failed, again.failure, loaded.options.dt_s, "mm per period", args->step_tolerance);
   };
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "softlab/calib/material_file.h"
@@ -134,6 +135,18 @@ SoftGaitOptions RobotFlags::ToSoftGaitOptions(const SoftGaitOptions& defaults) c
   std::string error;
   if (!o.IsValid(&error)) throw InputError(error);
   return o;
+}
+
+double StepChange(double scored_m, double halved_m) {
+  return (halved_m - scored_m) / std::max(std::abs(scored_m), 1e-12);
+}
+
+std::string StepCheckText(double scored_m, double halved_m, double step_s, const std::string& unit) {
+  char line[256];
+  std::snprintf(line, sizeof(line), "%+.4g %s at the %s ms step, %+.4g at %s ms (%+.1f%%)", scored_m * 1e3,
+                unit.c_str(), FormatNumber(step_s * 1e3).c_str(), halved_m * 1e3,
+                FormatNumber(step_s * 0.5e3).c_str(), 100 * StepChange(scored_m, halved_m));
+  return line;
 }
 
 std::string ResolveRobotPath(const std::string& name_or_path) {

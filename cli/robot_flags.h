@@ -49,6 +49,16 @@ struct RobotFlags {
   CLI::App* command_{nullptr};
 };
 
+/// A score and the same gait's score at half the simulation step (the
+/// controller's step kept): how `evolve` and `replay --check-step` tell a
+/// gait's travel from the step's error. Past kStepTolerance the score is not
+/// converged in the step.
+constexpr double kStepTolerance = 0.03;
+/// (halved - scored) / |scored| (|scored| floored at 1e-12 m).
+double StepChange(double scored_m, double halved_m);
+/// "+1.176 mm per period at the 0.5 ms step, +1.167 at 0.25 ms (-0.8%)"; scores in m, printed in mm.
+std::string StepCheckText(double scored_m, double halved_m, double step_s, const std::string& unit);
+
 /// Path of a robot: an existing file, else data/robots/<name>.json; InputError
 /// listing the bundled robots otherwise.
 std::string ResolveRobotPath(const std::string& name_or_path);

@@ -395,6 +395,24 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   struct stat video;
   ASSERT_EQ(stat((folder + "/gait.avi").c_str(), &video), 0);
   EXPECT_GT(video.st_size, 10000);
+  // --check-step scores the gait again at half the step and prints both; past the tolerance it fails
+  // with one line naming the genome. A replay at another step than the genome's is a warning.
+  const std::string check = "replay " + run + "/best.json --periods 1 -o " + folder + "/t2.csv --check-step";
+  const Outcome loose = Softlab(check + " --step-tolerance 100");
+  ASSERT_EQ(loose.exit_code, 0) << loose.out;
+  EXPECT_NE(loose.out.find("replay: step check: "), std::string::npos) << loose.out;
+  EXPECT_NE(loose.out.find(" mm per period at the 0.5 ms step, "), std::string::npos) << loose.out;
+  EXPECT_NE(loose.out.find(" at 0.25 ms ("), std::string::npos) << loose.out;
+  EXPECT_EQ(loose.out.find("warning"), std::string::npos) << loose.out;
+  const Outcome strict = Softlab(check + " --step-tolerance 1e-12 --dt 1ms");
+  EXPECT_EQ(strict.exit_code, 1) << strict.out;
+  EXPECT_NE(strict.out.find("best.json: evolved at a 0.5 ms step, replayed at 1 ms"), std::string::npos) << strict.out;
+  EXPECT_NE(strict.out.find(" at the 1 ms step, "), std::string::npos) << strict.out;
+  EXPECT_NE(strict.out.find("best.json: halving the step changes the score by "), std::string::npos) << strict.out;
+  const Outcome alone = Softlab("replay " + run + "/best.json -o " + folder + "/t3.csv --step-tolerance 0.1");
+  EXPECT_EQ(alone.exit_code, 2) << alone.out;
+  EXPECT_NE(alone.out.find("--step-tolerance needs --check-step"), std::string::npos) << alone.out;
+  EXPECT_FALSE(Exists(folder + "/t3.csv"));
 
   const Outcome sweep = Softlab("period-sweep " + run + "/hall_of_fame.json --entry 2 --scales 0.5:1.5:0.5 -o " +
                                 folder + "/sweep.csv --plot " + folder + "/sweep.png");
@@ -479,6 +497,16 @@ TEST(CliSoftRobotTest, CaterpillarShapeMeshEvolveAndReplay) {
   const Outcome on_fem = Softlab(fem + folder + "/fem.csv");
   ASSERT_EQ(on_fem.exit_code, 0) << on_fem.out;
   EXPECT_NE(on_fem.out.find("at a 1 ms step; in 2 controller steps of 10 ms"), std::string::npos) << on_fem.out;
+  EXPECT_NE(on_fem.out.find("stepped.json: evolved at a 10 ms step, replayed at 1 ms"), std::string::npos)
+      << on_fem.out;
+  // The step check of a soft gait halves the simulation step and keeps the controller's.
+  const Outcome check = Softlab("replay " + folder + "/run/best.json --robot " + folder + "/cat.json -o " + folder +
+                                "/trace2.csv --check-step --step-tolerance 1e-12");
+  EXPECT_EQ(check.exit_code, 1) << check.out;
+  EXPECT_NE(check.out.find("replay: step check: "), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find(" mm at the 10 ms step, "), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find(" at 5 ms ("), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("best.json: halving the step changes the score by "), std::string::npos) << check.out;
   const Outcome given = Softlab(fem + folder + "/fem2.csv --dt 0.5ms");
   EXPECT_NE(given.out.find("at a 0.5 ms step; in 2 controller steps of 10 ms"), std::string::npos) << given.out;
   std::system(("rm -rf " + folder).c_str());
