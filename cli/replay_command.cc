@@ -178,6 +178,7 @@ CommandRunner AddReplayCommand(CLI::App* app) {
               << FormatNumber(trace.result.distance_per_period_m) << " m per period over "
               << loaded.options.periods << " periods -> " << args->output
               << (args->video.empty() ? "" : ", " + args->video) << "\n";
+    if (!trace.result.solver.empty()) std::cout << "replay: softlab-rigid: " << trace.result.solver << "\n";
     WarnOnOtherStep(args->genome, loaded.genome.evaluation.dt_s, loaded.options.dt_s);
     if (!args->check_step) return 0;
     GaitOptions halved = loaded.options;

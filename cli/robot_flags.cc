@@ -33,10 +33,12 @@ void RobotFlags::Register(CLI::App* c) {
   c->add_option("--material", material,
                 "material.json from softlab calibrate: body masses from its density and joint springs "
                 "from its E, nu and damping (default: the robot file's own material)");
-  c->add_option("--dt", dt, "simulation step (s, ms); soft robots: default 10 ms (softlab-fem), 1 ms (fem) or the material's pbd "
-                "step (pbd); replay: the genome's, unless --model names another body")
+  c->add_option("--dt", dt, "simulation step (s, ms); lumped robots: default 5 ms (softlab-rigid) or 0.5 ms (bullet); "
+                "soft robots: 10 ms (softlab-fem), 1 ms (fem) or the material's pbd step (pbd); replay: the "
+                "genome's, unless --model names another body")
       ->capture_default_str();
-  c->add_option("--solver-iterations", solver_iterations, "constraint-solver iterations per step")
+  c->add_option("--solver-iterations", solver_iterations,
+                "lumped robots on --model bullet: constraint-solver iterations per step")
       ->capture_default_str();
   c->add_option("--settle", settle, "time at rest on the ground before the gait starts (s, ms)")
       ->capture_default_str();
@@ -46,9 +48,9 @@ void RobotFlags::Register(CLI::App* c) {
   const SoftGaitOptions soft;
   steps = soft.steps;
   c->add_option("--model", body_model,
-                "soft robots: softlab-fem (softlab's FEM body), fem (Bullet's FEM) or pbd (position-based, the "
-                "material's pbd block); replay: the genome's unless given")
-      ->capture_default_str();
+                "lumped robots: softlab-rigid (softlab's rigid bodies in reduced coordinates, the default) or "
+                "bullet (Bullet's rigid bodies); soft robots: softlab-fem (softlab's FEM body, the default), fem "
+                "(Bullet's FEM) or pbd (position-based, the material's pbd block); replay: the genome's unless given");
   c->add_option("--steps", steps, "soft robots: scored steps (fitness = forward travel over them)")
       ->capture_default_str();
   fitness = SoftFitnessName(soft.fitness);
@@ -183,12 +185,26 @@ RobotModel RobotFlags::LoadModel(std::string* material_name) const {
 GaitOptions RobotFlags::ToGaitOptions(const GaitOptions& defaults) const {
   GaitOptions o = defaults;
   auto given = [this](const char* flag) { return command_ && command_->count(flag) > 0; };
+  if (given("--model")) {
+    RobotEngine engine = RobotEngine::kBullet;
+    try {
+      engine = ParseRobotEngine(body_model);
+    } catch (const InputError& e) {
+      throw InputError(std::string("--model: ") + e.what());
+    }
+    // A step chosen for one engine is not the other's: another engine starts from its own default.
+    if (engine != o.model) o.dt_s = DefaultGaitStep(engine);
+    o.model = engine;
+  }
   if (given("--dt")) o.dt_s = ParseQuantity(dt, Dimension::kTime, "--dt");
-  if (given("--solver-iterations")) o.solver_iterations = solver_iterations;
+  if (given("--solver-iterations")) {
+    if (o.model != RobotEngine::kBullet) throw InputError("--solver-iterations applies to --model bullet");
+    o.solver_iterations = solver_iterations;
+  }
   if (given("--settle")) o.settle_s = ParseQuantity(settle, Dimension::kTime, "--settle");
   if (given("--warmup-periods")) o.warmup_periods = warmup_periods;
   if (given("--periods")) o.periods = periods;
-  for (const char* soft : {"--model", "--steps", "--fitness", "--pbd-iterations", "--control-dt"}) {
+  for (const char* soft : {"--steps", "--fitness", "--pbd-iterations", "--control-dt"}) {
     if (given(soft)) throw InputError(std::string(soft) + " applies to soft robots, not the lumped robot '" + robot + "'");
   }
   std::string error;

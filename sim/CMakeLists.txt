@@ -5,6 +5,7 @@ softlab_add_module(sim
   src/stretch_batch.cc
   src/robot.cc
   src/robot_world.cc
+  src/rigid_tree.cc
   src/gait.cc
   src/soft_robot.cc
   src/soft_world.cc

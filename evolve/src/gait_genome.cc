@@ -90,17 +90,28 @@ Evaluator GaitEvaluator(const RobotModel& model, const GaitOptions& options) {
 }
 
 Json GaitOptionsJson(const GaitOptions& o) {
-  return {{"dt_s", o.dt_s},
+  Json json = {{"dt_s", o.dt_s},
           {"solver_iterations", o.solver_iterations},
           {"settle_s", o.settle_s},
           {"warmup_periods", o.warmup_periods},
           {"periods", o.periods},
           {"max_speed_m_s", o.max_speed_m_s},
           {"max_joint_error_m", o.max_joint_error_m}};
+  // Written only for softlab-rigid: files and checkpoints from before it ran on Bullet.
+  if (o.model != RobotEngine::kBullet) json["model"] = RobotEngineName(o.model);
+  return json;
 }
 
 GaitOptions ParseGaitOptions(const JsonField& field) {
   GaitOptions o;
+  o.model = RobotEngine::kBullet;
+  if (field.Has("model")) {
+    try {
+      o.model = ParseRobotEngine(field["model"].String());
+    } catch (const InputError& e) {
+      field["model"].Fail(e.what());
+    }
+  }
   o.dt_s = field["dt_s"].PositiveNumber();
   o.solver_iterations = field["solver_iterations"].Integer();
   o.settle_s = field["settle_s"].NonNegativeNumber();

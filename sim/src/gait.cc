@@ -1,6 +1,8 @@
 #include "softlab/sim/gait.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "softlab/sim/robot_world.h"
 #include "softlab/core/error.h"
@@ -11,27 +13,33 @@ namespace softlab {
 namespace {
 
 // Runs one gait; calls sample(world) at t = 0 and every `sample_every` steps.
+// The valves switch at the gait's times (within a step on softlab-rigid), and
+// the travel is scored between the exact start and end of the scored
+// periods, the centre of mass interpolated between steps.
 template <typename Sample>
 GaitResult RunGait(const RobotModel& model, const Gait& gait, const GaitOptions& options, long sample_every,
                    Sample sample) {
   CheckGait(model, gait);
-  RobotWorld world(model, {options.dt_s, options.solver_iterations});
-  const long settle_steps = std::lround(options.settle_s / options.dt_s);
-  const long score_start = settle_steps + std::lround(options.warmup_periods * gait.period_s / options.dt_s);
-  const long total = std::lround(options.duration_s(gait) / options.dt_s);
+  const double h = options.dt_s;
+  RobotWorld world(model, {h, options.solver_iterations, options.model});
+  const double score_from = options.settle_s + options.warmup_periods * gait.period_s;
+  const double score_to = options.duration_s(gait);
+  const long total = static_cast<long>(std::ceil(score_to / h - 1e-9));
   GaitResult result;
-  Eigen::Vector3d start = world.CenterOfMass();
+  Eigen::Vector3d previous = world.CenterOfMass(), start = previous, end = previous;
   if (sample_every > 0) sample(world);
   for (long step = 0; step < total; ++step) {
-    if (step == score_start) start = world.CenterOfMass();
-    const double gait_time = (step - settle_steps) * options.dt_s;
+    const double gait_time = step * h - options.settle_s;
     for (size_t i = 0; i < model.actuators.size(); ++i) {
-      world.SetActuator(static_cast<int>(i), step >= settle_steps && IsActuatorOn(gait, static_cast<int>(i), gait_time));
+      const int a = static_cast<int>(i);
+      const double next = TimeToSwitch(gait, a, gait_time);
+      world.SetActuator(a, gait_time >= 0 && IsActuatorOn(gait, a, gait_time),
+                        next < h ? next : std::numeric_limits<double>::infinity());
     }
     world.Step();
     result.steps = step + 1;
-    // Checking every 10 steps (20 ms at the default step) catches a blow-up
-    // long before it can turn into a plausible-looking distance.
+    // Checking every 10 steps catches a blow-up long before it can turn into
+    // a plausible-looking distance.
     if ((step + 1) % 10 == 0 || step + 1 == total) {
       const std::string problem = world.CheckHealth(options.max_speed_m_s, options.max_joint_error_m);
       if (!problem.empty()) {
@@ -40,15 +48,21 @@ GaitResult RunGait(const RobotModel& model, const Gait& gait, const GaitOptions&
         break;
       }
     }
+    const Eigen::Vector3d now = world.CenterOfMass();
+    const double t0 = step * h, t1 = (step + 1) * h;
+    if (t0 <= score_from && score_from <= t1) start = previous + (now - previous) * ((score_from - t0) / h);
+    if (t0 <= score_to && score_to <= t1) end = previous + (now - previous) * ((score_to - t0) / h);
+    previous = now;
     if (sample_every > 0 && (step + 1) % sample_every == 0) sample(world);
   }
-  result.simulated_s = result.steps * options.dt_s;
+  result.simulated_s = result.steps * h;
   if (!result.failed) {
-    const Eigen::Vector3d travel = world.CenterOfMass() - start;
+    const Eigen::Vector3d travel = end - start;
     result.distance_m = travel.x();
     result.lateral_m = travel.y();
     result.distance_per_period_m = travel.x() / options.periods;
   }
+  result.solver = world.SolverSummary();
   return result;
 }
 
@@ -62,6 +76,26 @@ bool IsActuatorOn(const Gait& gait, int actuator, double gait_time_s) {
   if (on <= off) return phase >= on && phase < off;
   return phase >= on || phase < off;
 }
+
+double TimeToSwitch(const Gait& gait, int actuator, double gait_time_s) {
+  const double on = gait.on_fraction[actuator], off = gait.off_fraction[actuator];
+  if (on == off) return std::numeric_limits<double>::infinity();
+  if (gait_time_s < 0) {
+    if (IsActuatorOn(gait, actuator, 0.0)) return -gait_time_s;
+    return -gait_time_s + TimeToSwitch(gait, actuator, 0.0);
+  }
+  double phase = gait_time_s / gait.period_s;
+  phase -= std::floor(phase);
+  double next = 2.0;
+  for (double boundary : {on, off}) {
+    double ahead = boundary - phase;
+    if (ahead <= 1e-12) ahead += 1.0;
+    next = std::min(next, ahead);
+  }
+  return next * gait.period_s;
+}
+
+double DefaultGaitStep(RobotEngine engine) { return engine == RobotEngine::kSoftlabRigid ? 0.005 : 0.0005; }
 
 bool GaitOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& what) {

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <vector>
 
+#include "rigid_tree.h"
+#include "softlab/core/error.h"
 #include "softlab/core/io.h"
 
 namespace softlab {
@@ -388,8 +391,24 @@ struct RobotWorld::Impl {
   std::vector<btVector3> marker_local_;    // marker offsets in their body's frame
 };
 
-RobotWorld::RobotWorld(const RobotModel& model, const RobotWorldSettings& settings)
-    : impl_(std::make_unique<Impl>(model, settings)) {
+const char* RobotEngineName(RobotEngine engine) {
+  return engine == RobotEngine::kSoftlabRigid ? "softlab-rigid" : "bullet";
+}
+
+RobotEngine ParseRobotEngine(const std::string& name) {
+  if (name == "bullet") return RobotEngine::kBullet;
+  if (name == "softlab-rigid") return RobotEngine::kSoftlabRigid;
+  throw InputError("unknown lumped-robot model '" + name + "' (expected softlab-rigid or bullet)");
+}
+
+RobotWorld::RobotWorld(const RobotModel& model, const RobotWorldSettings& settings) {
+  if (settings.engine == RobotEngine::kSoftlabRigid) {
+    RigidTreeOptions options;
+    options.dt_s = settings.dt_s;
+    tree_ = std::make_unique<RigidTree>(model, options);
+    return;
+  }
+  impl_ = std::make_unique<Impl>(model, settings);
   impl_->solver_ = std::make_unique<CompliantSolver>();
   impl_->world_ = std::make_unique<btDiscreteDynamicsWorld>(&impl_->dispatcher_, &impl_->broadphase_, impl_->solver_.get(), &impl_->config_);
   impl_->world_->setGravity(btVector3(0, 0, -model.gravity_m_s2));
@@ -467,20 +486,23 @@ RobotWorld::RobotWorld(const RobotModel& model, const RobotWorldSettings& settin
 }
 
 RobotWorld::~RobotWorld() {
+  if (!impl_) return;
   for (auto& c : impl_->actuators_) impl_->world_->removeConstraint(c.get());
   for (auto& c : impl_->joints_) impl_->world_->removeConstraint(c.get());
   for (auto& b : impl_->bodies_) impl_->world_->removeRigidBody(b.get());
   impl_->world_->removeRigidBody(impl_->ground_.get());
 }
 
-double RobotWorld::time_s() const { return impl_->time_s_; }
+double RobotWorld::time_s() const { return tree_ ? tree_->time_s() : impl_->time_s_; }
 
-void RobotWorld::SetActuator(int i, bool on) {
+void RobotWorld::SetActuator(int i, bool on, double switch_after_s) {
+  if (tree_) return tree_->SetActuator(i, on, switch_after_s);
   impl_->actuator_on_[i] = on;
   static_cast<ActuatorConstraint*>(impl_->actuators_[i].get())->set_on(on);
 }
 
 void RobotWorld::Step() {
+  if (tree_) return tree_->Step();
   // Pressure follows the valve with the actuator's lag (exact for a step of dt).
   for (size_t i = 0; i < impl_->actuators_.size(); ++i) {
     const double tau = impl_->model_.actuators[i].rise_time_s;
@@ -493,6 +515,7 @@ void RobotWorld::Step() {
 }
 
 Eigen::Vector3d RobotWorld::CenterOfMass() const {
+  if (tree_) return tree_->CenterOfMass();
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   double mass = 0;
   for (size_t i = 0; i < impl_->bodies_.size(); ++i) {
@@ -503,30 +526,43 @@ Eigen::Vector3d RobotWorld::CenterOfMass() const {
 }
 
 Eigen::Vector3d RobotWorld::MarkerPosition(int i) const {
+  if (tree_) return tree_->MarkerPosition(i);
   return Eig(impl_->bodies_[impl_->model_.markers[i].body]->getCenterOfMassTransform() * impl_->marker_local_[i]);
 }
 
-Eigen::Vector3d RobotWorld::BodyPosition(int i) const { return Eig(impl_->bodies_[i]->getCenterOfMassPosition()); }
+Eigen::Vector3d RobotWorld::BodyPosition(int i) const {
+  return tree_ ? tree_->BodyPosition(i) : Eig(impl_->bodies_[i]->getCenterOfMassPosition());
+}
 
 Eigen::Quaterniond RobotWorld::BodyRotation(int i) const {
+  if (tree_) return tree_->BodyRotation(i);
   const btQuaternion q = impl_->bodies_[i]->getOrientation();
   return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
 }
 
-double RobotWorld::ActuatorLength(int i) const { return static_cast<const ActuatorConstraint*>(impl_->actuators_[i].get())->Length(); }
+double RobotWorld::ActuatorLength(int i) const {
+  if (tree_) return tree_->ActuatorLength(i);
+  return static_cast<const ActuatorConstraint*>(impl_->actuators_[i].get())->Length();
+}
 
-double RobotWorld::JointExtension(int i) const { return static_cast<const JointConstraint*>(impl_->joints_[i].get())->Extension(); }
+double RobotWorld::JointExtension(int i) const {
+  if (tree_) return tree_->JointExtension(i);
+  return static_cast<const JointConstraint*>(impl_->joints_[i].get())->Extension();
+}
 
 Eigen::Vector3d RobotWorld::JointRotation(int i) const {
+  if (tree_) return tree_->JointRotation(i);
   return static_cast<const JointConstraint*>(impl_->joints_[i].get())->Rotation();
 }
 
 void RobotWorld::SetBodyVelocity(int i, const Eigen::Vector3d& linear_m_s, const Eigen::Vector3d& angular_rad_s) {
+  if (tree_) return tree_->SetBodyVelocity(i, linear_m_s, angular_rad_s);
   impl_->bodies_[i]->setLinearVelocity(Bt(linear_m_s));
   impl_->bodies_[i]->setAngularVelocity(Bt(angular_rad_s));
 }
 
 std::string RobotWorld::CheckHealth(double max_speed_m_s, double max_joint_error_m) const {
+  if (tree_) return tree_->CheckHealth(max_speed_m_s);  // its joints hold by construction
   for (size_t i = 0; i < impl_->bodies_.size(); ++i) {
     const btVector3 x = impl_->bodies_[i]->getCenterOfMassPosition();
     const btVector3 v = impl_->bodies_[i]->getLinearVelocity();
@@ -547,6 +583,16 @@ std::string RobotWorld::CheckHealth(double max_speed_m_s, double max_joint_error
     }
   }
   return "";
+}
+
+std::string RobotWorld::SolverSummary() const {
+  if (!tree_) return "";
+  const RigidTreeTotals& t = tree_->totals();
+  const double steps = std::max<long>(t.steps, 1);
+  char text[200];
+  std::snprintf(text, sizeof(text), "%ld steps, %.2f multiplier passes and %.2f Newton iterations a step, %ld left "
+                "above the tolerance", t.steps, t.passes / steps, t.newton / steps, t.unconverged);
+  return text;
 }
 
 }  // namespace softlab

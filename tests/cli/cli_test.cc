@@ -355,8 +355,9 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   EXPECT_EQ(best["format"], "softlab.genome/1");
   EXPECT_EQ(best["gait"]["actuators"].size(), 4u);
   // The elites scored again at half the step, the best's two scores printed.
-  EXPECT_NE(evolve.out.find("mm per period at the 0.5 ms step, "), std::string::npos) << evolve.out;
-  EXPECT_NE(evolve.out.find(" at 0.25 ms ("), std::string::npos) << evolve.out;
+  EXPECT_NE(evolve.out.find("mm per period at the 5 ms step, "), std::string::npos) << evolve.out;  // softlab-rigid's
+  EXPECT_NE(evolve.out.find(" at 2.5 ms ("), std::string::npos) << evolve.out;
+  EXPECT_EQ(best["evaluation"]["model"], "softlab-rigid");
   EXPECT_NE(evolve.out.find("; its fitness is the lower"), std::string::npos) << evolve.out;
   EXPECT_TRUE(best.contains("fitness_rescored")) << best.dump();
   EXPECT_EQ(best["fitness"].get<double>(),
@@ -380,7 +381,16 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   EXPECT_FALSE(nlohmann::json::parse(ReadText(folder + "/u/best.json")).contains("fitness_rescored"));
   const Outcome best_only = Softlab(std::string(kTinyEvolve) + " --generations 1 --step-check best -o " + folder + "/b");
   ASSERT_EQ(best_only.exit_code, 0) << best_only.out;
-  EXPECT_NE(best_only.out.find(" at 0.25 ms ("), std::string::npos) << best_only.out;
+  EXPECT_NE(best_only.out.find(" at 2.5 ms ("), std::string::npos) << best_only.out;
+  // Bullet's engine, at its own default step; the genome says which it ran on.
+  const Outcome bullet = Softlab(std::string(kTinyEvolve) + " --generations 1 --model bullet -o " + folder + "/bt");
+  ASSERT_EQ(bullet.exit_code, 0) << bullet.out;
+  EXPECT_NE(bullet.out.find("mm per period at the 0.5 ms step, "), std::string::npos) << bullet.out;
+  const nlohmann::json bullet_best = nlohmann::json::parse(ReadText(folder + "/bt/best.json"));
+  EXPECT_FALSE(bullet_best["evaluation"].contains("model"));  // as every genome before softlab-rigid
+  const Outcome bullet_replay = Softlab("replay " + folder + "/bt/best.json --periods 1 -o " + folder + "/bt.csv");
+  ASSERT_EQ(bullet_replay.exit_code, 0) << bullet_replay.out;
+  EXPECT_EQ(bullet_replay.out.find("warning"), std::string::npos) << bullet_replay.out;
   EXPECT_EQ(best_only.out.find("its fitness is the lower"), std::string::npos) << best_only.out;
 
   // Replay: 100 Hz markers over settle + 2 periods, and a video.
@@ -401,12 +411,12 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   const Outcome loose = Softlab(check + " --step-tolerance 100");
   ASSERT_EQ(loose.exit_code, 0) << loose.out;
   EXPECT_NE(loose.out.find("replay: step check: "), std::string::npos) << loose.out;
-  EXPECT_NE(loose.out.find(" mm per period at the 0.5 ms step, "), std::string::npos) << loose.out;
-  EXPECT_NE(loose.out.find(" at 0.25 ms ("), std::string::npos) << loose.out;
+  EXPECT_NE(loose.out.find(" mm per period at the 5 ms step, "), std::string::npos) << loose.out;
+  EXPECT_NE(loose.out.find(" at 2.5 ms ("), std::string::npos) << loose.out;
   EXPECT_EQ(loose.out.find("warning"), std::string::npos) << loose.out;
   const Outcome strict = Softlab(check + " --step-tolerance 1e-12 --dt 1ms");
   EXPECT_EQ(strict.exit_code, 1) << strict.out;
-  EXPECT_NE(strict.out.find("best.json: evolved at a 0.5 ms step, replayed at 1 ms"), std::string::npos) << strict.out;
+  EXPECT_NE(strict.out.find("best.json: evolved at a 5 ms step, replayed at 1 ms"), std::string::npos) << strict.out;
   EXPECT_NE(strict.out.find(" at the 1 ms step, "), std::string::npos) << strict.out;
   EXPECT_NE(strict.out.find("best.json: halving the step changes the score by "), std::string::npos) << strict.out;
   const Outcome alone = Softlab("replay " + run + "/best.json -o " + folder + "/t3.csv --step-tolerance 0.1");
@@ -447,6 +457,10 @@ TEST(CliTest, GaitCommandsRejectBadInputWithOneLine) {
   EXPECT_NE(range.out.find("the period range must be 0 < min < max"), std::string::npos) << range.out;
   ExpectOneLineError(Softlab("evolve --selection tournament -o " + folder + "/run3"),
                      "unknown selection 'tournament' (roulette, rank)", folder + "/run3");
+  ExpectOneLineError(Softlab("evolve --model ode -o " + folder + "/run6"),
+                     "--model: unknown lumped-robot model 'ode' (expected softlab-rigid or bullet)", folder + "/run6");
+  ExpectOneLineError(Softlab("evolve --solver-iterations 20 -o " + folder + "/run7"),
+                     "--solver-iterations applies to --model bullet", folder + "/run7");
   ExpectOneLineError(Softlab("evolve --step-check all -o " + folder + "/run4"),
                      "--step-check: expected elites, best or none, not 'all'", folder + "/run4");
   const Outcome both = Softlab("evolve --step-check best --no-step-check -o " + folder + "/run5");

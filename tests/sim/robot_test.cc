@@ -72,23 +72,38 @@ Oscillation Measure(RobotWorld* world, double duration_s, double dt, const std::
 // ratio; the steps below keep that under 0.5% of critical.
 constexpr double kPeriodTolerance = 0.01;  // relative
 
-TEST(RobotTest, AxialSpringOscillatesAtTheSpringMassFrequency) {
+// Every test of the physics runs on both engines.
+class RobotPhysicsTest : public testing::TestWithParam<RobotEngine> {
+ protected:
+  RobotWorldSettings Settings(double dt_s) const { return {dt_s, 20, GetParam()}; }
+  // The engine's default step.
+  RobotWorldSettings Default() const { return Settings(DefaultGaitStep(GetParam())); }
+  long Steps(double seconds) const { return std::lround(seconds / DefaultGaitStep(GetParam())); }
+  GaitOptions Options() const {
+    GaitOptions options;
+    options.model = GetParam();
+    options.dt_s = DefaultGaitStep(GetParam());
+    return options;
+  }
+};
+
+TEST_P(RobotPhysicsTest, AxialSpringOscillatesAtTheSpringMassFrequency) {
   const double k = 50.0, mass = 0.02, reduced = mass / 2;
   const RobotModel model = Parse(TwoBodies("prismatic_spherical", {{"linear_n_m", k}}, 0.0));
-  RobotWorld world(model, {1e-4, 20});
+  RobotWorld world(model, Settings(1e-4));
   world.SetBodyVelocity(1, {0.01, 0, 0}, {0, 0, 0});
   const Oscillation o = Measure(&world, 1.0, 1e-4, [&] { return world.JointExtension(0); });
   const double theory = 2 * M_PI * std::sqrt(reduced / k);
   EXPECT_NEAR(o.period_s, theory, kPeriodTolerance * theory);
 }
 
-TEST(RobotTest, DampingRatioMatchesTheDashpot) {
+TEST_P(RobotPhysicsTest, DampingRatioMatchesTheDashpot) {
   // zeta = c / (2 sqrt(k m)): the amplitude falls by exp(-2 pi zeta / sqrt(1 - zeta^2)) per period.
   const double k = 50.0, reduced = 0.01, zeta = 0.05;
   const double c = zeta * CriticalDamping(k, reduced);
   const RobotModel model =
       Parse(TwoBodies("prismatic_spherical", {{"linear_n_m", k}, {"linear_damping_n_s_m", c}}, 0.0));
-  RobotWorld world(model, {1e-4, 20});
+  RobotWorld world(model, Settings(1e-4));
   world.SetBodyVelocity(1, {0.01, 0, 0}, {0, 0, 0});
   const double dt = 1e-4;
   const Oscillation o = Measure(&world, 1.0, dt, [&] { return world.JointExtension(0); });
@@ -101,7 +116,7 @@ TEST(RobotTest, DampingRatioMatchesTheDashpot) {
   EXPECT_NEAR(measured, zeta + omega * dt / 2, kZetaTolerance);
 }
 
-TEST(RobotTest, BendingSpringMatchesTheJointModeEstimate) {
+TEST_P(RobotPhysicsTest, BendingSpringMatchesTheJointModeEstimate) {
   const double k = 0.05;
   const RobotModel model = Parse(TwoBodies("spherical", {{"bend_n_m_rad", {k, k}}}, 0.0));
   double estimate_hz = 0;
@@ -109,7 +124,7 @@ TEST(RobotTest, BendingSpringMatchesTheJointModeEstimate) {
     if (mode.dof == "bend_y") estimate_hz = mode.natural_frequency_hz;
   }
   ASSERT_GT(estimate_hz, 0);
-  RobotWorld world(model, {1e-4, 30});
+  RobotWorld world(model, Settings(1e-4));
   world.SetBodyVelocity(1, {0, 0, 0}, {0, 0.5, 0});
   world.SetBodyVelocity(0, {0, 0, 0}, {0, -0.5, 0});
   const Oscillation o = Measure(&world, 1.0, 1e-4, [&] { return world.JointRotation(0).y(); });
@@ -117,26 +132,42 @@ TEST(RobotTest, BendingSpringMatchesTheJointModeEstimate) {
   EXPECT_NEAR(1 / o.period_s, estimate_hz, kPeriodTolerance * estimate_hz);
 }
 
-TEST(RobotTest, JointSpringsReturnADeflectedSegmentToRest) {
-  const RobotModel model = ReadRobotFile(kPneumatic);
-  RobotWorld world(model, {});
-  double deflection = 0;
-  for (int step = 0; step < 4000; ++step) {  // 2 s: chamber 1 on for the first second
-    world.SetActuator(0, step < 2000);
-    world.Step();
-    if (step == 1999) deflection = world.JointRotation(0).norm();
+// On frictionless ground the springs return a segment to rest; with
+// friction, static friction may hold some of the deflection: no more than
+// the friction on the segment's halves can resist.
+TEST_P(RobotPhysicsTest, JointSpringsReturnADeflectedSegmentToRest) {
+  for (const double friction : {0.0, 0.8}) {
+    RobotModel model = ReadRobotFile(kPneumatic);
+    model.ground.friction = friction;
+    RobotWorld world(model, Default());
+    double deflection = 0;
+    const long second = Steps(1.0);
+    for (long step = 0; step < 2 * second; ++step) {  // 2 s: chamber 1 on for the first second
+      world.SetActuator(0, step < second);
+      world.Step();
+      if (step == second - 1) deflection = world.JointRotation(0).norm();
+    }
+    EXPECT_GT(deflection, 0.05) << friction;  // rad: the chamber bent its segment
+    const double held = friction * model.bodies[0].mass_kg * model.gravity_m_s2;  // N
+    int s1 = 0;  // the segment chamber 1 bends
+    while (model.joints[s1].name != "s1") ++s1;
+    const RobotJoint& joint = model.joints[s1];
+    const double extension = std::fabs(world.JointExtension(s1));
+    if (friction == 0) {
+      EXPECT_LT(world.JointRotation(s1).norm(), 1e-3);  // rad: back at rest one second later
+      EXPECT_LT(extension, 1e-5);                      // m
+    } else {
+      EXPECT_LE(joint.spring.linear_n_m * extension, held + 1e-9);
+    }
   }
-  EXPECT_GT(deflection, 0.05);                          // rad: the chamber bent its segment
-  EXPECT_LT(world.JointRotation(0).norm(), 1e-3);       // rad: back at rest one second later
-  EXPECT_LT(std::fabs(world.JointExtension(0)), 1e-5);  // m
 }
 
-TEST(RobotTest, RobotStaysPutWithoutActuation) {
+TEST_P(RobotPhysicsTest, RobotStaysPutWithoutActuation) {
   const RobotModel model = ReadRobotFile(kPneumatic);
-  RobotWorld world(model, {});
+  RobotWorld world(model, Default());
   std::vector<Eigen::Vector3d> start;
   for (size_t i = 0; i < model.markers.size(); ++i) start.push_back(model.markers[i].position_m);
-  for (int step = 0; step < 20000; ++step) world.Step();  // 10 s
+  for (long step = 0; step < Steps(10.0); ++step) world.Step();
   ASSERT_EQ(world.CheckHealth(10, 0.005), "");
   for (size_t i = 0; i < model.markers.size(); ++i) {
     // Includes the 0.5 mm drop onto the ground at the start.
@@ -154,11 +185,11 @@ Gait Wave(double period_s) {
   return gait;
 }
 
-TEST(RobotTest, WithoutFrictionNoGaitTravels) {
+TEST_P(RobotPhysicsTest, WithoutFrictionNoGaitTravels) {
   RobotModel model = ReadRobotFile(kPneumatic);
-  const GaitResult with_friction = EvaluateGait(model, Wave(1.2), GaitOptions());
+  const GaitResult with_friction = EvaluateGait(model, Wave(1.2), Options());
   model.ground.friction = 0;
-  const GaitResult frictionless = EvaluateGait(model, Wave(1.2), GaitOptions());
+  const GaitResult frictionless = EvaluateGait(model, Wave(1.2), Options());
   ASSERT_FALSE(with_friction.failed);
   ASSERT_FALSE(frictionless.failed);
   // Internal forces and vertical contact forces cannot move the centre of
@@ -168,26 +199,26 @@ TEST(RobotTest, WithoutFrictionNoGaitTravels) {
   EXPECT_GT(with_friction.distance_per_period_m, 2e-4);  // the same gait crawls on a real floor
 }
 
-TEST(RobotTest, ReversedWaveCrawlsBackwards) {
+TEST_P(RobotPhysicsTest, ReversedWaveCrawlsBackwards) {
   const RobotModel model = ReadRobotFile(kPneumatic);
   Gait reversed = Wave(1.2);
   std::reverse(reversed.on_fraction.begin(), reversed.on_fraction.end());
   std::reverse(reversed.off_fraction.begin(), reversed.off_fraction.end());
-  const double forward = EvaluateGait(model, Wave(1.2), GaitOptions()).distance_per_period_m;
-  const double backward = EvaluateGait(model, reversed, GaitOptions()).distance_per_period_m;
+  const double forward = EvaluateGait(model, Wave(1.2), Options()).distance_per_period_m;
+  const double backward = EvaluateGait(model, reversed, Options()).distance_per_period_m;
   EXPECT_GT(forward, 0);
   EXPECT_LT(backward, 0);
   // The robot is symmetric front to back; its markers are not, the dynamics nearly are.
   EXPECT_NEAR(-backward, forward, 0.3 * forward);
 }
 
-TEST(RobotTest, ActuatorReachesItsMaximumLengthAndNoFurther) {
+TEST_P(RobotPhysicsTest, ActuatorReachesItsMaximumLengthAndNoFurther) {
   RobotModel model = ReadRobotFile(kPneumatic);
   model.actuators[0].force_n = 40;  // far more than the joint springs resist
-  RobotWorld world(model, {});
+  RobotWorld world(model, Default());
   double longest = 0;
   world.SetActuator(0, true);
-  for (int step = 0; step < 2000; ++step) {
+  for (long step = 0; step < Steps(1.0); ++step) {
     world.Step();
     longest = std::max(longest, world.ActuatorLength(0));
   }
@@ -196,17 +227,91 @@ TEST(RobotTest, ActuatorReachesItsMaximumLengthAndNoFurther) {
   EXPECT_LT(longest, model.actuators[0].max_length_m + kLengthTolerance);
 }
 
-TEST(RobotTest, EvaluationIsDeterministic) {
+TEST_P(RobotPhysicsTest, EvaluationIsDeterministic) {
   const RobotModel model = ReadRobotFile(kPneumatic);
-  const GaitResult a = EvaluateGait(model, Wave(0.8), GaitOptions());
-  const GaitResult b = EvaluateGait(model, Wave(0.8), GaitOptions());
+  const GaitResult a = EvaluateGait(model, Wave(0.8), Options());
+  const GaitResult b = EvaluateGait(model, Wave(0.8), Options());
   EXPECT_EQ(a.distance_m, b.distance_m);
   EXPECT_EQ(a.lateral_m, b.lateral_m);
   const std::vector<double> scales{0.8, 1.0, 1.2};
-  const std::vector<GaitResult> one = SweepPeriod(model, Wave(0.8), GaitOptions(), scales, 1);
-  const std::vector<GaitResult> two = SweepPeriod(model, Wave(0.8), GaitOptions(), scales, 2);
+  const std::vector<GaitResult> one = SweepPeriod(model, Wave(0.8), Options(), scales, 1);
+  const std::vector<GaitResult> two = SweepPeriod(model, Wave(0.8), Options(), scales, 2);
   for (size_t i = 0; i < scales.size(); ++i) EXPECT_EQ(one[i].distance_m, two[i].distance_m);
   EXPECT_EQ(one[1].distance_m, a.distance_m);
+}
+
+INSTANTIATE_TEST_SUITE_P(Engines, RobotPhysicsTest,
+                         testing::Values(RobotEngine::kSoftlabRigid, RobotEngine::kBullet),
+                         [](const testing::TestParamInfo<RobotEngine>& info) {
+                           return info.param == RobotEngine::kBullet ? "Bullet" : "SoftlabRigid";
+                         });
+
+// softlab-rigid's own claims: static friction holds exactly, the crawl is
+// converged in the step, and bodies that are not joined collide.
+
+TEST(SoftlabRigidTest, HeldUnderSteadyActuationTheRobotDoesNotCreep) {
+  const RobotModel model = ReadRobotFile(kPneumatic);
+  const double dt = DefaultGaitStep(RobotEngine::kSoftlabRigid);
+  RobotWorld world(model, {dt, 10, RobotEngine::kSoftlabRigid});
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  for (long step = 0; step < std::lround(3.0 / dt); ++step) {
+    for (int a = 0; a < 4; ++a) world.SetActuator(a, world.time_s() >= 0.2);
+    if (step == std::lround(1.0 / dt)) start = world.CenterOfMass();
+    world.Step();
+  }
+  // Every contact sticks: the multipliers settle to 1e-6 m/s of slip, 2 um over the 2 s.
+  constexpr double kDriftTolerance = 1e-5;  // m (the limit: 1e-4)
+  EXPECT_LT((world.CenterOfMass() - start).head<2>().norm(), kDriftTolerance);
+  EXPECT_EQ(world.CheckHealth(10, 0.005), "");
+}
+
+TEST(SoftlabRigidTest, TheWaveCrawlsTheSameAtHalfTheStep) {
+  const RobotModel model = ReadRobotFile(kPneumatic);
+  GaitOptions options;  // softlab-rigid at its default step
+  ASSERT_EQ(options.model, RobotEngine::kSoftlabRigid);
+  Gait reversed = Wave(1.2);
+  std::reverse(reversed.on_fraction.begin(), reversed.on_fraction.end());
+  std::reverse(reversed.off_fraction.begin(), reversed.off_fraction.end());
+  for (const Gait& gait : {Wave(1.2), reversed}) {
+    const double scored = EvaluateGait(model, gait, options).distance_per_period_m;
+    GaitOptions halved = options;
+    halved.dt_s /= 2;
+    const double again = EvaluateGait(model, gait, halved).distance_per_period_m;
+    constexpr double kStepTolerance = 0.03;  // relative: what replay --check-step accepts
+    EXPECT_GT(std::fabs(scored), 5e-4);
+    EXPECT_NEAR(again, scored, kStepTolerance * std::fabs(scored));
+  }
+}
+
+TEST(SoftlabRigidTest, BodiesNotJoinedRestOnEachOther) {
+  // Two 20 mm cubes, not joined: b dropped 5 mm onto a, which stands on the ground.
+  json robot = TwoBodies("spherical", {{"bend_n_m_rad", {0.1, 0.1}}}, 9.81);
+  robot["segments"][0]["center_m"] = {0.0, 0.0, 0.0105};
+  robot["segments"][1]["center_m"] = {0.0, 0.0, 0.035};
+  robot["joints"] = json::array();
+  const RobotModel model = Parse(robot);
+  const double dt = DefaultGaitStep(RobotEngine::kSoftlabRigid);
+  RobotWorld world(model, {dt, 10, RobotEngine::kSoftlabRigid});
+  for (long step = 0; step < std::lround(1.0 / dt); ++step) world.Step();
+  // Their corner spheres touch: b's centre one cube above a's.
+  constexpr double kRestTolerance = 1e-5;  // m
+  EXPECT_NEAR(world.BodyPosition(0).z(), 0.01, kRestTolerance);
+  EXPECT_NEAR(world.BodyPosition(1).z(), 0.03, kRestTolerance);
+  EXPECT_NEAR(world.BodyPosition(1).x(), 0.0, kRestTolerance);
+}
+
+TEST(SoftlabRigidTest, JointsThatCloseALoopAreRefused) {
+  json robot = TwoBodies("spherical", {{"bend_n_m_rad", {0.1, 0.1}}}, 9.81);
+  robot["joints"].push_back(robot["joints"][0]);
+  robot["joints"][1]["name"] = "again";
+  const RobotModel model = Parse(robot);
+  try {
+    RobotWorld world(model, {0.005, 10, RobotEngine::kSoftlabRigid});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "robot 'pair': joint 'again' closes a loop of joints; the softlab-rigid model needs "
+                           "joints that form a tree (use --model bullet)");
+  }
 }
 
 TEST(RobotTest, SectionSpringsFollowBeamTheory) {

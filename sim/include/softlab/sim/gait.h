@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "softlab/sim/robot.h"
+#include "softlab/sim/robot_world.h"
 
 namespace softlab {
 
@@ -24,9 +25,15 @@ struct Gait {
 /// Whether actuator i is on at `gait_time_s` after the gait started: the
 /// phase t/T mod 1 lies in [on, off), wrapping past 1 when off < on.
 bool IsActuatorOn(const Gait& gait, int actuator, double gait_time_s);
+/// The time from `gait_time_s` to actuator i's next switch (s); before the
+/// gait starts (negative times), to its first; infinity if it never switches.
+double TimeToSwitch(const Gait& gait, int actuator, double gait_time_s);
+/// The default step of an engine: 5 ms for softlab-rigid, 0.5 ms for Bullet.
+double DefaultGaitStep(RobotEngine engine);
 
 struct GaitOptions {
-  double dt_s{0.0005};         // step size; see docs/robots.md for the convergence study behind it
+  RobotEngine model{RobotEngine::kSoftlabRigid};  // the engine (robot_world.h)
+  double dt_s{0.005};          // step; see docs/robots.md for the convergence study behind it
   int solver_iterations{10};   // Bullet's sequential-impulse iterations per step
   double settle_s{0.3};        // actuators off while the robot comes to rest on the ground
   int warmup_periods{1};       // gait periods run but not scored (start-up transient)
@@ -47,6 +54,7 @@ struct GaitResult {
   double lateral_m{0.0};         // y drift over the scored periods
   double simulated_s{0.0};
   long steps{0};
+  std::string solver;            // softlab-rigid's solver totals (RobotWorld::SolverSummary)
 };
 
 /// Throws InputError unless the gait has one switching pair per actuator,

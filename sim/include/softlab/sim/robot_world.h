@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -21,9 +22,23 @@
 
 namespace softlab {
 
+/// Which engine simulates a lumped robot: Bullet's rigid bodies with
+/// softlab's constraints (maximal coordinates, iterated impulses), or
+/// softlab's own tree of rigid bodies in reduced coordinates with an exact
+/// contact solve (sim/src/rigid_tree.h).
+enum class RobotEngine { kBullet, kSoftlabRigid };
+
+/// "bullet", "softlab-rigid".
+const char* RobotEngineName(RobotEngine engine);
+/// InputError naming both for any other name.
+RobotEngine ParseRobotEngine(const std::string& name);
+
+class RigidTree;  // sim/src/rigid_tree.h
+
 struct RobotWorldSettings {
   double dt_s{0.0005};        // step (s)
-  int solver_iterations{10};  // sequential-impulse iterations per step
+  int solver_iterations{10};  // sequential-impulse iterations per step (Bullet)
+  RobotEngine engine{RobotEngine::kBullet};
 };
 
 class RobotWorld {
@@ -33,8 +48,10 @@ class RobotWorld {
   RobotWorld(const RobotWorld&) = delete;
   RobotWorld& operator=(const RobotWorld&) = delete;
 
-  /// Switches actuator i on or off for the following steps.
-  void SetActuator(int i, bool on);
+  /// Switches actuator i on or off for the following steps; softlab-rigid
+  /// also takes a switch within the next step, after `switch_after_s`
+  /// (Bullet switches at the step's start).
+  void SetActuator(int i, bool on, double switch_after_s = std::numeric_limits<double>::infinity());
   /// Advances one step of settings.dt_s.
   void Step();
 
@@ -57,10 +74,14 @@ class RobotWorld {
   /// state, a body faster than max_speed_m_s or a joint pulled apart by more
   /// than max_joint_error_m.
   std::string CheckHealth(double max_speed_m_s, double max_joint_error_m) const;
+  /// softlab-rigid's solver totals ("" for Bullet): steps, multiplier passes
+  /// and Newton iterations per step, steps left above the tolerance.
+  std::string SolverSummary() const;
 
  private:
   struct Impl;  // the Bullet objects
   std::unique_ptr<Impl> impl_;
+  std::unique_ptr<RigidTree> tree_;
 };
 
 }  // namespace softlab
