@@ -31,3 +31,25 @@ target_compile_definitions(caterpillar_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJE
 add_executable(caterpillar_wave caterpillar_wave.cc)
 target_link_libraries(caterpillar_wave PRIVATE softlab::sim)
 target_compile_definitions(caterpillar_wave PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# MuJoCo's model of the lumped robots beside softlab's engines: only where
+# Debian's libmujoco-dev is installed.
+find_package(mujoco QUIET)
+if(mujoco_FOUND)
+  # Debian's package (2.2.2-3) names /usr/include/libqhull_r/ among its include
+  # folders without depending on libqhull-dev; MuJoCo's own headers do not need
+  # it, so folders that do not exist are dropped.
+  get_target_property(SOFTLAB_MUJOCO_INCLUDES mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+  set(SOFTLAB_MUJOCO_EXISTING_INCLUDES "")
+  foreach(dir IN LISTS SOFTLAB_MUJOCO_INCLUDES)
+    if(EXISTS "${dir}")
+      list(APPEND SOFTLAB_MUJOCO_EXISTING_INCLUDES "${dir}")
+    endif()
+  endforeach()
+  set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${SOFTLAB_MUJOCO_EXISTING_INCLUDES}")
+  add_executable(lumped_peer lumped_peer.cc)
+  target_link_libraries(lumped_peer PRIVATE softlab::sim mujoco::mujoco)
+  target_compile_definitions(lumped_peer PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+else()
+  message(STATUS "softlab: MuJoCo not found (apt-get install libmujoco-dev); bench/lumped_peer is not built")
+endif()

@@ -1,12 +1,15 @@
-// Gait evolution on the bundled pneumatic robot:
-//   1. the step-size study behind GaitOptions' default dt: drift of a robot
+// Gait evolution on the bundled pneumatic robot, on both engines
+// (softlab-rigid, the default, and Bullet):
+//   1. the step-size study behind each engine's default dt: drift of a robot
 //      held statically actuated, and the travel of a rear-to-front wave gait
-//      and its mirror, at dt = 0.25, 0.5, 1 and 2 ms;
-//   2. evaluations per second on 1 and 2 threads (same results) and the
-//      parallel efficiency, with the projected wall time of a paper-scale run;
+//      and its mirror, at dt = 0.25 to 5 ms (Bullet to 2 ms);
+//   2. evaluations per second on 1 and 2 threads (same results) at each
+//      engine's default step, the parallel efficiency, and the projected wall
+//      time of a paper-scale run;
 //   3. with --search: the GA against random search with the same number of
 //      evaluations, over 5 seeds (population 40 x 10 generations).
-// The paper-scale run itself is `time build/cli/softlab evolve -o RUN_DIR`.
+// The paper-scale run itself is `time build/cli/softlab evolve -o RUN_DIR`;
+// MuJoCo's model of the same robot is build/bench/lumped_peer.
 // Run: build/bench/evolve_bench [--search]
 
 #include <chrono>
@@ -40,50 +43,62 @@ Gait Wave(double period_s, bool forward) {
 
 void StepStudy(const RobotModel& model) {
   std::printf("1. step size (dt)\n");
-  std::printf("   dt_ms  static_drift_mm  wave_fwd_mm_per_period  wave_back_mm_per_period  us_per_step\n");
-  for (double dt : {0.25e-3, 0.5e-3, 1e-3, 2e-3}) {
-    // Held actuation: all chambers on from 0.2 s; drift of the centre over the last 2 s.
-    RobotWorld world(model, {dt, 10});
-    Eigen::Vector3d start = Eigen::Vector3d::Zero();
-    const double t0 = Now();
-    const int steps = static_cast<int>(std::lround(3.0 / dt));
-    for (int s = 0; s < steps; ++s) {
-      for (int a = 0; a < 4; ++a) world.SetActuator(a, world.time_s() > 0.2);
-      if (s == static_cast<int>(std::lround(1.0 / dt))) start = world.CenterOfMass();
-      world.Step();
+  std::printf("   engine         dt_ms  static_drift_mm  wave_fwd_mm_per_period  wave_back_mm_per_period  us_per_step\n");
+  for (RobotEngine engine : {RobotEngine::kSoftlabRigid, RobotEngine::kBullet}) {
+    for (double dt : {0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 5e-3}) {
+      if (engine == RobotEngine::kBullet && dt > 2.1e-3) continue;  // it creeps by millimetres from 1 ms on
+      // Held actuation: all chambers on from 0.2 s; drift of the centre over the last 2 s.
+      RobotWorld world(model, {dt, 10, engine});
+      Eigen::Vector3d start = Eigen::Vector3d::Zero();
+      const double t0 = Now();
+      const int steps = static_cast<int>(std::lround(3.0 / dt));
+      for (int s = 0; s < steps; ++s) {
+        for (int a = 0; a < 4; ++a) world.SetActuator(a, world.time_s() >= 0.2 - 1e-12);
+        if (s == static_cast<int>(std::lround(1.0 / dt))) start = world.CenterOfMass();
+        world.Step();
+      }
+      const double us_per_step = (Now() - t0) / steps * 1e6;
+      const double drift = (world.CenterOfMass() - start).head<2>().norm();
+      GaitOptions options;
+      options.model = engine;
+      options.dt_s = dt;
+      const GaitResult forward = EvaluateGait(model, Wave(1.2, true), options);
+      const GaitResult backward = EvaluateGait(model, Wave(1.2, false), options);
+      std::printf("   %-13s  %5.2f  %15.4f  %22.3f  %23.3f  %11.1f\n", RobotEngineName(engine), dt * 1e3, drift * 1e3,
+                  forward.distance_per_period_m * 1e3, backward.distance_per_period_m * 1e3, us_per_step);
+      std::fflush(stdout);
     }
-    const double us_per_step = (Now() - t0) / steps * 1e6;
-    const double drift = (world.CenterOfMass() - start).head<2>().norm();
-    GaitOptions options;
-    options.dt_s = dt;
-    const GaitResult forward = EvaluateGait(model, Wave(1.2, true), options);
-    const GaitResult backward = EvaluateGait(model, Wave(1.2, false), options);
-    std::printf("   %5.2f  %15.4f  %22.3f  %23.3f  %11.1f\n", dt * 1e3, drift * 1e3,
-                forward.distance_per_period_m * 1e3, backward.distance_per_period_m * 1e3, us_per_step);
   }
 }
 
 void Throughput(const RobotModel& model) {
-  std::printf("2. throughput (default GaitOptions, periods drawn from 0.2-2 s)\n");
+  std::printf("2. throughput (each engine at its default step, periods drawn from 0.2-2 s)\n");
   const std::vector<GeneSpec> specs = GaitGeneSpecs(model, 0.2, 2.0);
   Random random(42);
   std::vector<std::vector<double>> genomes;
   for (int i = 0; i < 48; ++i) genomes.push_back(RandomGenome(specs, &random));
-  std::vector<double> rate(3, 0.0);
-  std::vector<std::vector<double>> fitness(3, std::vector<double>(genomes.size()));
-  for (int threads : {1, 2}) {
-    const double t0 = Now();
-    ParallelFor(static_cast<int>(genomes.size()), threads, [&](int i) {
-      fitness[threads][i] = EvaluateGait(model, GenesToGait(model, genomes[i]), GaitOptions()).distance_per_period_m;
-    });
-    rate[threads] = genomes.size() / (Now() - t0);
-    std::printf("   %d thread%s: %.2f evaluations/s\n", threads, threads > 1 ? "s" : "", rate[threads]);
+  for (RobotEngine engine : {RobotEngine::kSoftlabRigid, RobotEngine::kBullet}) {
+    GaitOptions options;
+    options.model = engine;
+    options.dt_s = DefaultGaitStep(engine);
+    std::printf("   %s, dt %.2f ms\n", RobotEngineName(engine), options.dt_s * 1e3);
+    std::vector<double> rate(3, 0.0);
+    std::vector<std::vector<double>> fitness(3, std::vector<double>(genomes.size()));
+    for (int threads : {1, 2}) {
+      const double t0 = Now();
+      ParallelFor(static_cast<int>(genomes.size()), threads, [&](int i) {
+        fitness[threads][i] = EvaluateGait(model, GenesToGait(model, genomes[i]), options).distance_per_period_m;
+      });
+      rate[threads] = genomes.size() / (Now() - t0);
+      std::printf("   %d thread%s: %.2f evaluations/s\n", threads, threads > 1 ? "s" : "", rate[threads]);
+    }
+    std::printf("   identical fitness on 1 and 2 threads: %s\n", fitness[1] == fitness[2] ? "yes" : "NO");
+    std::printf("   parallel efficiency on 2 threads: %.0f%%\n", 100 * rate[2] / (2 * rate[1]));
+    const double evaluations = 200 + 149 * 190;  // elites are not re-evaluated
+    std::printf("   projected paper-scale run (200 x 150, %.0f evaluations) on 2 threads: %.1f min\n", evaluations,
+                evaluations / rate[2] / 60);
+    std::fflush(stdout);
   }
-  std::printf("   identical fitness on 1 and 2 threads: %s\n", fitness[1] == fitness[2] ? "yes" : "NO");
-  std::printf("   parallel efficiency on 2 threads: %.0f%%\n", 100 * rate[2] / (2 * rate[1]));
-  const double evaluations = 200 + 149 * 190;  // elites are not re-evaluated
-  std::printf("   projected paper-scale run (200 x 150, %.0f evaluations) on 2 threads: %.1f min\n", evaluations,
-              evaluations / rate[2] / 60);
 }
 
 void Search(const RobotModel& model) {

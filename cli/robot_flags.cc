@@ -33,7 +33,7 @@ void RobotFlags::Register(CLI::App* c) {
   c->add_option("--material", material,
                 "material.json from softlab calibrate: body masses from its density and joint springs "
                 "from its E, nu and damping (default: the robot file's own material)");
-  c->add_option("--dt", dt, "simulation step (s, ms); lumped robots: default 5 ms (softlab-rigid) or 0.5 ms (bullet); "
+  c->add_option("--dt", dt, "simulation step (s, ms); lumped robots: default 4 ms (softlab-rigid) or 0.5 ms (bullet); "
                 "soft robots: 10 ms (softlab-fem), 1 ms (fem) or the material's pbd step (pbd); replay: the "
                 "genome's, unless --model names another body")
       ->capture_default_str();

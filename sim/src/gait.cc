@@ -95,7 +95,7 @@ double TimeToSwitch(const Gait& gait, int actuator, double gait_time_s) {
   return next * gait.period_s;
 }
 
-double DefaultGaitStep(RobotEngine engine) { return engine == RobotEngine::kSoftlabRigid ? 0.005 : 0.0005; }
+double DefaultGaitStep(RobotEngine engine) { return engine == RobotEngine::kSoftlabRigid ? 0.004 : 0.0005; }
 
 bool GaitOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& what) {
@@ -136,24 +136,51 @@ GaitResult EvaluateGait(const RobotModel& model, const Gait& gait, const GaitOpt
 
 GaitTrace TraceGait(const RobotModel& model, const Gait& gait, const GaitOptions& options, double sample_rate_hz) {
   if (!(sample_rate_hz > 0)) throw InputError("the sample rate must be positive");
-  const long every = std::max(1L, std::lround(1 / (sample_rate_hz * options.dt_s)));
-  GaitTrace trace;
-  auto sample = [&](const RobotWorld& world) {
-    trace.time_s.push_back(world.time_s());
+  // Samples at exactly k / rate: the state after every step, interpolated
+  // between the steps around each sample time (linearly, rotations by slerp),
+  // so the rate holds whether or not the step divides the sample period.
+  struct State {
+    double time_s{0.0};
     std::vector<Eigen::Vector3d> markers;
-    for (size_t i = 0; i < model.markers.size(); ++i) markers.push_back(world.MarkerPosition(static_cast<int>(i)));
-    trace.markers.push_back(markers);
     std::vector<BodyPose> bodies;
-    for (size_t i = 0; i < model.bodies.size(); ++i) {
-      bodies.push_back({world.BodyPosition(static_cast<int>(i)), world.BodyRotation(static_cast<int>(i))});
-    }
-    trace.bodies.push_back(bodies);
-    std::vector<bool> on;
-    const double gait_time = world.time_s() - options.settle_s;
-    for (size_t i = 0; i < model.actuators.size(); ++i) on.push_back(IsActuatorOn(gait, static_cast<int>(i), gait_time));
-    trace.actuators_on.push_back(on);
   };
-  trace.result = RunGait(model, gait, options, every, sample);
+  auto state_of = [&](const RobotWorld& world) {
+    State state;
+    state.time_s = world.time_s();
+    for (size_t i = 0; i < model.markers.size(); ++i) state.markers.push_back(world.MarkerPosition(static_cast<int>(i)));
+    for (size_t i = 0; i < model.bodies.size(); ++i) {
+      state.bodies.push_back({world.BodyPosition(static_cast<int>(i)), world.BodyRotation(static_cast<int>(i))});
+    }
+    return state;
+  };
+  GaitTrace trace;
+  State previous;
+  long next = 0;  // the next sample's index
+  auto sample = [&](const RobotWorld& world) {
+    const State now = state_of(world);
+    if (next == 0) previous = now;
+    for (double t = next / sample_rate_hz; t <= now.time_s + 1e-9; t = ++next / sample_rate_hz) {
+      const double span = now.time_s - previous.time_s;
+      const double w = span > 0 ? (t - previous.time_s) / span : 1.0;
+      trace.time_s.push_back(t);
+      std::vector<Eigen::Vector3d> markers;
+      for (size_t i = 0; i < now.markers.size(); ++i) markers.push_back((1 - w) * previous.markers[i] + w * now.markers[i]);
+      trace.markers.push_back(markers);
+      std::vector<BodyPose> bodies;
+      for (size_t i = 0; i < now.bodies.size(); ++i) {
+        bodies.push_back({(1 - w) * previous.bodies[i].position_m + w * now.bodies[i].position_m,
+                          previous.bodies[i].rotation.slerp(w, now.bodies[i].rotation)});
+      }
+      trace.bodies.push_back(bodies);
+      std::vector<bool> on;
+      for (size_t i = 0; i < model.actuators.size(); ++i) {
+        on.push_back(IsActuatorOn(gait, static_cast<int>(i), t - options.settle_s));
+      }
+      trace.actuators_on.push_back(on);
+    }
+    previous = now;
+  };
+  trace.result = RunGait(model, gait, options, 1, sample);
   return trace;
 }
 

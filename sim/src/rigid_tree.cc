@@ -634,7 +634,9 @@ void RigidTree::SolveRows(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, st
         const double bound = row.friction * std::max(lambda[r][0], 0.0);
         trial[r] = lambda[r].tail<2>() - row.rho * rate.tail<2>();
         const double size = trial[r].norm();
-        if (size <= bound) {
+        if (bound == 0) {
+          // Not pressed: no friction (and no term: the disk is a point).
+        } else if (size <= bound) {
           f.tail<2>() = trial[r];
           flags |= 2;
           value += trial[r].squaredNorm() / (2 * row.rho);
@@ -669,6 +671,7 @@ void RigidTree::SolveRows(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, st
   const double scale = std::max(b.cwiseAbs().maxCoeff(), 1e-300);
   bool factored = false;
   std::vector<int> factored_state;
+  double relaxation = 1.0, last_change = std::numeric_limits<double>::infinity();
   bool settled = count == 0;
   for (int pass = 0; pass < options_.max_passes; ++pass) {
     // Semismooth Newton with a backtracking line search on the objective.
@@ -741,11 +744,16 @@ void RigidTree::SolveRows(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, st
     if (count == 0) break;
     // The multipliers take the rows' impulses; settled when none moves by
     // more than rho times the velocity tolerance.
+    // Where a contact flips between sticking and sliding from pass to pass
+    // (the friction bound follows the normal multiplier), the update is
+    // relaxed until the multipliers settle.
     double change = 0;
     for (size_t r = 0; r < count; ++r) {
       change = std::max(change, (force[r] - lambda[r]).cwiseAbs().maxCoeff() / (*rows)[r].rho);
-      lambda[r] = force[r];
     }
+    if (change > 0.9 * last_change) relaxation = std::max(0.05, relaxation * 0.5);
+    last_change = change;
+    for (size_t r = 0; r < count; ++r) lambda[r] += relaxation * (force[r] - lambda[r]);
     ++totals_.passes;
     if (change <= options_.velocity_tolerance_m_s) {
       settled = true;

@@ -22,10 +22,14 @@
 //   - contact: every box touches through spheres at its corners (as the
 //     Bullet world does), on the ground z = 0 and on the bodies it is not
 //     joined to. Each contact is a Signorini condition on the position at the
-//     step's end and Coulomb friction (static = dynamic), solved exactly by an
-//     augmented Lagrangian (method of multipliers) around a semismooth Newton
-//     solve; travel limits of joints and actuators are one-sided rows of the
-//     same solve. A contact that sticks does not slide (to the tolerance).
+//     step's end and Coulomb friction (static = dynamic), solved by an
+//     augmented Lagrangian (method of multipliers, its friction bound the
+//     normal multiplier) around a semismooth Newton solve with a line search
+//     on its convex objective; travel limits of joints and actuators are
+//     one-sided rows of the same solve. A contact that sticks does not slide
+//     (to the tolerance). Where a contact flips between sticking and sliding
+//     from pass to pass, the multiplier update is relaxed; a step that ends
+//     with a row still beyond the tolerance after max_passes is counted.
 //   - the inertia (mass matrix, Coriolis and gyroscopic terms) and gravity
 //     are taken at the start of the step.
 // Deterministic: no threads, no unordered containers.
@@ -40,7 +44,7 @@
 namespace softlab {
 
 struct RigidTreeOptions {
-  double dt_s{0.002};
+  double dt_s{0.004};
   double velocity_tolerance_m_s{1e-6};  // multipliers settled: no contact row violated by more
   int max_passes{50};                   // multiplier updates per step
 };

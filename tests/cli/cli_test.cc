@@ -355,8 +355,8 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   EXPECT_EQ(best["format"], "softlab.genome/1");
   EXPECT_EQ(best["gait"]["actuators"].size(), 4u);
   // The elites scored again at half the step, the best's two scores printed.
-  EXPECT_NE(evolve.out.find("mm per period at the 5 ms step, "), std::string::npos) << evolve.out;  // softlab-rigid's
-  EXPECT_NE(evolve.out.find(" at 2.5 ms ("), std::string::npos) << evolve.out;
+  EXPECT_NE(evolve.out.find("mm per period at the 4 ms step, "), std::string::npos) << evolve.out;  // softlab-rigid's
+  EXPECT_NE(evolve.out.find(" at 2 ms ("), std::string::npos) << evolve.out;
   EXPECT_EQ(best["evaluation"]["model"], "softlab-rigid");
   EXPECT_NE(evolve.out.find("; its fitness is the lower"), std::string::npos) << evolve.out;
   EXPECT_TRUE(best.contains("fitness_rescored")) << best.dump();
@@ -381,7 +381,7 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   EXPECT_FALSE(nlohmann::json::parse(ReadText(folder + "/u/best.json")).contains("fitness_rescored"));
   const Outcome best_only = Softlab(std::string(kTinyEvolve) + " --generations 1 --step-check best -o " + folder + "/b");
   ASSERT_EQ(best_only.exit_code, 0) << best_only.out;
-  EXPECT_NE(best_only.out.find(" at 2.5 ms ("), std::string::npos) << best_only.out;
+  EXPECT_NE(best_only.out.find(" at 2 ms ("), std::string::npos) << best_only.out;
   // Bullet's engine, at its own default step; the genome says which it ran on.
   const Outcome bullet = Softlab(std::string(kTinyEvolve) + " --generations 1 --model bullet -o " + folder + "/bt");
   ASSERT_EQ(bullet.exit_code, 0) << bullet.out;
@@ -411,12 +411,12 @@ TEST(CliTest, EvolveReplayAndPeriodSweepWriteTheirFiles) {
   const Outcome loose = Softlab(check + " --step-tolerance 100");
   ASSERT_EQ(loose.exit_code, 0) << loose.out;
   EXPECT_NE(loose.out.find("replay: step check: "), std::string::npos) << loose.out;
-  EXPECT_NE(loose.out.find(" mm per period at the 5 ms step, "), std::string::npos) << loose.out;
-  EXPECT_NE(loose.out.find(" at 2.5 ms ("), std::string::npos) << loose.out;
+  EXPECT_NE(loose.out.find(" mm per period at the 4 ms step, "), std::string::npos) << loose.out;
+  EXPECT_NE(loose.out.find(" at 2 ms ("), std::string::npos) << loose.out;
   EXPECT_EQ(loose.out.find("warning"), std::string::npos) << loose.out;
   const Outcome strict = Softlab(check + " --step-tolerance 1e-12 --dt 1ms");
   EXPECT_EQ(strict.exit_code, 1) << strict.out;
-  EXPECT_NE(strict.out.find("best.json: evolved at a 5 ms step, replayed at 1 ms"), std::string::npos) << strict.out;
+  EXPECT_NE(strict.out.find("best.json: evolved at a 4 ms step, replayed at 1 ms"), std::string::npos) << strict.out;
   EXPECT_NE(strict.out.find(" at the 1 ms step, "), std::string::npos) << strict.out;
   EXPECT_NE(strict.out.find("best.json: halving the step changes the score by "), std::string::npos) << strict.out;
   const Outcome alone = Softlab("replay " + run + "/best.json -o " + folder + "/t3.csv --step-tolerance 0.1");

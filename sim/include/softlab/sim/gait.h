@@ -28,12 +28,12 @@ bool IsActuatorOn(const Gait& gait, int actuator, double gait_time_s);
 /// The time from `gait_time_s` to actuator i's next switch (s); before the
 /// gait starts (negative times), to its first; infinity if it never switches.
 double TimeToSwitch(const Gait& gait, int actuator, double gait_time_s);
-/// The default step of an engine: 5 ms for softlab-rigid, 0.5 ms for Bullet.
+/// The default step of an engine: 4 ms for softlab-rigid, 0.5 ms for Bullet.
 double DefaultGaitStep(RobotEngine engine);
 
 struct GaitOptions {
   RobotEngine model{RobotEngine::kSoftlabRigid};  // the engine (robot_world.h)
-  double dt_s{0.005};          // step; see docs/robots.md for the convergence study behind it
+  double dt_s{0.004};          // step; see docs/robots.md for the convergence study behind it
   int solver_iterations{10};   // Bullet's sequential-impulse iterations per step
   double settle_s{0.3};        // actuators off while the robot comes to rest on the ground
   int warmup_periods{1};       // gait periods run but not scored (start-up transient)
@@ -78,7 +78,7 @@ struct GaitTrace {
   GaitResult result;
 };
 
-/// The run of EvaluateGait, sampled at `sample_rate_hz` (t = 0 included).
+/// The run of EvaluateGait, sampled at exactly `sample_rate_hz` (t = 0 included; between steps interpolated).
 /// Sampling stops where a blow-up is detected.
 GaitTrace TraceGait(const RobotModel& model, const Gait& gait, const GaitOptions& options, double sample_rate_hz);
 
