@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@
 #include "softlab/core/error.h"
 #include "softlab/core/io.h"
 #include "softlab/sim/gait.h"
+#include "softlab/sim/gait_run.h"
 #include "softlab/sim/robot.h"
 #include "softlab/sim/robot_world.h"
 
@@ -282,9 +284,12 @@ class MujocoRobot {
   MujocoRobot(const MujocoRobot&) = delete;
   MujocoRobot& operator=(const MujocoRobot&) = delete;
 
-  /// The valve of actuator i for the following steps (MuJoCo cannot switch
-  /// within a step).
-  void SetActuator(int i, bool on) { valve_on_[i] = on; }
+  /// The valve of actuator i for the following steps. MuJoCo cannot switch
+  /// within a step: a switch due within the next step (`switch_after_s`)
+  /// happens at the nearer of its boundaries.
+  void SetActuator(int i, bool on, double switch_after_s = std::numeric_limits<double>::infinity()) {
+    valve_on_[i] = on != (switch_after_s < dt_s_ / 2);
+  }
 
   void Step() {
     // The pressure follows the valve through its first-order lag, exactly
@@ -328,7 +333,7 @@ class MujocoRobot {
   /// bad number (and reset the state), ran out of contacts or constraint
   /// rows, or a body moves faster than max_speed_m_s. The joints hold by
   /// construction, so there is no joint error to check.
-  std::string CheckHealth(double max_speed_m_s) const {
+  std::string CheckHealth(double max_speed_m_s, double /*max_joint_error_m*/ = 0) const {
     const std::string when = " at t = " + FormatNumber(time_s()) + " s";
     for (int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC}) {
       if (data_->warning[w].number > 0) return "MuJoCo found a bad number in its state and reset it" + when;
@@ -418,7 +423,7 @@ Drift HeldDrift(const RobotModel& model, World& world, double dt_s, Check check)
   return out;
 }
 
-// EvaluateGait's run (sim/src/gait.cc, RunGait) on MuJoCo: the same settle,
+// EvaluateGait's run on MuJoCo (RunGaitIn, sim/gait_run.h): the same settle,
 // warm-up and scored periods, blow-up checks every 10 steps, and the centre
 // of mass interpolated at the exact start and end of the scored periods. The
 // valves switch at step boundaries, not at the gait's exact times as on
@@ -427,46 +432,8 @@ Drift HeldDrift(const RobotModel& model, World& world, double dt_s, Check check)
 // follows the valve through the exact lag (MujocoRobot::Step).
 GaitResult MujocoGait(const RobotModel& model, const Gait& gait, const GaitOptions& options) {
   CheckGait(model, gait);
-  const double h = options.dt_s;
-  MujocoRobot world(model, h);
-  const double score_from = options.settle_s + options.warmup_periods * gait.period_s;
-  const double score_to = options.duration_s(gait);
-  const long total = static_cast<long>(std::ceil(score_to / h - 1e-9));
-  GaitResult result;
-  Eigen::Vector3d previous = world.CenterOfMass(), start = previous, end = previous;
-  for (long step = 0; step < total; ++step) {
-    const double gait_time = step * h - options.settle_s;
-    for (size_t i = 0; i < model.actuators.size(); ++i) {
-      const int a = static_cast<int>(i);
-      // The state at the step's start, flipped if the next switch is nearer
-      // than half a step.
-      const bool on = gait_time >= 0 && IsActuatorOn(gait, a, gait_time);
-      world.SetActuator(a, on != (TimeToSwitch(gait, a, gait_time) < h / 2));
-    }
-    world.Step();
-    result.steps = step + 1;
-    if ((step + 1) % 10 == 0 || step + 1 == total) {
-      const std::string problem = world.CheckHealth(options.max_speed_m_s);
-      if (!problem.empty()) {
-        result.failed = true;
-        result.failure = problem;
-        break;
-      }
-    }
-    const Eigen::Vector3d now = world.CenterOfMass();
-    const double t0 = step * h, t1 = (step + 1) * h;
-    if (t0 <= score_from && score_from <= t1) start = previous + (now - previous) * ((score_from - t0) / h);
-    if (t0 <= score_to && score_to <= t1) end = previous + (now - previous) * ((score_to - t0) / h);
-    previous = now;
-  }
-  result.simulated_s = result.steps * h;
-  if (!result.failed) {
-    const Eigen::Vector3d travel = end - start;
-    result.distance_m = travel.x();
-    result.lateral_m = travel.y();
-    result.distance_per_period_m = travel.x() / options.periods;
-  }
-  return result;
+  MujocoRobot world(model, options.dt_s);
+  return RunGaitIn(&world, model, gait, options, [](const MujocoRobot&) {});
 }
 
 // One row of the table: one simulator at one step.

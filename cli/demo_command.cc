@@ -51,7 +51,7 @@ struct Budget {
   // The caterpillar on softlab-fem: a short evolution, scored over as many
   // controller steps (10 ms) as the hand-made wave runs.
   int crawl_population{8}, crawl_generations{2}, crawl_elites{2}, crawl_steps{1500};
-  double estimate_s[6] = {110, 60, 2, 70, 30, 170};
+  double estimate_s[6] = {80, 40, 2, 25, 5, 65};
 };
 
 Budget MakeBudget(const std::string& name) {
@@ -61,7 +61,7 @@ Budget MakeBudget(const std::string& name) {
   if (name == "paper") {
     b.population = 200;
     b.generations = 150;
-    b.estimate_s[3] = 4200;
+    b.estimate_s[3] = 1450;  // softlab-rigid: 23 minutes measured
     b.crawl_population = 60;  // the lab-scale run
     b.crawl_generations = 25;
     b.crawl_elites = 10;

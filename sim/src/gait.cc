@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "softlab/sim/gait_run.h"
 #include "softlab/sim/robot_world.h"
 #include "softlab/core/error.h"
 #include "softlab/core/io.h"
@@ -12,56 +13,12 @@
 namespace softlab {
 namespace {
 
-// Runs one gait; calls sample(world) at t = 0 and every `sample_every` steps.
-// The valves switch at the gait's times (within a step on softlab-rigid), and
-// the travel is scored between the exact start and end of the scored
-// periods, the centre of mass interpolated between steps.
+// One gait on softlab's engines, with the solver's totals.
 template <typename Sample>
-GaitResult RunGait(const RobotModel& model, const Gait& gait, const GaitOptions& options, long sample_every,
-                   Sample sample) {
+GaitResult RunGait(const RobotModel& model, const Gait& gait, const GaitOptions& options, Sample sample) {
   CheckGait(model, gait);
-  const double h = options.dt_s;
-  RobotWorld world(model, {h, options.solver_iterations, options.model});
-  const double score_from = options.settle_s + options.warmup_periods * gait.period_s;
-  const double score_to = options.duration_s(gait);
-  const long total = static_cast<long>(std::ceil(score_to / h - 1e-9));
-  GaitResult result;
-  Eigen::Vector3d previous = world.CenterOfMass(), start = previous, end = previous;
-  if (sample_every > 0) sample(world);
-  for (long step = 0; step < total; ++step) {
-    const double gait_time = step * h - options.settle_s;
-    for (size_t i = 0; i < model.actuators.size(); ++i) {
-      const int a = static_cast<int>(i);
-      const double next = TimeToSwitch(gait, a, gait_time);
-      world.SetActuator(a, gait_time >= 0 && IsActuatorOn(gait, a, gait_time),
-                        next < h ? next : std::numeric_limits<double>::infinity());
-    }
-    world.Step();
-    result.steps = step + 1;
-    // Checking every 10 steps catches a blow-up long before it can turn into
-    // a plausible-looking distance.
-    if ((step + 1) % 10 == 0 || step + 1 == total) {
-      const std::string problem = world.CheckHealth(options.max_speed_m_s, options.max_joint_error_m);
-      if (!problem.empty()) {
-        result.failed = true;
-        result.failure = problem;
-        break;
-      }
-    }
-    const Eigen::Vector3d now = world.CenterOfMass();
-    const double t0 = step * h, t1 = (step + 1) * h;
-    if (t0 <= score_from && score_from <= t1) start = previous + (now - previous) * ((score_from - t0) / h);
-    if (t0 <= score_to && score_to <= t1) end = previous + (now - previous) * ((score_to - t0) / h);
-    previous = now;
-    if (sample_every > 0 && (step + 1) % sample_every == 0) sample(world);
-  }
-  result.simulated_s = result.steps * h;
-  if (!result.failed) {
-    const Eigen::Vector3d travel = end - start;
-    result.distance_m = travel.x();
-    result.lateral_m = travel.y();
-    result.distance_per_period_m = travel.x() / options.periods;
-  }
+  RobotWorld world(model, {options.dt_s, options.solver_iterations, options.model});
+  GaitResult result = RunGaitIn(&world, model, gait, options, sample);
   result.solver = world.SolverSummary();
   return result;
 }
@@ -131,7 +88,7 @@ void CheckGait(const RobotModel& model, const Gait& gait) {
 }
 
 GaitResult EvaluateGait(const RobotModel& model, const Gait& gait, const GaitOptions& options) {
-  return RunGait(model, gait, options, 0, [](const RobotWorld&) {});
+  return RunGait(model, gait, options, [](const RobotWorld&) {});
 }
 
 GaitTrace TraceGait(const RobotModel& model, const Gait& gait, const GaitOptions& options, double sample_rate_hz) {
@@ -180,7 +137,7 @@ GaitTrace TraceGait(const RobotModel& model, const Gait& gait, const GaitOptions
     }
     previous = now;
   };
-  trace.result = RunGait(model, gait, options, 1, sample);
+  trace.result = RunGait(model, gait, options, sample);
   return trace;
 }
 
