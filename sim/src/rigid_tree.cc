@@ -364,8 +364,8 @@ void RigidTree::SetActuator(int i, bool on, double switch_after_s) {
   valve_switch_s_[i] = switch_after_s;
 }
 
-// Everything below works on dense blocks over a body's path (the velocities
-// that move it): a robot of a few dozen coordinates factors in microseconds.
+// Everything below works on dense blocks over a body's path (its group's
+// velocities): a robot of a few dozen coordinates factors in microseconds.
 
 namespace {
 
