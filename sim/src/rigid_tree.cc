@@ -120,7 +120,7 @@ RigidTree::RigidTree(const RobotModel& model, const RigidTreeOptions& options) :
     // Breadth first from the group's centre.
     Link root;
     root.body = CentreOf(members, neighbours);
-    root.root_velocity = 6 * roots_;
+    root.group = roots_;
     // The group's first three coordinates are its centre of mass, not its root's.
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     double mass = 0;
@@ -148,7 +148,7 @@ RigidTree::RigidTree(const RobotModel& model, const RigidTreeOptions& options) :
         Link link;
         link.body = other;
         link.parent = static_cast<int>(k);
-        link.root_velocity = root.root_velocity;
+        link.group = root.group;
         const Eigen::Isometry3d joint_frame = JointFrame(joint);
         link.parent_to_joint = RestFrame(model.bodies[body]).inverse() * joint_frame;
         link.joint_to_body = joint_frame.inverse() * RestFrame(model.bodies[other]);
@@ -181,19 +181,24 @@ RigidTree::RigidTree(const RobotModel& model, const RigidTreeOptions& options) :
       }
     }
   }
-  // Velocity indices: the roots' 6 each, then the joints' coordinates. With
-  // the group's centre of mass as its coordinates, every joint of the group
-  // moves every body of it (the others shift to keep the centre), so a body's
-  // path is its whole group: the root's 6, then each link's coordinates in order.
-  for (size_t k = 0; k < links_.size(); ++k) {
-    Link& link = links_[k];
-    if (link.parent < 0) {
-      group_path_.emplace_back();
-      for (int i = 0; i < 6; ++i) group_path_.back().push_back(link.root_velocity + i);
-    }
-    for (const Dof& dof : link.dofs) group_path_[link.root_velocity / 6].push_back(6 * roots_ + dof.coordinate);
+  // Velocities group by group: the root's 6, then each link's coordinates in
+  // order. With the group's centre of mass as its coordinates, every joint of
+  // the group moves every body of it (the others shift to keep the centre),
+  // so a body's path is its whole group, a contiguous range.
+  std::vector<int> group_start(roots_, 0), group_size(roots_, 6);
+  for (const Link& link : links_) group_size[link.group] += static_cast<int>(link.dofs.size());
+  for (int g = 1; g < roots_; ++g) group_start[g] = group_start[g - 1] + group_size[g - 1];
+  std::vector<int> next(group_start);
+  for (int& index : next) index += 6;
+  for (Link& link : links_) {
+    link.root_velocity = group_start[link.group];
+    for (Dof& dof : link.dofs) dof.velocity = next[link.group]++;
   }
-  for (Link& link : links_) link.path = group_path_[link.root_velocity / 6];
+  for (int g = 0; g < roots_; ++g) {
+    group_path_.emplace_back();
+    for (int i = 0; i < group_size[g]; ++i) group_path_.back().push_back(group_start[g] + i);
+  }
+  for (Link& link : links_) link.path = group_path_[link.group];
   coordinates_ = Eigen::VectorXd::Zero(coordinates);
   velocity_ = Eigen::VectorXd::Zero(6 * roots_ + coordinates);
 
@@ -258,9 +263,9 @@ void RigidTree::Kinematics() {
     pose_[link.body] = x * link.joint_to_body;
   }
   std::vector<Eigen::Vector3d> moment(roots_, Eigen::Vector3d::Zero());
-  for (const Link& link : links_) moment[link.root_velocity / 6] += model_.bodies[link.body].mass_kg * pose_[link.body].translation();
+  for (const Link& link : links_) moment[link.group] += model_.bodies[link.body].mass_kg * pose_[link.body].translation();
   for (size_t k = 0; k < links_.size(); ++k) {
-    const int group = links_[k].root_velocity / 6;
+    const int group = links_[k].group;
     const Eigen::Vector3d shift = root_pose_[group].translation() - moment[group] / group_mass_[group];
     pose_[links_[k].body].translation() += shift;
     for (Eigen::Vector3d& origin : dof_origin_[k]) origin += shift;
@@ -281,7 +286,7 @@ void RigidTree::Kinematics() {
     subtree_moment[links_[k].parent] += subtree_moment[k];
   }
   for (size_t k = 0; k < links_.size(); ++k) {
-    const double total = group_mass_[links_[k].root_velocity / 6];
+    const double total = group_mass_[links_[k].group];
     for (size_t d = 0; d < links_[k].dofs.size(); ++d) {
       const Eigen::Vector3d& axis = dof_axis_[k][d];
       dof_mean_[k].push_back(links_[k].dofs[d].slide
@@ -293,7 +298,7 @@ void RigidTree::Kinematics() {
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> RigidTree::PointJacobian(int body, const Eigen::Vector3d& point) const {
   const Link& link = links_[link_of_body_[body]];
-  const int group = link.root_velocity / 6;
+  const int group = link.group;
   Eigen::Matrix<double, 6, Eigen::Dynamic> j(6, link.path.size());
   j.setZero();
   // Root: the group's centre-of-mass velocity, then its angular velocity (world).
@@ -311,7 +316,7 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> RigidTree::PointJacobian(int body, cons
   int column = 6;
   for (size_t k = 0; k < links_.size(); ++k) {
     const Link& l = links_[k];
-    if (l.root_velocity != link.root_velocity) continue;
+    if (l.group != link.group) continue;
     for (size_t d = 0; d < l.dofs.size(); ++d, ++column) {
       j.block<3, 1>(0, column) = -dof_mean_[k][d];
       if (!carries[k]) continue;
@@ -434,7 +439,7 @@ void RigidTree::BodyMotion(std::vector<Eigen::Vector3d>* velocity, std::vector<E
     Eigen::Vector3d a = (*acceleration)[parent] + alpha.cross(r) + w.cross(w.cross(r));
     for (size_t d = 0; d < link.dofs.size(); ++d) {
       const Eigen::Vector3d& axis = dof_axis_[k][d];
-      const double rate = velocity_[6 * roots_ + link.dofs[d].coordinate];
+      const double rate = velocity_[link.dofs[d].velocity];
       if (link.dofs[d].slide) {
         const Eigen::Vector3d next = dof_origin_[k][d + 1];
         r = next - origin;
@@ -456,12 +461,12 @@ void RigidTree::BodyMotion(std::vector<Eigen::Vector3d>* velocity, std::vector<E
   // at zero generalised acceleration does not accelerate.
   std::vector<Eigen::Vector3d> mean_velocity(roots_, Eigen::Vector3d::Zero()), mean_acceleration = mean_velocity;
   for (const Link& link : links_) {
-    const double share = model_.bodies[link.body].mass_kg / group_mass_[link.root_velocity / 6];
-    mean_velocity[link.root_velocity / 6] += share * (*velocity)[link.body];
-    mean_acceleration[link.root_velocity / 6] += share * (*acceleration)[link.body];
+    const double share = model_.bodies[link.body].mass_kg / group_mass_[link.group];
+    mean_velocity[link.group] += share * (*velocity)[link.body];
+    mean_acceleration[link.group] += share * (*acceleration)[link.body];
   }
   for (const Link& link : links_) {
-    const int group = link.root_velocity / 6;
+    const int group = link.group;
     (*velocity)[link.body] += velocity_.segment<3>(link.root_velocity) - mean_velocity[group];
     (*acceleration)[link.body] -= mean_acceleration[group];
   }
@@ -547,8 +552,8 @@ void RigidTree::BuildRows(const std::vector<Eigen::Vector3d>& velocity, const st
   for (size_t i = 0; i < model_.joints.size(); ++i) {
     const RobotJoint& joint = model_.joints[i];
     if (joint.type != JointType::kPrismaticSpherical) continue;
-    const int coordinate = links_[joint_link_[i]].dofs[joint_dofs_[i][0]].coordinate;
-    const int index = 6 * roots_ + coordinate;
+    const Dof& slide = links_[joint_link_[i]].dofs[joint_dofs_[i][0]];
+    const int coordinate = slide.coordinate, index = slide.velocity;
     const double s = coordinates_[coordinate];
     const double mass = model_.bodies[joint.body_b].mass_kg;
     const double step = h * std::abs(velocity_[index]) + kReach;
@@ -611,8 +616,7 @@ void RigidTree::SolveRows(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, st
     for (size_t i = 0; i < bodies; ++i) {
       if (!touches[i]) continue;
       const std::vector<int>& path = path_of(i);
-      twist[i].setZero();
-      for (size_t c = 0; c < path.size(); ++c) twist[i] += body_jacobian_[i].col(c) * x[path[c]];
+      twist[i].noalias() = body_jacobian_[i] * x.segment(path.front(), path.size());
     }
     for (size_t r = 0; r < count; ++r) {
       const Row& row = (*rows)[r];
@@ -690,7 +694,7 @@ void RigidTree::SolveRows(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, st
       for (size_t i = 0; i < bodies; ++i) {
         if (!touches[i]) continue;
         const std::vector<int>& path = path_of(i);
-        for (size_t c = 0; c < path.size(); ++c) gradient[path[c]] -= body_jacobian_[i].col(c).dot(wrench[i]);
+        gradient.segment(path.front(), path.size()).noalias() -= body_jacobian_[i].transpose() * wrench[i];
       }
       ++totals_.newton;
       if (gradient.cwiseAbs().maxCoeff() <= 1e-13 * scale) break;
@@ -714,10 +718,9 @@ void RigidTree::SolveRows(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, st
         for (size_t i = 0; i < bodies; ++i) {
           if (!touches[i]) continue;
           const std::vector<int>& path = path_of(i);
-          const Eigen::MatrixXd block = body_jacobian_[i].transpose() * stiffness[i] * body_jacobian_[i];
-          for (size_t p = 0; p < path.size(); ++p) {
-            for (size_t q = 0; q < path.size(); ++q) hessian(path[p], path[q]) += block(p, q);
-          }
+          const Eigen::Matrix<double, 6, Eigen::Dynamic> weighted = stiffness[i] * body_jacobian_[i];
+          hessian.block(path.front(), path.front(), path.size(), path.size()).noalias() +=
+              body_jacobian_[i].transpose() * weighted;
         }
         factor.compute(hessian);
         factored = true;
@@ -772,7 +775,6 @@ void RigidTree::SolveRows(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, st
 void RigidTree::Step() {
   const double h = options_.dt_s;
   const int n = static_cast<int>(velocity_.size());
-  const int joints0 = 6 * roots_;
   std::vector<Eigen::Vector3d> vel, ang, acc, ang_acc;
   BodyMotion(&vel, &ang, &acc, &ang_acc);
   // Mass matrix and the forces at zero acceleration (inertia and gravity).
@@ -794,22 +796,20 @@ void RigidTree::Step() {
     Eigen::Matrix<double, 6, 6> w = Eigen::Matrix<double, 6, 6>::Zero();
     w.topLeftCorner<3, 3>() = body.mass_kg * Eigen::Matrix3d::Identity();
     w.bottomRightCorner<3, 3>() = inertia;
-    const Eigen::MatrixXd m = j.transpose() * w * j;
+    // A body's path is its group's velocities, a contiguous range.
     const std::vector<int>& path = links_[link_of_body_[i]].path;
+    const Eigen::Matrix<double, 6, Eigen::Dynamic> weighted = w * j;
+    a.block(path.front(), path.front(), path.size(), path.size()).noalias() += j.transpose() * weighted;
     Eigen::Matrix<double, 6, 1> f;
     f.head<3>() = body.mass_kg * (acc[i] - gravity);
     f.tail<3>() = inertia * ang_acc[i] + ang[i].cross(inertia * ang[i]);
-    const Eigen::VectorXd generalised = j.transpose() * f;
-    for (size_t p = 0; p < path.size(); ++p) {
-      bias[path[p]] += generalised[p];
-      for (size_t q = 0; q < path.size(); ++q) a(path[p], path[q]) += m(p, q);
-    }
+    bias.segment(path.front(), path.size()).noalias() += j.transpose() * f;
   }
   Eigen::VectorXd b = a * velocity_ - h * bias;
   // Joint springs and dampers, backward Euler on the joint coordinates.
   for (const Link& link : links_) {
     for (const Dof& dof : link.dofs) {
-      const int i = joints0 + dof.coordinate;
+      const int i = dof.velocity;
       a(i, i) += h * dof.damping + h * h * dof.stiffness;
       b[i] -= h * dof.stiffness * coordinates_[dof.coordinate];
     }
@@ -863,7 +863,9 @@ void RigidTree::Step() {
       pose.linear() = q.normalized().toRotationMatrix();
     }
   }
-  coordinates_ += h * velocity_.tail(n - joints0);
+  for (const Link& link : links_) {
+    for (const Dof& dof : link.dofs) coordinates_[dof.coordinate] += h * velocity_[dof.velocity];
+  }
   time_s_ += h;
   ++totals_.steps;
   Kinematics();
@@ -876,16 +878,11 @@ void RigidTree::SetBodyVelocity(int i, const Eigen::Vector3d& linear_m_s, const 
   for (size_t b = 0; b < model_.bodies.size(); ++b) {
     const Eigen::Matrix<double, 6, Eigen::Dynamic> j = PointJacobian(static_cast<int>(b), pose_[b].translation());
     const std::vector<int>& path = links_[link_of_body_[b]].path;
-    Eigen::VectorXd local(path.size());
-    for (size_t c = 0; c < path.size(); ++c) local[c] = velocity_[path[c]];
-    Eigen::Matrix<double, 6, 1> target = j * local;
+    const int first = path.front(), size = static_cast<int>(path.size());
+    Eigen::Matrix<double, 6, 1> target = j * velocity_.segment(first, size);
     if (static_cast<int>(b) == i) target << linear_m_s, angular_rad_s;
-    const Eigen::MatrixXd jtj = j.transpose() * j;
-    const Eigen::VectorXd jtt = j.transpose() * target;
-    for (size_t p = 0; p < path.size(); ++p) {
-      rhs[path[p]] += jtt[p];
-      for (size_t q = 0; q < path.size(); ++q) normal(path[p], path[q]) += jtj(p, q);
-    }
+    rhs.segment(first, size) += j.transpose() * target;
+    normal.block(first, first, size, size) += j.transpose() * j;
   }
   velocity_ = normal.ldlt().solve(rhs);
 }

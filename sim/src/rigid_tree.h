@@ -92,7 +92,8 @@ class RigidTree {
     bool slide{false};
     int axis{0};          // 0, 1, 2: x, y, z of the frame reached so far
     double sign{1.0};     // -1 when the tree runs from the joint's body b to its body a
-    int coordinate{0};    // index into coordinates_ (and velocity_ - 6 x roots)
+    int coordinate{0};    // index into coordinates_
+    int velocity{0};      // index into velocity_
     double stiffness{0.0};
     double damping{0.0};
   };
@@ -100,11 +101,12 @@ class RigidTree {
   struct Link {
     int body{-1};
     int parent{-1};                  // -1: a root
-    int root_velocity{0};            // first of its group's 6 root velocities
+    int group{0};                    // its group of joined bodies
+    int root_velocity{0};            // its group's first velocity (the root's 6, then the joint coordinates)
     Eigen::Isometry3d parent_to_joint{Eigen::Isometry3d::Identity()};  // in the parent's body frame
     Eigen::Isometry3d joint_to_body{Eigen::Isometry3d::Identity()};    // after the joint's motion
     std::vector<Dof> dofs;
-    std::vector<int> path;           // velocity indices moving this body (root's 6, then the joints')
+    std::vector<int> path;           // velocity indices moving this body: its group's, contiguous
   };
   struct Sphere {
     int body;
