@@ -3,7 +3,7 @@
 // for each actuator, the fractions of the period at which it switches on and
 // off. EvaluateGait scores one gait by the forward (+x) travel of the robot's
 // centre of mass per period; TraceGait records its markers and bodies for
-// replay, validation and video. Each call builds its own Bullet world from
+// replay, validation and video. Each call builds its own world (GaitOptions::model) from
 // the immutable model, so calls run in parallel and reproduce exactly.
 
 #include <Eigen/Core>

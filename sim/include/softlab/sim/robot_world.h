@@ -1,11 +1,12 @@
 #pragma once
-// The Bullet rigid-body world of one lumped robot, stepped by the caller:
-// what EvaluateGait and TraceGait drive, and what tests and new controllers
-// use directly. Built from an immutable RobotModel (which must outlive it);
-// owns every Bullet object of one simulation, so worlds on different threads
-// share nothing.
+// The world of one lumped robot, stepped by the caller: what EvaluateGait
+// and TraceGait drive, and what tests and new controllers use directly.
+// Built from an immutable RobotModel (which must outlive it) on one of two
+// engines (RobotEngine): softlab-rigid (sim/src/rigid_tree.h) or Bullet; it
+// owns every object of one simulation, so worlds on different threads share
+// nothing.
 //
-// Joints and actuators are constraints written in robot_world.cc (JointConstraint,
+// On Bullet, joints and actuators are constraints written in robot_world.cc (JointConstraint,
 // ActuatorConstraint): locked motions are hard rows; springs and dampers are
 // soft rows whose constraint-force mixing makes each solve an implicit
 // (backward Euler) step of the spring-damper, so stiff joints stay stable at
