@@ -43,7 +43,8 @@ Gait Wave(double period_s, bool forward) {
 
 void StepStudy(const RobotModel& model) {
   std::printf("1. step size (dt)\n");
-  std::printf("   engine         dt_ms  static_drift_mm  wave_fwd_mm_per_period  wave_back_mm_per_period  us_per_step\n");
+  std::printf("   engine         dt_ms  static_drift_mm  wave_fwd_mm_per_period  wave_back_mm_per_period"
+              "  us_per_step\n");
   for (RobotEngine engine : {RobotEngine::kSoftlabRigid, RobotEngine::kBullet}) {
     for (double dt : {0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 5e-3}) {
       if (engine == RobotEngine::kBullet && dt > 2.1e-3) continue;  // it creeps by millimetres from 1 ms on

@@ -158,17 +158,13 @@ void WriteBody(const RobotModel& model, const Tree& tree, int i, int depth, std:
   }
   // A solid box: its centre of mass at the body frame's origin.
   const Eigen::Vector3d s = body.size_m;
-  const Eigen::Vector3d inertia = body.mass_kg / 12 *
-      Eigen::Vector3d(s.y() * s.y() + s.z() * s.z(), s.x() * s.x() + s.z() * s.z(), s.x() * s.x() + s.y() * s.y());
-  x << pad << "  <inertial pos=\"0 0 0\" mass=\"" << Num(body.mass_kg) << "\" diaginertia=\"" << Vec(inertia)
+  x << pad << "  <inertial pos=\"0 0 0\" mass=\"" << Num(body.mass_kg) << "\" diaginertia=\"" << Vec(BoxInertia(body))
     << "\"/>\n";
   x << pad << "  <geom class=\"look\" size=\"" << Vec(s / 2) << "\"/>\n";
   // Contact through 8 spheres inside the box's corners, as both engines.
-  const double r = std::min(2e-3, s.minCoeff() / 4);
-  for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d corner((c & 1) ? 1 : -1, (c & 2) ? 1 : -1, (c & 4) ? 1 : -1);
-    x << pad << "  <geom class=\"corner\" size=\"" << Num(r) << "\" pos=\""
-      << Vec((s / 2 - Eigen::Vector3d::Constant(r)).cwiseProduct(corner)) << "\"/>\n";
+  const CornerSpheres corners = BodyCornerSpheres(body);
+  for (const Eigen::Vector3d& center : corners.centers_m) {
+    x << pad << "  <geom class=\"corner\" size=\"" << Num(corners.radius_m) << "\" pos=\"" << Vec(center) << "\"/>\n";
   }
   // The actuators' attachment points.
   auto site = [&](const std::string& name, const Eigen::Vector3d& point) {

@@ -104,7 +104,9 @@ GaitTrace TraceGait(const RobotModel& model, const Gait& gait, const GaitOptions
   auto state_of = [&](const RobotWorld& world) {
     State state;
     state.time_s = world.time_s();
-    for (size_t i = 0; i < model.markers.size(); ++i) state.markers.push_back(world.MarkerPosition(static_cast<int>(i)));
+    for (size_t i = 0; i < model.markers.size(); ++i) {
+      state.markers.push_back(world.MarkerPosition(static_cast<int>(i)));
+    }
     for (size_t i = 0; i < model.bodies.size(); ++i) {
       state.bodies.push_back({world.BodyPosition(static_cast<int>(i)), world.BodyRotation(static_cast<int>(i))});
     }
@@ -121,7 +123,9 @@ GaitTrace TraceGait(const RobotModel& model, const Gait& gait, const GaitOptions
       const double w = span > 0 ? (t - previous.time_s) / span : 1.0;
       trace.time_s.push_back(t);
       std::vector<Eigen::Vector3d> markers;
-      for (size_t i = 0; i < now.markers.size(); ++i) markers.push_back((1 - w) * previous.markers[i] + w * now.markers[i]);
+      for (size_t i = 0; i < now.markers.size(); ++i) {
+        markers.push_back((1 - w) * previous.markers[i] + w * now.markers[i]);
+      }
       trace.markers.push_back(markers);
       std::vector<BodyPose> bodies;
       for (size_t i = 0; i < now.bodies.size(); ++i) {

@@ -159,7 +159,6 @@ RigidTree::RigidTree(const RobotModel& model, const RigidTreeOptions& options) :
         std::vector<Dof> dofs;
         for (size_t c = 0; c < list.size(); ++c) {
           Dof dof;
-          dof.joint = j;
           dof.slide = list[c].slide;
           dof.axis = list[c].axis;
           dof.sign = reversed ? -1.0 : 1.0;
@@ -205,16 +204,15 @@ RigidTree::RigidTree(const RobotModel& model, const RigidTreeOptions& options) :
   // Contact spheres at the boxes' corners, as the Bullet world has them.
   sphere_radius_.resize(bodies);
   for (int b = 0; b < bodies; ++b) {
-    const RobotBody& body = model.bodies[b];
-    const double radius = std::min(2e-3, body.size_m.minCoeff() / 4);
-    sphere_radius_[b] = radius;
-    for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector3d sign((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1);
-      spheres_.push_back({b, (body.size_m / 2 - Eigen::Vector3d::Constant(radius)).cwiseProduct(sign)});
-    }
+    const CornerSpheres corners = BodyCornerSpheres(model.bodies[b]);
+    sphere_radius_[b] = corners.radius_m;
+    for (const Eigen::Vector3d& center : corners.centers_m) spheres_.push_back({b, center});
+    inertia_.push_back(BoxInertia(model.bodies[b]));
   }
   std::vector<std::vector<bool>> joined(bodies, std::vector<bool>(bodies, false));
-  for (const RobotJoint& joint : model.joints) joined[joint.body_a][joint.body_b] = joined[joint.body_b][joint.body_a] = true;
+  for (const RobotJoint& joint : model.joints) {
+    joined[joint.body_a][joint.body_b] = joined[joint.body_b][joint.body_a] = true;
+  }
   for (int a = 0; a < bodies; ++a) {
     for (int b = a + 1; b < bodies; ++b) {
       if (!joined[a][b]) touching_pairs_.push_back({a, b});
@@ -263,7 +261,9 @@ void RigidTree::Kinematics() {
     pose_[link.body] = x * link.joint_to_body;
   }
   std::vector<Eigen::Vector3d> moment(roots_, Eigen::Vector3d::Zero());
-  for (const Link& link : links_) moment[link.group] += model_.bodies[link.body].mass_kg * pose_[link.body].translation();
+  for (const Link& link : links_) {
+    moment[link.group] += model_.bodies[link.body].mass_kg * pose_[link.body].translation();
+  }
   for (size_t k = 0; k < links_.size(); ++k) {
     const int group = links_[k].group;
     const Eigen::Vector3d shift = root_pose_[group].translation() - moment[group] / group_mass_[group];
@@ -289,9 +289,9 @@ void RigidTree::Kinematics() {
     const double total = group_mass_[links_[k].group];
     for (size_t d = 0; d < links_[k].dofs.size(); ++d) {
       const Eigen::Vector3d& axis = dof_axis_[k][d];
-      dof_mean_[k].push_back(links_[k].dofs[d].slide
-                                 ? Eigen::Vector3d(axis * (subtree_mass[k] / total))
-                                 : Eigen::Vector3d(axis.cross(subtree_moment[k] - subtree_mass[k] * dof_origin_[k][d]) / total));
+      const Eigen::Vector3d arm = subtree_moment[k] - subtree_mass[k] * dof_origin_[k][d];
+      dof_mean_[k].push_back(links_[k].dofs[d].slide ? Eigen::Vector3d(axis * (subtree_mass[k] / total))
+                                                     : Eigen::Vector3d(axis.cross(arm) / total));
     }
   }
 }
@@ -784,13 +784,8 @@ void RigidTree::Step() {
   body_jacobian_.resize(model_.bodies.size());
   for (size_t i = 0; i < model_.bodies.size(); ++i) {
     const RobotBody& body = model_.bodies[i];
-    const Eigen::Vector3d& size = body.size_m;
-    const Eigen::Vector3d inertia_local =
-        body.mass_kg / 12 *
-        Eigen::Vector3d(size.y() * size.y() + size.z() * size.z(), size.x() * size.x() + size.z() * size.z(),
-                        size.x() * size.x() + size.y() * size.y());
     const Eigen::Matrix3d r = pose_[i].linear();
-    const Eigen::Matrix3d inertia = r * inertia_local.asDiagonal() * r.transpose();
+    const Eigen::Matrix3d inertia = r * inertia_[i].asDiagonal() * r.transpose();
     body_jacobian_[i] = PointJacobian(static_cast<int>(i), pose_[i].translation());
     const Eigen::Matrix<double, 6, Eigen::Dynamic>& j = body_jacobian_[i];
     Eigen::Matrix<double, 6, 6> w = Eigen::Matrix<double, 6, 6>::Zero();

@@ -81,14 +81,11 @@ class RigidTree {
   void SetBodyVelocity(int i, const Eigen::Vector3d& linear_m_s, const Eigen::Vector3d& angular_rad_s);
   std::string CheckHealth(double max_speed_m_s) const;
   const RigidTreeTotals& totals() const { return totals_; }
-  /// Generalised coordinates beyond the roots' (joint coordinates), velocities (all).
-  int velocity_count() const { return static_cast<int>(velocity_.size()); }
 
  private:
   // One coordinate of a joint: a slide along, or a rotation about, axis x, y
   // or z of the frame reached so far along the joint.
   struct Dof {
-    int joint{-1};
     bool slide{false};
     int axis{0};          // 0, 1, 2: x, y, z of the frame reached so far
     double sign{1.0};     // -1 when the tree runs from the joint's body b to its body a
@@ -147,6 +144,7 @@ class RigidTree {
   std::vector<int> link_of_body_;
   std::vector<Sphere> spheres_;
   std::vector<double> sphere_radius_;       // per body
+  std::vector<Eigen::Vector3d> inertia_;    // per body: principal moments in its frame
   std::vector<std::pair<int, int>> touching_pairs_;  // bodies that may collide (not joined)
   std::vector<std::vector<int>> joint_dofs_;  // per joint: indices into its link's dofs, in joint order
   std::vector<int> joint_link_;

@@ -263,13 +263,26 @@ RobotModel WithMaterial(const RobotModel& model, const RobotMaterial& material) 
 
 double CriticalDamping(double stiffness, double mass) { return 2 * std::sqrt(stiffness * mass); }
 
+Eigen::Vector3d BoxInertia(const RobotBody& body) {
+  const Eigen::Vector3d s = body.size_m;
+  return body.mass_kg / 12 *
+         Eigen::Vector3d(s.y() * s.y() + s.z() * s.z(), s.x() * s.x() + s.z() * s.z(), s.x() * s.x() + s.y() * s.y());
+}
+
+CornerSpheres BodyCornerSpheres(const RobotBody& body) {
+  CornerSpheres spheres;
+  spheres.radius_m = std::min(2e-3, body.size_m.minCoeff() / 4);
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d sign((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1);
+    spheres.centers_m[corner] = (body.size_m / 2 - Eigen::Vector3d::Constant(spheres.radius_m)).cwiseProduct(sign);
+  }
+  return spheres;
+}
+
 std::vector<JointModeEstimate> EstimateJointModes(const RobotModel& model) {
   // Central inertia of a box about `axis`.
   auto central = [](const RobotBody& body, const Eigen::Vector3d& axis) {
-    const Eigen::Vector3d s = body.size_m;
-    const Eigen::Vector3d diag(s.y() * s.y() + s.z() * s.z(), s.x() * s.x() + s.z() * s.z(),
-                               s.x() * s.x() + s.y() * s.y());
-    return body.mass_kg / 12 * axis.cwiseAbs2().dot(diag);
+    return axis.cwiseAbs2().dot(BoxInertia(body));
   };
   // Relative rotation about `axis` of two bodies pinned at the anchor and
   // otherwise free: with the pin's motion eliminated by momentum, the

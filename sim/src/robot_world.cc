@@ -440,12 +440,10 @@ RobotWorld::RobotWorld(const RobotModel& model, const RobotWorldSettings& settin
     box->setMargin(std::min(5e-4, body.size_m.minCoeff() / 10));
     btVector3 inertia;
     box->calculateLocalInertia(body.mass_kg, inertia);
-    const double radius = std::min(2e-3, body.size_m.minCoeff() / 4);
-    auto sphere = std::make_unique<btSphereShape>(radius);
+    const CornerSpheres corners = BodyCornerSpheres(body);
+    auto sphere = std::make_unique<btSphereShape>(corners.radius_m);
     auto compound = std::make_unique<btCompoundShape>(false, 8);
-    for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector3d sign((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1);
-      const Eigen::Vector3d center = (body.size_m / 2 - Eigen::Vector3d::Constant(radius)).cwiseProduct(sign);
+    for (const Eigen::Vector3d& center : corners.centers_m) {
       compound->addChildShape(btTransform(btQuaternion::getIdentity(), Bt(center)), sphere.get());
     }
     btRigidBody::btRigidBodyConstructionInfo construction(body.mass_kg, nullptr, compound.get(), inertia);

@@ -7,6 +7,7 @@
 // forward is +x, the ground is the plane z = 0.
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,19 @@ struct RobotBody {
   double mass_kg{0.0};
   bool mass_from_density{true};              // false: mass_kg was given explicitly
 };
+
+/// The principal moments of inertia of a body, a solid box, about its
+/// centre of mass along x, y and z (kg m^2): m (b^2 + c^2) / 12 and so on.
+Eigen::Vector3d BoxInertia(const RobotBody& body);
+
+/// How a body touches the world in both engines: spheres inside its box's
+/// eight corners, each touching the box's three faces there (radius 2 mm, or
+/// a quarter of the box's smallest side).
+struct CornerSpheres {
+  double radius_m{0.0};
+  std::array<Eigen::Vector3d, 8> centers_m;  // in the body's frame (axis-aligned at rest, origin at its centre)
+};
+CornerSpheres BodyCornerSpheres(const RobotBody& body);
 
 enum class JointType {
   kFixed,               // all six relative motions locked
