@@ -28,7 +28,10 @@
 //     on its convex objective; travel limits of joints and actuators are
 //     one-sided rows of the same solve. A contact that sticks does not slide
 //     (to the tolerance). Where a contact flips between sticking and sliding
-//     from pass to pass, the multiplier update is relaxed; a step that ends
+//     from pass to pass, the multiplier update is relaxed. The Newton matrix
+//     is built once a step, as one rank update of every body's mass and
+//     contact stiffness on its twist, and then changed only for the rows
+//     whose state changes (and the bodies they touch). A step that ends
 //     with a row still beyond the tolerance after max_passes is counted.
 //   - the inertia (mass matrix, Coriolis and gyroscopic terms) and gravity
 //     are taken at the start of the step.
@@ -114,10 +117,9 @@ class RigidTree {
   struct Row {
     // A contact of one body with the ground acts on that body's twist (the
     // velocity of its centre of mass and its angular velocity): rate = point x twist.
-    int body{-1};                    // >= 0: such a contact; -1: jacobian and path below
+    int body{-1};                    // >= 0: such a contact; -1: jacobian below
     Eigen::Matrix<double, 3, 6> point;
-    Eigen::MatrixXd jacobian;        // 1 or 3 x path
-    std::vector<int> path;           // the velocities it involves
+    Eigen::MatrixXd jacobian;        // 1 or 3 x all velocities
     double target{0.0};
     double friction{0.0};
     double rho{0.0};
@@ -125,17 +127,27 @@ class RigidTree {
   };
 
   void Kinematics();
-  // Jacobian (3 rows linear, then 3 angular) of a point on body `body` (world).
+  // Jacobian (3 rows linear, then 3 angular) of a point on body `body` (world), over its path.
   Eigen::Matrix<double, 6, Eigen::Dynamic> PointJacobian(int body, const Eigen::Vector3d& point) const;
+  // The velocity of a point on body `body` (world) from all velocities, by jacobian_.
+  Eigen::Matrix<double, 3, Eigen::Dynamic> PointVelocityJacobian(int body, const Eigen::Vector3d& point) const;
   // The velocity of every body's centre of mass and its angular velocity,
   // and their accelerations at zero generalised acceleration (world).
   void BodyMotion(std::vector<Eigen::Vector3d>* velocity, std::vector<Eigen::Vector3d>* angular,
                   std::vector<Eigen::Vector3d>* acceleration, std::vector<Eigen::Vector3d>* angular_acceleration) const;
   void BuildRows(const std::vector<Eigen::Vector3d>& velocity, const std::vector<Eigen::Vector3d>& angular,
                  std::vector<Row>* rows) const;
+  // A step's quadratic form, A = J^T W J + diag(diagonal) + springs^T springs:
+  // J = jacobian_, W per body its mass and inertia on its twist, the springs
+  // one row per actuator's restoring spring (scaled by the root of its coefficient).
+  struct Quadratic {
+    std::vector<Eigen::Matrix<double, 6, 6>> mass;
+    Eigen::VectorXd diagonal;
+    Eigen::MatrixXd springs;
+  };
   // Solves A v = b + sum_rows J^T f for v, f the rows' Signorini and Coulomb
   // impulses (the multipliers, warm-started from the last step's).
-  void SolveRows(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, std::vector<Row>* rows, Eigen::VectorXd* v);
+  void SolveRows(const Quadratic& a, const Eigen::VectorXd& b, std::vector<Row>* rows, Eigen::VectorXd* v);
   double ActuatorLengthAndJacobian(int i, Eigen::RowVectorXd* jacobian) const;
 
   const RobotModel& model_;
@@ -167,7 +179,7 @@ class RigidTree {
 
   // Derived by Kinematics().
   std::vector<Eigen::Isometry3d> pose_;       // per body: its centre of mass frame in the world
-  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> body_jacobian_;  // per body, over its path (Step)
+  Eigen::MatrixXd jacobian_;  // every body's twist (centre of mass velocity, angular velocity) from velocity_, stacked
   std::vector<std::vector<Eigen::Vector3d>> dof_axis_, dof_origin_;  // per link, per dof (world)
   std::vector<std::vector<Eigen::Vector3d>> dof_mean_;  // per link, per dof: its group's mean linear velocity
 };
