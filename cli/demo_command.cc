@@ -61,7 +61,7 @@ Budget MakeBudget(const std::string& name) {
   if (name == "paper") {
     b.population = 200;
     b.generations = 150;
-    b.estimate_s[3] = 1000;  // softlab-rigid: 16 minutes measured
+    b.estimate_s[3] = 480;  // softlab-rigid: 7.8 minutes measured
     b.crawl_population = 60;  // the lab-scale run
     b.crawl_generations = 25;
     b.crawl_elites = 10;
