@@ -1,6 +1,8 @@
 // MuJoCo (Debian's libmujoco-dev 2.2.2) as a peer of softlab's two engines
 // for lumped robots: the bundled pneumatic robot built in MuJoCo from the
-// same RobotModel and run beside softlab-rigid and Bullet. For each step dt
+// same RobotModel and run beside softlab-rigid and Bullet (with softlab's
+// sequential impulses, and with Bullet's direct btMLCPSolver by Dantzig's and
+// Lemke's pivoting, the other candidates). For each step dt
 // (0.25 to 5 ms; Bullet to 2 ms) it prints the drift of the robot held under
 // steady actuation, the travel of the rear-to-front wave gait and of its
 // mirror as EvaluateGait scores them, and the cost of a step; then each
@@ -21,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -367,12 +370,26 @@ class MujocoRobot {
 // ---------------------------------------------------------------------------
 // The measurements.
 
-enum class Simulator { kSoftlabRigid, kBullet, kMujoco };
-const Simulator kSimulators[] = {Simulator::kSoftlabRigid, Simulator::kBullet, Simulator::kMujoco};
+// Bullet with softlab's sequential impulses (its engine), and with Bullet's
+// direct mixed-LCP solver (btMLCPSolver) by Dantzig's and Lemke's pivoting.
+enum class Simulator { kSoftlabRigid, kBullet, kBulletDantzig, kBulletLemke, kMujoco };
+const Simulator kSimulators[] = {Simulator::kSoftlabRigid, Simulator::kBullet, Simulator::kBulletDantzig,
+                                 Simulator::kBulletLemke, Simulator::kMujoco};
+constexpr int kSimulatorCount = static_cast<int>(std::size(kSimulators));
 
 const char* SimulatorName(Simulator s) {
-  if (s == Simulator::kMujoco) return "mujoco";
-  return RobotEngineName(s == Simulator::kBullet ? RobotEngine::kBullet : RobotEngine::kSoftlabRigid);
+  switch (s) {
+    case Simulator::kSoftlabRigid: return "softlab-rigid";
+    case Simulator::kBullet: return "bullet";
+    case Simulator::kBulletDantzig: return "bullet-dantzig";
+    case Simulator::kBulletLemke: return "bullet-lemke";
+    case Simulator::kMujoco: return "mujoco";
+  }
+  return "";
+}
+
+bool IsBullet(Simulator s) {
+  return s == Simulator::kBullet || s == Simulator::kBulletDantzig || s == Simulator::kBulletLemke;
 }
 
 // The wave of one actuator at a time over equal shares of the period:
@@ -460,14 +477,20 @@ Row Measure(const RobotModel& model, Simulator simulator, double dt_s) {
     results[1] = MujocoGait(model, mirror, options);
     seconds = drift.seconds + (Now() - t1);
   } else {
-    options.model = simulator == Simulator::kBullet ? RobotEngine::kBullet : RobotEngine::kSoftlabRigid;
-    RobotWorld world(model, {dt_s, options.solver_iterations, options.model});
+    RobotWorldSettings settings{dt_s, options.solver_iterations, IsBullet(simulator) ? RobotEngine::kBullet
+                                                                                     : RobotEngine::kSoftlabRigid};
+    if (simulator == Simulator::kBulletDantzig) settings.bullet_solver = BulletSolver::kDantzig;
+    if (simulator == Simulator::kBulletLemke) settings.bullet_solver = BulletSolver::kLemke;
+    RobotWorld world(model, settings);
     drift = HeldDrift(model, world, dt_s, [&](const RobotWorld& w) {
       return w.CheckHealth(options.max_speed_m_s, options.max_joint_error_m);
     });
+    // EvaluateGait's run (RunGaitIn), in a world with these settings.
     const double t1 = Now();
-    results[0] = EvaluateGait(model, wave, options);
-    results[1] = EvaluateGait(model, mirror, options);
+    for (int g = 0; g < 2; ++g) {
+      RobotWorld fresh(model, settings);
+      results[g] = RunGaitIn(&fresh, model, g == 0 ? wave : mirror, options, [](const RobotWorld&) {});
+    }
     seconds = drift.seconds + (Now() - t1);
   }
   row.us_per_step = seconds / (drift.steps + results[0].steps + results[1].steps) * 1e6;
@@ -503,18 +526,18 @@ int main() {
   std::printf("wave / mirror: +x travel per period of the rear-to-front wave (period 1.2 s) and its mirror, "
               "scored as EvaluateGait\n");
   std::printf("us/step: wall time of the three runs over their steps (noisy: the machine is shared)\n\n");
-  std::printf("dt_ms  simulator      held_drift_mm  wave_mm_per_period  mirror_mm_per_period  us_per_step\n");
+  std::printf("dt_ms  simulator        held_drift_mm  wave_mm_per_period  mirror_mm_per_period  us_per_step\n");
   std::fflush(stdout);
-  std::vector<std::vector<Row>> rows(steps.size(), std::vector<Row>(3));
+  std::vector<std::vector<Row>> rows(steps.size(), std::vector<Row>(kSimulatorCount));
   for (size_t d = 0; d < steps.size(); ++d) {
-    for (int s = 0; s < 3; ++s) {
+    for (int s = 0; s < kSimulatorCount; ++s) {
       const Simulator simulator = kSimulators[s];
       // Bullet creeps under steady actuation from 1 ms on and is documented
       // as unusable above 2 ms (docs/robots.md, "The step size").
-      if (simulator == Simulator::kBullet && steps[d] > 2.1e-3) continue;
+      if (IsBullet(simulator) && steps[d] > 2.1e-3) continue;
       const Row row = Measure(model, simulator, steps[d]);
       rows[d][s] = row;
-      std::printf("%5.2f  %-13s  %13s  %18s  %20s  %11.1f%s%s\n", steps[d] * 1e3, SimulatorName(simulator),
+      std::printf("%5.2f  %-15s  %13s  %18s  %20s  %11.1f%s%s\n", steps[d] * 1e3, SimulatorName(simulator),
                   Cell(row.drift_mm, "%*.4f", 13).c_str(), Cell(row.wave_mm, "%*.3f", 18).c_str(),
                   Cell(row.mirror_mm, "%*.3f", 20).c_str(), row.us_per_step, row.failure.empty() ? "" : "  ",
                   row.failure.c_str());
@@ -526,12 +549,12 @@ int main() {
   // to its travel at the smallest.
   std::printf("\nconverged-travel error: the wave's travel relative to the simulator's own at %.2f ms\n",
               steps[0] * 1e3);
-  std::printf("simulator    ");
+  std::printf("simulator      ");
   for (double dt : steps) std::printf("  %6.2f ms", dt * 1e3);
   std::printf("\n");
   std::string needs;
-  for (int s = 0; s < 3; ++s) {
-    std::printf("%-13s", SimulatorName(kSimulators[s]));
+  for (int s = 0; s < kSimulatorCount; ++s) {
+    std::printf("%-15s", SimulatorName(kSimulators[s]));
     const double reference = rows[0][s].wave_mm;
     // The largest step up to which every step stays within 3%.
     double within = 0;

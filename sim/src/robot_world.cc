@@ -1,5 +1,8 @@
 #include "softlab/sim/robot_world.h"
 
+#include <BulletDynamics/MLCPSolvers/btDantzigSolver.h>
+#include <BulletDynamics/MLCPSolvers/btLemkeSolver.h>
+#include <BulletDynamics/MLCPSolvers/btMLCPSolver.h>
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
@@ -378,7 +381,8 @@ struct RobotWorld::Impl {
   btDefaultCollisionConfiguration config_;
   btCollisionDispatcher dispatcher_{&config_};
   btDbvtBroadphase broadphase_;
-  std::unique_ptr<CompliantSolver> solver_;
+  std::unique_ptr<btMLCPSolverInterface> pivoting_;  // the direct solvers' LCP method
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver_;
   std::unique_ptr<btDiscreteDynamicsWorld> world_;
   std::unique_ptr<btStaticPlaneShape> ground_shape_;
   std::unique_ptr<btRigidBody> ground_;
@@ -409,7 +413,19 @@ RobotWorld::RobotWorld(const RobotModel& model, const RobotWorldSettings& settin
     return;
   }
   impl_ = std::make_unique<Impl>(model, settings);
-  impl_->solver_ = std::make_unique<CompliantSolver>();
+  switch (settings.bullet_solver) {
+    case BulletSolver::kSequentialImpulse:
+      impl_->solver_ = std::make_unique<CompliantSolver>();
+      break;
+    case BulletSolver::kDantzig:
+      impl_->pivoting_ = std::make_unique<btDantzigSolver>();
+      impl_->solver_ = std::make_unique<btMLCPSolver>(impl_->pivoting_.get());
+      break;
+    case BulletSolver::kLemke:
+      impl_->pivoting_ = std::make_unique<btLemkeSolver>();
+      impl_->solver_ = std::make_unique<btMLCPSolver>(impl_->pivoting_.get());
+      break;
+  }
   impl_->world_ = std::make_unique<btDiscreteDynamicsWorld>(&impl_->dispatcher_, &impl_->broadphase_, impl_->solver_.get(), &impl_->config_);
   impl_->world_->setGravity(btVector3(0, 0, -model.gravity_m_s2));
   btContactSolverInfo& info = impl_->world_->getSolverInfo();

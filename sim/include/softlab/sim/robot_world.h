@@ -36,10 +36,17 @@ RobotEngine ParseRobotEngine(const std::string& name);
 
 class RigidTree;  // sim/src/rigid_tree.h
 
+/// Bullet's constraint solver for the kBullet engine: softlab's sequential
+/// impulses (the default, below), or Bullet's direct mixed-LCP solver
+/// (btMLCPSolver) with Dantzig's or Lemke's pivoting, measured beside the
+/// others in bench/lumped_peer.
+enum class BulletSolver { kSequentialImpulse, kDantzig, kLemke };
+
 struct RobotWorldSettings {
   double dt_s{0.0005};        // step (s)
   int solver_iterations{10};  // sequential-impulse iterations per step (Bullet)
   RobotEngine engine{RobotEngine::kBullet};
+  BulletSolver bullet_solver{BulletSolver::kSequentialImpulse};
 };
 
 class RobotWorld {
