@@ -111,6 +111,22 @@ std::vector<Trial> ReadTrials(const std::string& path) {
   return trials;
 }
 
+// How the lag was found and how sure it is, in one sentence.
+std::string LagNote(const Comparison& c) {
+  if (c.lag_method == "none") {
+    return "no time lag could be searched: the trials overlap by less than half within the lag bound";
+  }
+  const std::string method = c.lag_method == "shape" ? "the marker-pair distances' correlation" : "rigid registration";
+  std::string note = "time lag " + Fixed(c.time_lag_s) + " s found by " + method + ", contrast " +
+                     Fixed(c.lag_contrast) + " against the next best lag";
+  if (std::isfinite(c.lag_next_best_s)) note += " (" + Fixed(c.lag_next_best_s) + " s)";
+  if (!c.lag_determined) {
+    note += ": the lag is not well determined (contrast under " + Fixed(kMinLagContrast) +
+            "); the metrics assume it. A longer trial, or --max-lag under the gait's period, can settle it";
+  }
+  return note;
+}
+
 }  // namespace
 
 CommandRunner AddValidateCommand(CLI::App* app) {
@@ -167,6 +183,8 @@ CommandRunner AddValidateCommand(CLI::App* app) {
       const MocapData measured = ReadMocapFile(trial.measured);
       const MocapData simulated = ReadMocapFile(trial.simulated);
       const Comparison c = CompareTrajectories(measured, simulated, options);
+      const std::string lag_note = LagNote(c);
+      if (!c.lag_determined) std::cerr << "softlab: warning: " << trial.measured << ": " << lag_note << "\n";
       const std::string folder = trials.size() == 1 ? args->output : JoinPath(args->output, "trial" + std::to_string(i + 1));
       MakeDirectories(folder);
       Json metrics = ComparisonJson(c, options);
@@ -187,6 +205,7 @@ CommandRunner AddValidateCommand(CLI::App* app) {
       report.Heading(trial.label);
       report.Paragraph("measured " + trial.measured + " against simulated " + trial.simulated + ": lag " +
                        Fixed(c.time_lag_s) + " s, RMSE " + Mm(c.rmse_m) + " mm, distance ratio " + Fixed(c.distance_ratio));
+      report.Paragraph((c.lag_determined ? "" : "Warning: ") + lag_note);
       for (const auto& [png, caption] : WriteFigures(c, folder, trial.label)) report.Figure(png, caption);
     }
     const std::vector<std::string> header{"trial", "lag (s)", "RMSE (mm)", "max error (mm)", "measured travel (mm)",
@@ -224,12 +243,13 @@ CommandRunner AddValidateCommand(CLI::App* app) {
     if (trials.size() > 1) {
       CsvTable table;
       table.header = {"label", "time_lag_s", "rmse_m", "max_error_m", "measured_distance_m", "simulated_distance_m",
-                      "distance_ratio", "period_s", "gaps"};
+                      "distance_ratio", "period_s", "gaps", "lag_method", "lag_contrast", "lag_determined"};
       for (const Json& m : trials_json) {
         auto cell = [&](const char* key) { return m[key].is_null() ? std::string() : m[key].is_string() ? m[key].get<std::string>() : FormatNumber(m[key].get<double>()); };
         table.rows.push_back({cell("label"), cell("time_lag_s"), cell("rmse_m"), cell("max_error_m"),
                               cell("measured_distance_m"), cell("simulated_distance_m"), cell("distance_ratio"),
-                              cell("period_s"), cell("gaps")});
+                              cell("period_s"), cell("gaps"), cell("lag_method"), cell("lag_contrast"),
+                              m["lag_determined"].get<bool>() ? "1" : "0"});
       }
       WriteFileAtomic(JoinPath(args->output, "trials.csv"), table.ToString());
       const Json summary_json = {{"format", "softlab.trials/1"}, {"distance_ratio", stats}, {"trials", trials_json}};

@@ -599,6 +599,38 @@ TEST(CliSoftRobotTest, SoftRobotCommandsRejectBadInputWithOneLine) {
   std::system(("rm -rf " + folder).c_str());
 }
 
+// A robot that never moves: no lag fits better than another, and validate
+// says so (on stderr and in the report) instead of reporting one as known.
+TEST(CliTest, ValidateWarnsWhenTheLagIsNotDetermined) {
+  const std::string folder = TempFolder();
+  uint64_t state = 12345;
+  auto noise = [&]() {  // about +-0.5 mm, deterministic
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5) * 1e-3;
+  };
+  for (const std::string name : {"measured", "simulated"}) {
+    std::ofstream out(folder + "/" + name + ".csv");
+    out << "time_s,A_x,A_y,A_z,B_x,B_y,B_z,C_x,C_y,C_z\n";
+    for (int f = 0; f < 300; ++f) {
+      out << f * 0.01;
+      const double base[3][3] = {{0, 0, 0.01}, {0.05, 0, 0.01}, {0, 0.03, 0.012}};
+      for (const auto& p : base) {
+        for (double x : p) out << "," << x + (name == "measured" ? noise() : 0.0);
+      }
+      out << "\n";
+    }
+  }
+  const Outcome run = Softlab("validate --measured " + folder + "/measured.csv --simulated " + folder +
+                              "/simulated.csv -o " + folder + "/val");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("measured.csv: time lag"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("the lag is not well determined"), std::string::npos) << run.out;
+  const nlohmann::json metrics = nlohmann::json::parse(ReadText(folder + "/val/metrics.json"));
+  EXPECT_FALSE(metrics["lag_determined"].get<bool>());
+  EXPECT_LT(metrics["lag_contrast"].get<double>(), 0.1);
+  EXPECT_NE(ReadText(folder + "/val/report.html").find("Warning: time lag"), std::string::npos);
+}
+
 TEST(CliTest, MocapAndValidateOnAReplayedTrace) {
   const std::string folder = TempFolder();
   ASSERT_EQ(Softlab(std::string(kTinyEvolve) + " --generations 1 -o " + folder + "/run").exit_code, 0);

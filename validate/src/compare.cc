@@ -11,6 +11,10 @@
 namespace softlab {
 namespace {
 
+// The rigid registration's lag scan uses at most this many simulated samples
+// per shift (every k-th), then all of them around the best shift.
+constexpr int kLagScanSamples = 1000;
+
 std::string WithoutSubject(const std::string& label) {
   const size_t colon = label.rfind(':');
   return colon == std::string::npos ? label : label.substr(colon + 1);
@@ -51,7 +55,8 @@ double Pearson(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 // Rigid-motion-invariant signals for the lag: the distances between marker
-// pairs over time, each made zero-mean and unit-variance (gaps stay NaN).
+// pairs over time, each made zero-mean and unit-variance (gaps stay NaN);
+// one per pair in order, empty for a pair whose distance does not change.
 std::vector<std::vector<double>> ShapeSignals(const MocapData& data, const std::vector<int>& markers,
                                               const std::vector<double>& times) {
   std::vector<std::vector<double>> signals;
@@ -69,19 +74,112 @@ std::vector<std::vector<double>> ShapeSignals(const MocapData& data, const std::
           ++count;
         }
       }
-      if (count < 2) continue;
+      if (count < 2) {
+        signals.emplace_back();
+        continue;
+      }
       mean /= count;
       double var = 0;
       for (double v : s) {
         if (std::isfinite(v)) var += (v - mean) * (v - mean);
       }
       const double sd = std::sqrt(var / count);
-      if (!(sd > 1e-12)) continue;
+      if (!(sd > 1e-12)) {
+        signals.emplace_back();
+        continue;
+      }
       for (double& v : s) v = (v - mean) / sd;
       signals.push_back(s);
     }
   }
   return signals;
+}
+
+// A score per shift of the measured against the simulated samples (larger
+// is better; -inf where too little overlaps), and what it says about the lag.
+struct LagScan {
+  std::vector<double> score;
+  int best{-1};       // index of the best score
+  int next{-1};       // index of the best score outside the best one's peak
+};
+
+// The best shift and the next best outside its peak: from the best, the peak
+// runs outward while the score keeps falling; the next best is the highest
+// score beyond it (or, when the peak spans every shift, the lowest score).
+void FindPeaks(LagScan* scan) {
+  const int n = static_cast<int>(scan->score.size());
+  scan->best = scan->next = -1;
+  for (int i = 0; i < n; ++i) {
+    if (std::isfinite(scan->score[i]) && (scan->best < 0 || scan->score[i] > scan->score[scan->best])) scan->best = i;
+  }
+  if (scan->best < 0) return;
+  int low = scan->best, high = scan->best;
+  while (low > 0 && std::isfinite(scan->score[low - 1]) && scan->score[low - 1] <= scan->score[low]) --low;
+  while (high + 1 < n && std::isfinite(scan->score[high + 1]) && scan->score[high + 1] <= scan->score[high]) ++high;
+  for (int i = 0; i < n; ++i) {
+    if (i >= low && i <= high) continue;
+    if (std::isfinite(scan->score[i]) && (scan->next < 0 || scan->score[i] > scan->score[scan->next])) scan->next = i;
+  }
+  if (scan->next >= 0) return;
+  for (int i = low; i <= high; ++i) {
+    if (i != scan->best && (scan->next < 0 || scan->score[i] < scan->score[scan->next])) scan->next = i;
+  }
+}
+
+// Sub-sample offset of the peak of the parabola through three scores.
+double ParabolaOffset(double left, double middle, double right) {
+  const double denominator = left - 2 * middle + right;
+  return std::isfinite(denominator) && denominator < 0 ? 0.5 * (left - right) / denominator : 0.0;
+}
+
+// Positions of the matched markers on a time base (NaN where gapped), by sample then marker.
+std::vector<Eigen::Vector3d> Samples(const MocapData& data, const std::vector<int>& markers,
+                                     const std::vector<double>& times) {
+  std::vector<Eigen::Vector3d> samples;
+  samples.reserve(times.size() * markers.size());
+  for (double t : times) {
+    for (int m : markers) samples.push_back(Sample(data, m, t));
+  }
+  return samples;
+}
+
+// The RMS distance left after the best rigid motion of the measured samples
+// j = i + shift onto the simulated samples i (every `stride`-th), over the
+// markers seen in both: Umeyama's residual from the sums, in one pass.
+// Infinite when fewer than half the simulated samples overlap.
+double RegistrationResidual(const std::vector<Eigen::Vector3d>& simulated, const std::vector<Eigen::Vector3d>& measured,
+                            int markers, int shift, int stride) {
+  const long sim_count = static_cast<long>(simulated.size()) / markers;
+  const long measured_count = static_cast<long>(measured.size()) / markers;
+  Eigen::Vector3d sum_a = Eigen::Vector3d::Zero(), sum_b = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cross = Eigen::Matrix3d::Zero();
+  double squares = 0;
+  long n = 0, overlap = 0, considered = 0;
+  for (long i = 0; i < sim_count; i += stride) {
+    ++considered;
+    const long j = i + shift;
+    if (j < 0 || j >= measured_count) continue;
+    ++overlap;
+    for (int k = 0; k < markers; ++k) {
+      const Eigen::Vector3d& a = measured[j * markers + k];
+      const Eigen::Vector3d& b = simulated[i * markers + k];
+      if (!Finite(a) || !Finite(b)) continue;
+      sum_a += a;
+      sum_b += b;
+      cross += b * a.transpose();
+      squares += a.squaredNorm() + b.squaredNorm();
+      ++n;
+    }
+  }
+  if (2 * overlap < considered || n < 3) return INFINITY;
+  const Eigen::Vector3d mean_a = sum_a / n, mean_b = sum_b / n;
+  const Eigen::Matrix3d covariance = cross - n * mean_b * mean_a.transpose();
+  const double spread = squares - n * (mean_a.squaredNorm() + mean_b.squaredNorm());
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Vector3d sigma = svd.singularValues();
+  // A proper rotation: the smallest singular value counts against when U V^T reflects.
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) sigma[2] = -sigma[2];
+  return std::sqrt(std::max(spread - 2 * sigma.sum(), 0.0) / n);
 }
 
 }  // namespace
@@ -151,7 +249,7 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
   std::vector<double> sim_times;
   for (int f = 0; f < simulated.num_frames(); ++f) sim_times.push_back(f * dt);
 
-  // 1. Lag: cross-correlate the shape signals (pair distances) over lags within the bound.
+  // 1. Lag: the better determined of two scans over the shifts within the bound.
   std::vector<int> measured_markers, simulated_markers;
   for (const auto& [m, s] : pairs) {
     measured_markers.push_back(m);
@@ -159,17 +257,25 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
   }
   const double bound = options.max_lag_s >= 0 ? options.max_lag_s : (options.period_s > 0 ? options.period_s : 2.0);
   const int max_shift = static_cast<int>(std::floor(bound / dt));
-  const std::vector<std::vector<double>> sim_signals = ShapeSignals(simulated, simulated_markers, sim_times);
   const double measured_duration = (measured.num_frames() - 1) / measured.rate_hz;
   std::vector<double> measured_times;
   for (double t = 0; t <= measured_duration + 1e-12; t += dt) measured_times.push_back(t);
+  // (a) The shape signals: mean correlation of the marker-pair distances,
+  // blind to where the lab's axes point, sharp when the robot's shape changes.
+  const std::vector<std::vector<double>> sim_signals = ShapeSignals(simulated, simulated_markers, sim_times);
   const std::vector<std::vector<double>> measured_signals = ShapeSignals(measured, measured_markers, measured_times);
-  std::vector<double> score(2 * max_shift + 1, -INFINITY);
-  if (!sim_signals.empty() && sim_signals.size() == measured_signals.size()) {
+  LagScan shape;
+  shape.score.assign(2 * max_shift + 1, -INFINITY);
+  // The pairs whose distance changes in both.
+  std::vector<size_t> changing;
+  for (size_t k = 0; k < sim_signals.size(); ++k) {
+    if (!sim_signals[k].empty() && !measured_signals[k].empty()) changing.push_back(k);
+  }
+  if (!changing.empty()) {
     for (int shift = -max_shift; shift <= max_shift; ++shift) {
       double sum = 0;
       long count = 0;
-      for (size_t k = 0; k < sim_signals.size(); ++k) {
+      for (size_t k : changing) {
         for (size_t i = 0; i < sim_times.size(); ++i) {
           const long j = static_cast<long>(i) + shift;
           if (j < 0 || j >= static_cast<long>(measured_times.size())) continue;
@@ -181,22 +287,52 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
         }
       }
       // Require half the trace to overlap, so the edges do not win on a few samples.
-      if (count >= static_cast<long>(sim_signals.size() * sim_times.size() / 2)) score[shift + max_shift] = sum / count;
+      if (count >= static_cast<long>(changing.size() * sim_times.size() / 2)) shape.score[shift + max_shift] = sum / count;
     }
   }
-  int best = max_shift;  // zero lag when nothing correlates
-  for (int i = 0; i < static_cast<int>(score.size()); ++i) {
-    if (score[i] > score[best]) best = i;
+  FindPeaks(&shape);
+  // (b) The rigid registration: the residual after the best rigid motion at
+  // each shift, which the whole body's motion carries even when its shape
+  // does not change. Scanned on at most kLagScanSamples samples, refined at all.
+  const std::vector<Eigen::Vector3d> sim_samples = Samples(simulated, simulated_markers, sim_times);
+  const std::vector<Eigen::Vector3d> measured_samples = Samples(measured, measured_markers, measured_times);
+  const int markers = static_cast<int>(pairs.size());
+  const int stride = std::max<int>(1, static_cast<int>(sim_times.size() / kLagScanSamples));
+  LagScan rigid;
+  rigid.score.assign(2 * max_shift + 1, -INFINITY);
+  for (int shift = -max_shift; shift <= max_shift; ++shift) {
+    rigid.score[shift + max_shift] = -RegistrationResidual(sim_samples, measured_samples, markers, shift, stride);
   }
-  double shift = best - max_shift;
-  if (best > 0 && best + 1 < static_cast<int>(score.size()) && std::isfinite(score[best - 1]) &&
-      std::isfinite(score[best + 1])) {
-    // Sub-sample peak of the parabola through the three best scores.
-    const double l = score[best - 1], m = score[best], r = score[best + 1];
-    const double denominator = l - 2 * m + r;
-    if (denominator < 0) shift += 0.5 * (l - r) / denominator;
+  if (stride > 1) {
+    FindPeaks(&rigid);
+    for (int i = std::max(0, rigid.best - stride); rigid.best >= 0 && i <= std::min(2 * max_shift, rigid.best + stride); ++i) {
+      rigid.score[i] = -RegistrationResidual(sim_samples, measured_samples, markers, i - max_shift, 1);
+    }
+  }
+  FindPeaks(&rigid);
+  // How much better each best fits than its next: the share of the remaining
+  // correlation it adds, and the share of the next best's residual power it removes.
+  auto contrast = [](const LagScan& scan, bool correlation) {
+    if (scan.best < 0) return -1.0;
+    if (scan.next < 0) return 1.0;
+    const double best = scan.score[scan.best], next = scan.score[scan.next];
+    if (correlation) return next < 1 ? (best - next) / (1 - next) : 0.0;
+    return next < 0 ? 1 - (best * best) / (next * next) : 0.0;
+  };
+  const double shape_contrast = contrast(shape, true), rigid_contrast = contrast(rigid, false);
+  const bool use_shape = shape.best >= 0 && shape_contrast >= rigid_contrast;
+  const LagScan& chosen = use_shape ? shape : rigid;
+  double shift = chosen.best >= 0 ? chosen.best - max_shift : 0;  // zero lag when no shift overlaps enough
+  if (chosen.best > 0 && chosen.best + 1 < static_cast<int>(chosen.score.size())) {
+    const double l = chosen.score[chosen.best - 1], m = chosen.score[chosen.best], r = chosen.score[chosen.best + 1];
+    // The correlation peaks like a parabola; the residual's square does.
+    shift += use_shape ? ParabolaOffset(l, m, r) : ParabolaOffset(-l * l, -m * m, -r * r);
   }
   c.time_lag_s = shift * dt;
+  c.lag_method = chosen.best < 0 ? "none" : use_shape ? "shape" : "registration";
+  c.lag_contrast = std::max(use_shape ? shape_contrast : rigid_contrast, 0.0);
+  c.lag_next_best_s = chosen.next >= 0 ? (chosen.next - max_shift) * dt : NAN;
+  c.lag_determined = c.lag_contrast >= kMinLagContrast;
   c.lag_phase = options.period_s > 0 ? c.time_lag_s / options.period_s : NAN;
 
   // 2. The common window: simulated samples whose lagged measured time exists.
@@ -319,6 +455,10 @@ Json ComparisonJson(const Comparison& c, const CompareOptions& options) {
   for (int i = 0; i < 3; ++i) rotation.push_back({c.rotation(i, 0), c.rotation(i, 1), c.rotation(i, 2)});
   return {{"format", "softlab.metrics/1"},
           {"time_lag_s", c.time_lag_s},
+          {"lag_method", c.lag_method},
+          {"lag_contrast", c.lag_contrast},
+          {"lag_next_best_s", number(c.lag_next_best_s)},
+          {"lag_determined", c.lag_determined},
           {"lag_phase", number(c.lag_phase)},
           {"period_s", options.period_s > 0 ? Json(options.period_s) : Json(nullptr)},
           {"rmse_m", number(c.rmse_m)},

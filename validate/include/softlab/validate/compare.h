@@ -1,7 +1,9 @@
 #pragma once
 // Measured against simulated trajectories (the paper's Section 2.3): marker
-// correspondence, time alignment by cross-correlation, rigid registration
-// (Umeyama, no scale), and the sim-to-real metrics. Used by `softlab validate`.
+// correspondence, time alignment (by the marker-pair distances' correlation
+// or by the residual of a rigid registration at each shift, whichever is
+// sharper), rigid registration (Umeyama, no scale), and the sim-to-real
+// metrics. Used by `softlab validate`.
 
 #include <Eigen/Core>
 #include <map>
@@ -31,9 +33,24 @@ struct MarkerComparison {
   int gaps{0};      // gapped samples of the measured marker in the compared window
 };
 
+/// A lag is reported as determined when it fits at least this much better
+/// than the next best outside its peak (`Comparison::lag_contrast`).
+constexpr double kMinLagContrast = 0.1;
+
 struct Comparison {
   double time_lag_s{0.0};      // measured time = simulated time + lag
   double lag_phase{0.0};       // lag / period (NaN without a period)
+  // How the lag was found: "shape" (correlation of the marker-pair
+  // distances, blind to the lab's axes) or "registration" (the residual of
+  // the best rigid motion at each shift, which sees the whole body's motion),
+  // whichever is the sharper; "none" when no shift overlaps half the trace.
+  std::string lag_method;
+  // 0-1: for "shape", the share of the correlation left by the next best
+  // peak that the chosen one adds; for "registration", the share of the next
+  // best's residual power the chosen one removes. 1: nothing else fits.
+  double lag_contrast{0.0};
+  double lag_next_best_s{NAN};  // the next best lag outside the chosen one's peak (NaN: none)
+  bool lag_determined{false};   // lag_contrast >= kMinLagContrast
   Eigen::Matrix3d rotation{Eigen::Matrix3d::Identity()};  // measured -> simulated frame
   Eigen::Vector3d translation{Eigen::Vector3d::Zero()};   // (m)
   double rmse_m{0.0};
