@@ -12,6 +12,11 @@ namespace softlab {
 
 using CommandRunner = std::function<int()>;
 
+struct MocapData;  // validate/mocap.h
+/// ReadMocapFile, with what its reader accepted but warned about printed on
+/// stderr ("softlab: warning: PATH: ..."); mocap and validate read logs so.
+MocapData ReadMocapLog(const std::string& path);
+
 CommandRunner AddStretchCommand(CLI::App* app);
 CommandRunner AddSweepCommand(CLI::App* app);
 CommandRunner AddMeshCommand(CLI::App* app);

@@ -11,6 +11,12 @@
 
 namespace softlab {
 
+MocapData ReadMocapLog(const std::string& path) {
+  MocapData data = ReadMocapFile(path);
+  for (const std::string& warning : data.warnings) std::cerr << "softlab: warning: " << path << ": " << warning << "\n";
+  return data;
+}
+
 CommandRunner AddMocapCommand(CLI::App* app) {
   CLI::App* command = app->add_subcommand("mocap", "Inspect or convert motion-capture logs (C3D, Vicon Nexus CSV, trace.csv)");
   command->require_subcommand(1);
@@ -30,7 +36,7 @@ CommandRunner AddMocapCommand(CLI::App* app) {
 
   return [args, export_]() {
     if (export_->parsed()) CheckWritable(args->output);
-    const MocapData data = ReadMocapFile(args->input);
+    const MocapData data = ReadMocapLog(args->input);
     if (export_->parsed()) {
       WriteFileAtomic(args->output, MocapCsv(data));
       std::cout << "mocap export: " << data.num_frames() << " frames of " << data.num_markers() << " markers -> "
@@ -50,17 +56,23 @@ CommandRunner AddMocapCommand(CLI::App* app) {
                                          {"data", data.format == "c3d" ? (data.floating_point ? "float" : "integer") : "text"},
                                          {"rate_hz", data.rate_hz},
                                          {"frames", data.num_frames()},
+                                         {"frames_promised", data.promised_frames >= 0
+                                                                 ? nlohmann::ordered_json(data.promised_frames)
+                                                                 : nlohmann::ordered_json(nullptr)},
                                          {"first_frame", data.first_frame},
                                          {"duration_s", data.num_frames() / data.rate_hz},
                                          {"analog_channels", data.analog_channels},
-                                         {"markers", markers}};
+                                         {"markers", markers},
+                                         {"warnings", data.warnings}};
     if (args->json) {
       std::cout << json.dump(2) << "\n";
       return 0;
     }
     std::cout << args->input << ": " << data.format << (data.processor.empty() ? "" : " (" + data.processor + ", " +
                                                         json["data"].get<std::string>() + ")")
-              << ", " << FormatNumber(data.rate_hz) << " Hz, " << data.num_frames() << " frames from frame "
+              << ", " << FormatNumber(data.rate_hz) << " Hz, " << data.num_frames() << " frames"
+              << (data.promised_frames >= 0 ? " (of " + std::to_string(data.promised_frames) + " promised)" : "")
+              << " from frame "
               << data.first_frame << ", " << data.num_markers() << " markers, " << data.analog_channels
               << " analog channels\n";
     for (int m = 0; m < data.num_markers(); ++m) {

@@ -180,8 +180,8 @@ CommandRunner AddValidateCommand(CLI::App* app) {
       const Trial& trial = trials[i];
       CompareOptions options = base;
       if (trial.period_s > 0) options.period_s = trial.period_s;
-      const MocapData measured = ReadMocapFile(trial.measured);
-      const MocapData simulated = ReadMocapFile(trial.simulated);
+      const MocapData measured = ReadMocapLog(trial.measured);
+      const MocapData simulated = ReadMocapLog(trial.simulated);
       const Comparison c = CompareTrajectories(measured, simulated, options);
       const std::string lag_note = LagNote(c);
       if (!c.lag_determined) std::cerr << "softlab: warning: " << trial.measured << ": " << lag_note << "\n";

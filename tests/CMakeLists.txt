@@ -30,7 +30,7 @@ softlab_test(evolve_spiking_network_test evolve/spiking_network_test.cc softlab:
 softlab_test(evolve_soft_gait_test evolve/soft_gait_test.cc softlab::evolve)
 softlab_test(reports_plot_test reports/plot_test.cc softlab::reports opencv_core opencv_imgcodecs)
 softlab_test(reports_stretch_files_test reports/stretch_files_test.cc softlab::reports nlohmann_json::nlohmann_json)
-softlab_test(cli_test cli/cli_test.cc softlab::meshing nlohmann_json::nlohmann_json)
+softlab_test(cli_test cli/cli_test.cc softlab::meshing softlab::validate nlohmann_json::nlohmann_json)
 add_dependencies(cli_test softlab)
 softlab_test(cli_demo_test cli/demo_test.cc nlohmann_json::nlohmann_json)
 add_dependencies(cli_demo_test softlab)

@@ -19,6 +19,7 @@
 #include "common/shared_data.h"
 #include "common/temp_folder.h"
 #include "meshing/procedural.h"
+#include "softlab/validate/mocap.h"
 
 namespace {
 
@@ -597,6 +598,39 @@ TEST(CliSoftRobotTest, SoftRobotCommandsRejectBadInputWithOneLine) {
   EXPECT_EQ(stills.exit_code, 2);
   EXPECT_NE(stills.out.find("--stills needs --video"), std::string::npos) << stills.out;
   std::system(("rm -rf " + folder).c_str());
+}
+
+// A C3D file that ends before the frames its header promises: mocap info
+// reads the whole frames there are, shows both counts and warns.
+TEST(CliTest, MocapInfoReadsAShortC3dAndShowsBothFrameCounts) {
+  const std::string folder = TempFolder();
+  softlab::MocapData data;
+  data.rate_hz = 100;
+  data.labels = {"A", "B", "C"};
+  for (int f = 0; f < 50; ++f) {
+    for (int m = 0; m < 3; ++m) {
+      data.positions.push_back(Eigen::Vector3d(0.01 * m, 0.001 * f, 0.02));
+      data.residuals_m.push_back(0);
+    }
+  }
+  const std::string bytes = softlab::C3dBytes(data, {});
+  const int block = static_cast<uint8_t>(bytes[16]) | static_cast<uint8_t>(bytes[17]) << 8;  // Intel: little-endian
+  {
+    std::ofstream out(folder + "/short.c3d", std::ios::binary);
+    out << bytes.substr(0, static_cast<size_t>(block - 1) * 512 + 20 * 48 + 24);  // 20 frames and half of one
+  }
+  const Outcome info = Softlab("mocap info " + folder + "/short.c3d");
+  ASSERT_EQ(info.exit_code, 0) << info.out;
+  EXPECT_NE(info.out.find("20 frames (of 50 promised)"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("softlab: warning: " + folder + "/short.c3d: the file holds 20 whole frames of the 50"),
+            std::string::npos)
+      << info.out;
+  const Outcome json = Softlab("mocap info " + folder + "/short.c3d --json");
+  ASSERT_EQ(json.exit_code, 0) << json.out;
+  const nlohmann::json parsed = nlohmann::json::parse(json.out.substr(json.out.find('{')));  // after the warning
+  EXPECT_EQ(parsed["frames"], 20);
+  EXPECT_EQ(parsed["frames_promised"], 50);
+  EXPECT_EQ(parsed["warnings"].size(), 1u);
 }
 
 // A robot that never moves: no lag fits better than another, and validate

@@ -146,6 +146,28 @@ TEST(C3dTest, NoPointsUsedMeansNoLabelsWhateverTheFileLists) {
   EXPECT_TRUE(read.units.empty());
 }
 
+// A 16-bit word of the file in the processor's byte order (DEC stores
+// integers little-endian like Intel; MIPS big-endian).
+void SetWord(std::string* bytes, size_t offset, int value, C3dProcessor processor) {
+  const bool big = processor == C3dProcessor::kMips;
+  (*bytes)[offset + (big ? 1 : 0)] = static_cast<char>(value & 0xff);
+  (*bytes)[offset + (big ? 0 : 1)] = static_cast<char>((value >> 8) & 0xff);
+}
+
+int ParseWord(const std::string& bytes, size_t offset, C3dProcessor processor) {
+  const bool big = processor == C3dProcessor::kMips;
+  return static_cast<uint8_t>(bytes[offset + (big ? 1 : 0)]) | static_cast<uint8_t>(bytes[offset + (big ? 0 : 1)]) << 8;
+}
+
+// The int16 value of the POINT parameter `name` (POINT's records come first).
+void SetParameterWord(std::string* bytes, const std::string& name, int value, C3dProcessor processor) {
+  const size_t at = bytes->find(name);
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ((*bytes)[at + name.size() + 2], 2) << name << " is an int16";
+  // Past the name, the offset word, the type and the dimension count (0: a scalar).
+  SetWord(bytes, at + name.size() + 4, value, processor);
+}
+
 std::string ErrorOf(const std::string& bytes) {
   try {
     ParseC3d(bytes, "bad.c3d");
@@ -157,10 +179,13 @@ std::string ErrorOf(const std::string& bytes) {
 
 TEST(C3dTest, CorruptFilesGetAnErrorWithTheOffset) {
   const std::string good = C3dBytes(Fixture(), {});
-  // Truncated in the frames: the frame count does not fit.
-  EXPECT_NE(ErrorOf(good.substr(0, good.size() - 1024)).find("50 frames of 3 points and 0 analog samples need"),
+  // Truncated before its first whole frame.
+  const int block = static_cast<uint8_t>(good[16]) | static_cast<uint8_t>(good[17]) << 8;
+  const std::string none = good.substr(0, static_cast<size_t>(block - 1) * 512 + 47);
+  EXPECT_NE(ErrorOf(none).find("50 frames of 3 points and 0 analog samples need 2400 bytes from block " +
+                               std::to_string(block) + ", the file has 47: not one whole frame"),
             std::string::npos)
-      << ErrorOf(good.substr(0, good.size() - 1024));
+      << ErrorOf(none);
   // Truncated inside the header.
   EXPECT_EQ(ErrorOf(good.substr(0, 100)), "bad.c3d: offset 0: the file ends (100 bytes) before the header block");
   // A parameter section pointing past the end.
@@ -170,14 +195,68 @@ TEST(C3dTest, CorruptFilesGetAnErrorWithTheOffset) {
   // Not a C3D file.
   std::string text(600, 'x');
   EXPECT_NE(ErrorOf(text).find("not a C3D file"), std::string::npos);
-  // POINT:FRAMES claiming 32767 frames is refused before anything is allocated.
-  std::string huge = good;
-  const size_t frames = huge.find("FRAMES");
-  ASSERT_NE(frames, std::string::npos);
-  huge[frames + 6 + 2 + 2] = static_cast<char>(0xff);  // past the offset word, type and dimension count
-  huge[frames + 6 + 2 + 3] = static_cast<char>(0x7f);
-  EXPECT_NE(ErrorOf(huge).find("32767 frames of 3 points and 0 analog samples need 1572816 bytes"), std::string::npos)
-      << ErrorOf(huge);
+  // Neither data start block valid.
+  std::string nowhere = good;
+  SetParameterWord(&nowhere, "DATA_START", 0, C3dProcessor::kIntel);
+  nowhere[16] = nowhere[17] = 0;
+  EXPECT_NE(ErrorOf(nowhere).find("offset 16: the data start block is 0 in the header and 0 in POINT:DATA_START; "
+                                  "one of them must be a block of the file (1 to "),
+            std::string::npos)
+      << ErrorOf(nowhere);
+}
+
+// Both quirks in every processor and data format, made from softlab's own
+// files by editing their bytes.
+TEST(C3dTest, AHeaderDataStartOfZeroIsTakenFromTheParameter) {
+  const MocapData original = Fixture();
+  for (C3dProcessor processor : {C3dProcessor::kIntel, C3dProcessor::kDec, C3dProcessor::kMips}) {
+    for (bool floating : {true, false}) {
+      std::string bytes = C3dBytes(original, {processor, floating, "mm"});
+      const MocapData reference = ParseC3d(bytes, "fixture.c3d");
+      bytes[16] = bytes[17] = 0;  // the header's data start block
+      const MocapData read = ParseC3d(bytes, "zero_start.c3d");
+      ASSERT_EQ(read.num_frames(), 50);
+      EXPECT_EQ(read.positions.size(), reference.positions.size());
+      for (size_t i = 0; i < read.positions.size(); ++i) {
+        EXPECT_EQ(read.positions[i].allFinite(), reference.positions[i].allFinite());
+        if (read.positions[i].allFinite()) EXPECT_EQ(read.positions[i], reference.positions[i]);
+      }
+      EXPECT_TRUE(read.warnings.empty());
+      // And the other way: the parameter 0, the header right.
+      std::string other = C3dBytes(original, {processor, floating, "mm"});
+      SetParameterWord(&other, "DATA_START", 0, processor);
+      EXPECT_EQ(ParseC3d(other, "zero_parameter.c3d").num_frames(), 50);
+    }
+  }
+}
+
+TEST(C3dTest, FramesPromisedBeyondTheFileAreReadAsFarAsTheyGo) {
+  const MocapData original = Fixture();  // 50 frames
+  for (C3dProcessor processor : {C3dProcessor::kIntel, C3dProcessor::kDec, C3dProcessor::kMips}) {
+    for (bool floating : {true, false}) {
+      // As an Optotrak export: 1149 frames promised (header and POINT:FRAMES), 50 present.
+      std::string bytes = C3dBytes(original, {processor, floating, "mm"});
+      SetParameterWord(&bytes, "FRAMES", 1149, processor);
+      SetWord(&bytes, 8, 1149, processor);  // the header's last frame
+      const MocapData read = ParseC3d(bytes, "short.c3d");
+      ASSERT_EQ(read.num_frames(), 50);
+      EXPECT_EQ(read.promised_frames, 1149);
+      ASSERT_EQ(read.warnings.size(), 1u);
+      EXPECT_NE(read.warnings[0].find("holds 50 whole frames of the 1149"), std::string::npos) << read.warnings[0];
+      for (int f = 0; f < 50; ++f) EXPECT_EQ(read.gap(f, 1), f == 7);
+      // Cut in the middle of frame 31: 30 whole frames read, the cut one dropped.
+      const size_t per_frame = 3 * 4 * (floating ? 4 : 2);
+      const int block = ParseWord(bytes, 16, processor);
+      const std::string cut = bytes.substr(0, static_cast<size_t>(block - 1) * 512 + 30 * per_frame + per_frame / 2);
+      const MocapData partial = ParseC3d(cut, "cut.c3d");
+      ASSERT_EQ(partial.num_frames(), 30);
+      EXPECT_EQ(partial.promised_frames, 1149);
+      for (int m = 0; m < 3; ++m) {
+        if (!partial.gap(29, m)) EXPECT_EQ(partial.at(29, m), read.at(29, m));
+      }
+      EXPECT_EQ(ParseC3d(C3dBytes(original, {processor, floating, "mm"}), "whole.c3d").promised_frames, -1);
+    }
+  }
 }
 
 TEST(C3dTest, LabelsWithControlCharactersAreRefused) {

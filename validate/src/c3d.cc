@@ -5,9 +5,11 @@
 // byte order and float format of the processor that wrote it: Intel (little
 // endian, IEEE), DEC (little endian, VAX F floats) or MIPS (big endian, IEEE).
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <map>
 
 #include "softlab/core/error.h"
@@ -154,20 +156,44 @@ class C3dReader {
     const int analog_per_frame = d.U16(bytes_ + 4);
     const int first = d.U16(bytes_ + 6), last = d.U16(bytes_ + 8);
     float scale = d.F32(bytes_ + 12);
-    int data_block = d.U16(bytes_ + 16);
+    const int header_data_block = d.U16(bytes_ + 16);
     float rate = d.F32(bytes_ + 20);
     long frames = last >= first ? last - first + 1 : 0;
     if (Has("POINT", "USED")) points = static_cast<uint16_t>(Integer(d, "POINT", "USED"));
     if (Has("POINT", "SCALE")) scale = static_cast<float>(Real(d, "POINT", "SCALE"));
     if (Has("POINT", "RATE")) rate = static_cast<float>(Real(d, "POINT", "RATE"));
-    if (Has("POINT", "DATA_START")) data_block = static_cast<uint16_t>(Integer(d, "POINT", "DATA_START"));
     if (Has("POINT", "FRAMES")) {
       const Parameter& p = params_.at("POINT:FRAMES");
       // An int16 past 32767 is read unsigned; long trials store a float.
-      frames = p.type == 4 ? std::lround(Real(d, "POINT", "FRAMES")) : static_cast<uint16_t>(Integer(d, "POINT", "FRAMES"));
+      if (p.type == 4) {
+        const double stored = Real(d, "POINT", "FRAMES");
+        if (!(stored >= 0 && stored <= 1e9)) {
+          Fail(p.data - bytes_, "POINT:FRAMES is " + FormatNumber(stored) + ", not a frame count (0 to 1e9)");
+        }
+        frames = std::lround(stored);
+      } else {
+        frames = static_cast<uint16_t>(Integer(d, "POINT", "FRAMES"));
+      }
     }
     if (const std::string problem = FrameRateProblem(rate); !problem.empty()) Fail(20, "POINT:RATE: " + problem);
-    if (data_block < 1) Fail(16, "the data start block " + std::to_string(data_block) + " must be at least 1");
+    // The data's first block: POINT:DATA_START when it points into the file
+    // (or to its end, for a file without frame data), else the header's (some
+    // writers leave one of them 0).
+    const size_t blocks = size_ / kBlock + 1;
+    auto valid_block = [&](int block) {
+      return block >= 1 && static_cast<size_t>(block - 1) * kBlock <= size_;
+    };
+    const int parameter_data_block =
+        Has("POINT", "DATA_START") ? static_cast<uint16_t>(Integer(d, "POINT", "DATA_START")) : -1;
+    int data_block = header_data_block;
+    if (valid_block(parameter_data_block)) {
+      data_block = parameter_data_block;
+    } else if (!valid_block(header_data_block)) {
+      Fail(16, "the data start block is " + std::to_string(header_data_block) + " in the header and " +
+                   (parameter_data_block < 0 ? std::string("missing") : std::to_string(parameter_data_block)) +
+                   " in POINT:DATA_START; one of them must be a block of the file (1 to " + std::to_string(blocks) +
+                   ")");
+    }
     data.rate_hz = rate;
     data.first_frame = first;
     data.point_scale = scale;
@@ -175,15 +201,37 @@ class C3dReader {
     if (Has("ANALOG", "USED")) data.analog_channels = Integer(d, "ANALOG", "USED");
     if (Has("ANALOG", "RATE")) data.analog_rate_hz = Real(d, "ANALOG", "RATE");
 
-    // Everything the frames need must be in the file before anything is allocated.
+    // Everything the frames need must be in the file before anything is
+    // allocated. A file that ends before the frames it promises (as some
+    // exports do) is read to its last whole frame, with a warning; one that
+    // holds none of them is refused.
     const size_t word = data.floating_point ? 4 : 2;
     const size_t per_frame = (static_cast<size_t>(points) * 4 + analog_per_frame) * word;
     const size_t data_start = static_cast<size_t>(data_block - 1) * kBlock;
-    if (data_start > size_ || (per_frame > 0 && static_cast<size_t>(frames) > (size_ - data_start) / per_frame)) {
-      Fail(data_start, std::to_string(frames) + " frames of " + std::to_string(points) + " points and " +
-                           std::to_string(analog_per_frame) + " analog samples need " +
-                           std::to_string(frames * per_frame) + " bytes from block " + std::to_string(data_block) +
-                           ", the file has " + std::to_string(data_start > size_ ? 0 : size_ - data_start));
+    size_t available = data_start > size_ || per_frame == 0 ? 0 : (size_ - data_start) / per_frame;
+    if (per_frame > 0 && static_cast<size_t>(frames) > available) {
+      // Frames of zero bytes in the last block are its padding, not data.
+      const size_t last_block = (size_ - 1) / kBlock * kBlock;
+      while (available > 0) {
+        const uint8_t* frame = bytes_ + data_start + (available - 1) * per_frame;
+        if (static_cast<size_t>(frame - bytes_) < last_block || std::any_of(frame, frame + per_frame, [](uint8_t b) {
+              return b != 0;
+            })) {
+          break;
+        }
+        --available;
+      }
+      const std::string promise = std::to_string(frames) + " frames of " + std::to_string(points) + " points and " +
+                                  std::to_string(analog_per_frame) + " analog samples need " +
+                                  std::to_string(frames * per_frame) + " bytes from block " +
+                                  std::to_string(data_block) + ", the file has " +
+                                  std::to_string(data_start > size_ ? 0 : size_ - data_start);
+      if (available == 0) Fail(data_start, promise + ": not one whole frame");
+      data.promised_frames = static_cast<int>(std::min<long>(frames, std::numeric_limits<int>::max()));
+      data.warnings.push_back("the file holds " + std::to_string(available) + " whole frames of the " +
+                              std::to_string(frames) + " its header and parameters promise; read " +
+                              std::to_string(available));
+      frames = static_cast<long>(available);
     }
 
     data.labels = Strings("POINT", "LABELS", points);

@@ -28,6 +28,8 @@ struct MocapData {
   double analog_rate_hz{0.0};
 
   int frames_without_points{0};           // frame count of a file with no points (analog only)
+  int promised_frames{-1};                // C3D: frames the file promised when it holds fewer (-1: as many as it holds)
+  std::vector<std::string> warnings;      // what the reader accepted but a user should know, one line each
 
   int num_markers() const { return static_cast<int>(labels.size()); }
   int num_frames() const {
