@@ -53,3 +53,7 @@ if(mujoco_FOUND)
 else()
   message(STATUS "softlab: MuJoCo not found (apt-get install libmujoco-dev); bench/lumped_peer is not built")
 endif()
+
+add_executable(identify_bench identify_bench.cc)
+target_link_libraries(identify_bench PRIVATE softlab::calib)
+target_compile_definitions(identify_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

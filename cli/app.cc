@@ -18,7 +18,7 @@ int RunSoftlab(const std::vector<std::string>& args) {
   app.require_subcommand(1);
   std::map<const CLI::App*, CommandRunner> runners;
   for (auto add : {AddCaterpillarCommand, AddCaterpillarWaveCommand, AddMeshCommand, AddCalibrateCommand,
-                   AddStretchCommand, AddSweepCommand, AddEvolveCommand, AddReplayCommand, AddPeriodSweepCommand, AddMocapCommand, AddValidateCommand,
+                   AddStretchCommand, AddSweepCommand, AddEvolveCommand, AddReplayCommand, AddPeriodSweepCommand, AddMocapCommand, AddValidateCommand, AddIdentifyCommand,
                    AddSynthesizeCommand, AddCompareRunsCommand, AddDemoCommand}) {
     const size_t before = app.get_subcommands({}).size();
     CommandRunner runner = add(&app);

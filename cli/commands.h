@@ -12,6 +12,16 @@ namespace softlab {
 
 using CommandRunner = std::function<int()>;
 
+/// One line of a comma-separated table file (trials.csv): its number and cells.
+struct TableRow {
+  int line;
+  std::vector<std::string> cells;
+};
+/// The non-empty lines of a table file (a trailing CR dropped), the header included.
+std::vector<TableRow> ReadTableRows(const std::string& path);
+/// A file named in the table at `table_path`: relative to its folder unless absolute.
+std::string BesideTable(const std::string& table_path, const std::string& file);
+
 struct MocapData;  // validate/mocap.h
 /// ReadMocapFile, with what its reader accepted but warned about printed on
 /// stderr ("softlab: warning: PATH: ..."); mocap and validate read logs so.
@@ -27,6 +37,7 @@ CommandRunner AddReplayCommand(CLI::App* app);
 CommandRunner AddPeriodSweepCommand(CLI::App* app);
 CommandRunner AddMocapCommand(CLI::App* app);
 CommandRunner AddValidateCommand(CLI::App* app);
+CommandRunner AddIdentifyCommand(CLI::App* app);
 CommandRunner AddCaterpillarCommand(CLI::App* app);
 CommandRunner AddCaterpillarWaveCommand(CLI::App* app);
 CommandRunner AddSynthesizeCommand(CLI::App* app);

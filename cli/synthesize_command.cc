@@ -44,12 +44,11 @@ RobotModel Perturbed(const RobotModel& model, const RobotPerturbation& p) {
   for (double scale : {p.friction_scale, p.force_scale, p.stiffness_scale}) {
     if (!(scale > 0) || !std::isfinite(scale)) throw InputError("synthesize mocap: scales must be positive");
   }
-  RobotMaterial material = model.material;
-  material.youngs_modulus_pa *= p.stiffness_scale;
-  RobotModel perturbed = WithMaterial(model, material);
-  perturbed.ground.friction *= p.friction_scale;
-  for (RobotActuator& actuator : perturbed.actuators) actuator.force_n *= p.force_scale;
-  return perturbed;
+  RobotScales scales;
+  scales.friction = p.friction_scale;
+  scales.force = p.force_scale;
+  scales.stiffness = p.stiffness_scale;
+  return ScaledRobot(model, scales);
 }
 
 // Each registers its subcommand and returns what runs it.

@@ -76,38 +76,27 @@ struct Trial {
 };
 
 std::vector<Trial> ReadTrials(const std::string& path) {
-  const std::string text = ReadFileBytes(path);
-  const std::string folder = path.find('/') == std::string::npos ? "." : path.substr(0, path.rfind('/'));
   std::vector<Trial> trials;
-  std::stringstream lines(text);
-  std::string line;
-  int number = 0;
-  std::vector<std::string> header;
-  while (std::getline(lines, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::stringstream row(line);
-    std::string cell;
-    while (std::getline(row, cell, ',')) cells.push_back(cell);
-    if (header.empty()) {
-      header = cells;
-      if (header.size() < 2 || header[0] != "measured" || header[1] != "simulated") {
-        throw InputError(Located(path, number, "the header must be measured,simulated[,label][,period_s]"));
+  const std::vector<TableRow> rows = ReadTableRows(path);
+  for (const TableRow& row : rows) {
+    const std::vector<std::string>& cells = row.cells;
+    if (&row == &rows.front()) {
+      if (cells.size() < 2 || cells[0] != "measured" || cells[1] != "simulated") {
+        throw InputError(Located(path, row.line, "the header must be measured,simulated[,label][,period_s]"));
       }
       continue;
     }
-    if (cells.size() < 2) throw InputError(Located(path, number, "needs a measured and a simulated file"));
+    if (cells.size() < 2) throw InputError(Located(path, row.line, "needs a measured and a simulated file"));
     Trial trial;
-    auto resolve = [&](const std::string& file) { return !file.empty() && file[0] == '/' ? file : JoinPath(folder, file); };
-    trial.measured = resolve(cells[0]);
-    trial.simulated = resolve(cells[1]);
+    trial.measured = BesideTable(path, cells[0]);
+    trial.simulated = BesideTable(path, cells[1]);
     trial.label = cells.size() > 2 && !cells[2].empty() ? cells[2] : "trial " + std::to_string(trials.size() + 1);
-    if (cells.size() > 3 && !cells[3].empty()) trial.period_s = ParseQuantity(cells[3], Dimension::kTime, Located(path, number, "period_s"));
+    if (cells.size() > 3 && !cells[3].empty()) {
+      trial.period_s = ParseQuantity(cells[3], Dimension::kTime, Located(path, row.line, "period_s"));
+    }
     trials.push_back(trial);
   }
-  if (trials.empty()) throw InputError(Located(path, number, "no trials"));
+  if (trials.empty()) throw InputError(Located(path, rows.empty() ? 1 : rows.back().line, "no trials"));
   return trials;
 }
 
@@ -128,6 +117,30 @@ std::string LagNote(const Comparison& c) {
 }
 
 }  // namespace
+
+std::vector<TableRow> ReadTableRows(const std::string& path) {
+  std::stringstream lines(ReadFileBytes(path));
+  std::vector<TableRow> rows;
+  std::string line;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    TableRow row{number, {}};
+    std::stringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) row.cells.push_back(cell);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string BesideTable(const std::string& table_path, const std::string& file) {
+  const std::string folder =
+      table_path.find('/') == std::string::npos ? "." : table_path.substr(0, table_path.rfind('/'));
+  return !file.empty() && file[0] == '/' ? file : JoinPath(folder, file);
+}
 
 CommandRunner AddValidateCommand(CLI::App* app) {
   CLI::App* command = app->add_subcommand(

@@ -18,6 +18,19 @@ std::vector<double> ScaledCovariance(ceres::Problem* problem, double* block, int
   return covariance;
 }
 
+void SolveQuietly(ceres::Problem* problem, int max_iterations, ceres::Solver::Summary* summary) {
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = max_iterations;
+  solver.function_tolerance = 1e-8;
+  solver.parameter_tolerance = 1e-6;
+  solver.num_threads = 1;
+  const int log_level = FLAGS_minloglevel;
+  FLAGS_minloglevel = std::max(log_level, 2);
+  ceres::Solve(solver, problem, summary);
+  FLAGS_minloglevel = log_level;
+}
+
 void SetUncertainties(const std::vector<double>& covariance, int size, FitSummary* fit) {
   fit->sigmas.resize(size);
   fit->correlation.assign(size, std::vector<double>(size, NAN));

@@ -154,21 +154,8 @@ SimulationFitSummary Fit(const std::vector<CreepCurve>& curves, const Simulation
     problem.SetParameterLowerBound(q.data(), i, lower[i] / scale[i]);
     problem.SetParameterUpperBound(q.data(), i, upper[i] / scale[i]);
   }
-  ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::DENSE_QR;
-  solver.max_num_iterations = options.max_iterations;
-  solver.function_tolerance = 1e-8;
-  solver.parameter_tolerance = 1e-6;
-  solver.num_threads = 1;
   ceres::Solver::Summary summary;
-  {
-    // A step that makes the simulation blow up is reported to Ceres as a failed
-    // evaluation; keep glog's warning about each one off the terminal.
-    const int log_level = FLAGS_minloglevel;
-    FLAGS_minloglevel = std::max(log_level, 2);
-    ceres::Solve(solver, &problem, &summary);
-    FLAGS_minloglevel = log_level;
-  }
+  SolveQuietly(&problem, options.max_iterations, &summary);
   out.iterations = static_cast<int>(summary.iterations.size());
 
   FitSummary& fit = out.fit;

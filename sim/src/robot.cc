@@ -387,4 +387,22 @@ RobotModel ParseRobotJson(const std::string& text, const std::string& origin) {
 
 RobotModel ReadRobotFile(const std::string& path) { return ParseRobotJson(ReadFileBytes(path), path); }
 
+RobotModel ScaledRobot(const RobotModel& model, const RobotScales& scales) {
+  for (double scale : {scales.friction, scales.force, scales.stiffness, scales.damping, scales.rise_time}) {
+    if (!(scale > 0) || !std::isfinite(scale)) {
+      throw InputError("robot '" + model.name + "': a scale must be positive and finite, not " + FormatNumber(scale));
+    }
+  }
+  RobotMaterial material = model.material;
+  material.youngs_modulus_pa *= scales.stiffness;
+  material.damping_s *= scales.damping;
+  RobotModel scaled = WithMaterial(model, material);
+  scaled.ground.friction *= scales.friction;
+  for (RobotActuator& actuator : scaled.actuators) {
+    actuator.force_n *= scales.force;
+    actuator.rise_time_s *= scales.rise_time;
+  }
+  return scaled;
+}
+
 }  // namespace softlab

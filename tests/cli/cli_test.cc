@@ -633,6 +633,41 @@ TEST(CliTest, MocapInfoReadsAShortC3dAndShowsBothFrameCounts) {
   EXPECT_EQ(parsed["warnings"].size(), 1u);
 }
 
+// identify on a stand-in log of a gait: the fitted robot file reads, holds
+// the fit and the log's SHA-256, and bad trials get one line naming the file.
+TEST(CliTest, IdentifyFitsTheStandInAndWritesARobotFile) {
+  const std::string folder = TempFolder();
+  ASSERT_EQ(Softlab(std::string(kTinyEvolve) + " --generations 1 -o " + folder + "/run").exit_code, 0);
+  const Outcome log = Softlab("synthesize mocap " + folder + "/run/best.json --periods 4 --friction-scale 0.7 "
+                              "--force-scale 1 --stiffness-scale 1 -o " + folder + "/log.c3d");
+  ASSERT_EQ(log.exit_code, 0) << log.out;
+  {
+    std::ofstream trials(folder + "/trials.csv");
+    trials << "measured,genome,entry,label\nlog.c3d,run/best.json,1,the gait\n";
+  }
+  const Outcome run = Softlab("identify --trials " + folder + "/trials.csv --params friction -o " + folder + "/fitted");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("friction x 0.7"), std::string::npos) << run.out;
+  const nlohmann::json robot = nlohmann::json::parse(ReadText(folder + "/fitted/robot.json"));
+  EXPECT_EQ(robot["format"], "softlab.robot/1");
+  EXPECT_NEAR(robot["ground"]["friction"].get<double>(), 0.8 * 0.7, 0.8 * 0.7 * 0.02);
+  EXPECT_EQ(robot["identification"]["logs"][0]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_TRUE(Exists(folder + "/fitted/report.html"));
+  // The fitted robot is a robot file like any other.
+  const Outcome replay = Softlab("replay " + folder + "/run/best.json --robot " + folder + "/fitted/robot.json -o " +
+                                 folder + "/trace.csv");
+  EXPECT_EQ(replay.exit_code, 0) << replay.out;
+
+  std::ofstream(folder + "/missing.csv") << "measured,genome\nnothere.c3d,run/best.json\n";
+  const Outcome missing = Softlab("identify --trials " + folder + "/missing.csv -o " + folder + "/x");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.out.find("missing.csv:2: no such file: " + folder + "/nothere.c3d"), std::string::npos)
+      << missing.out;
+  const Outcome unknown = Softlab("identify --trials " + folder + "/trials.csv --params grip -o " + folder + "/x");
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_NE(unknown.out.find("--params: unknown parameter 'grip'"), std::string::npos) << unknown.out;
+}
+
 // A robot that never moves: no lag fits better than another, and validate
 // says so (on stderr and in the report) instead of reporting one as known.
 TEST(CliTest, ValidateWarnsWhenTheLagIsNotDetermined) {

@@ -20,19 +20,6 @@ std::string WithoutSubject(const std::string& label) {
   return colon == std::string::npos ? label : label.substr(colon + 1);
 }
 
-// Position of marker m at time t (s from the first frame), linear between
-// frames; NaN past the ends or when either neighbouring frame is a gap (gaps
-// are never bridged).
-Eigen::Vector3d Sample(const MocapData& data, int marker, double t) {
-  const double x = t * data.rate_hz;
-  const int i = static_cast<int>(std::floor(x));
-  if (i < 0 || i >= data.num_frames()) return Eigen::Vector3d::Constant(NAN);
-  const double w = x - i;
-  if (i + 1 >= data.num_frames()) return w < 1e-9 ? data.at(i, marker) : Eigen::Vector3d::Constant(NAN);
-  if (data.gap(i, marker) || data.gap(i + 1, marker)) return Eigen::Vector3d::Constant(NAN);
-  return (1 - w) * data.at(i, marker) + w * data.at(i + 1, marker);
-}
-
 bool Finite(const Eigen::Vector3d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
 
 double Pearson(const std::vector<double>& a, const std::vector<double>& b) {
@@ -64,7 +51,7 @@ std::vector<std::vector<double>> ShapeSignals(const MocapData& data, const std::
     for (size_t b = a + 1; b < markers.size(); ++b) {
       std::vector<double> s;
       for (double t : times) {
-        const Eigen::Vector3d pa = Sample(data, markers[a], t), pb = Sample(data, markers[b], t);
+        const Eigen::Vector3d pa = SampleMarker(data, markers[a], t), pb = SampleMarker(data, markers[b], t);
         s.push_back(Finite(pa) && Finite(pb) ? (pa - pb).norm() : NAN);
       }
       double mean = 0, count = 0;
@@ -138,7 +125,7 @@ std::vector<Eigen::Vector3d> Samples(const MocapData& data, const std::vector<in
   std::vector<Eigen::Vector3d> samples;
   samples.reserve(times.size() * markers.size());
   for (double t : times) {
-    for (int m : markers) samples.push_back(Sample(data, m, t));
+    for (int m : markers) samples.push_back(SampleMarker(data, m, t));
   }
   return samples;
 }
@@ -183,6 +170,19 @@ double RegistrationResidual(const std::vector<Eigen::Vector3d>& simulated, const
 }
 
 }  // namespace
+
+// Position of marker m at time t (s from the first frame), linear between
+// frames; NaN past the ends or when either neighbouring frame is a gap (gaps
+// are never bridged).
+Eigen::Vector3d SampleMarker(const MocapData& data, int marker, double t) {
+  const double x = t * data.rate_hz;
+  const int i = static_cast<int>(std::floor(x));
+  if (i < 0 || i >= data.num_frames()) return Eigen::Vector3d::Constant(NAN);
+  const double w = x - i;
+  if (i + 1 >= data.num_frames()) return w < 1e-9 ? data.at(i, marker) : Eigen::Vector3d::Constant(NAN);
+  if (data.gap(i, marker) || data.gap(i + 1, marker)) return Eigen::Vector3d::Constant(NAN);
+  return (1 - w) * data.at(i, marker) + w * data.at(i + 1, marker);
+}
 
 std::vector<std::pair<int, int>> MatchMarkers(const MocapData& measured, const MocapData& simulated,
                                               const std::map<std::string, std::string>& marker_map) {
@@ -350,8 +350,8 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
   for (double t : window) {
     if (options.register_first && t - window.front() > options.first_window_s) break;
     for (const auto& [m, s] : pairs) {
-      const Eigen::Vector3d pm = Sample(measured, m, t + c.time_lag_s);
-      const Eigen::Vector3d ps = Sample(simulated, s, t);
+      const Eigen::Vector3d pm = SampleMarker(measured, m, t + c.time_lag_s);
+      const Eigen::Vector3d ps = SampleMarker(simulated, s, t);
       if (Finite(pm) && Finite(ps)) {
         from.push_back(pm);
         to.push_back(ps);
@@ -372,8 +372,8 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
     double squares = 0;
     long n = 0;
     for (double t : window) {
-      const Eigen::Vector3d pm = Sample(measured, m, t + c.time_lag_s);
-      const Eigen::Vector3d ps = Sample(simulated, s, t);
+      const Eigen::Vector3d pm = SampleMarker(measured, m, t + c.time_lag_s);
+      const Eigen::Vector3d ps = SampleMarker(simulated, s, t);
       if (!Finite(pm)) {
         ++mc.gaps;
         continue;
@@ -406,8 +406,8 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
     double error = 0;
     int seen = 0;
     for (const auto& [m, s] : pairs) {
-      const Eigen::Vector3d pm = Sample(measured, m, t + c.time_lag_s);
-      const Eigen::Vector3d ps = Sample(simulated, s, t);
+      const Eigen::Vector3d pm = SampleMarker(measured, m, t + c.time_lag_s);
+      const Eigen::Vector3d ps = SampleMarker(simulated, s, t);
       sim += ps;
       if (Finite(pm)) {
         const Eigen::Vector3d aligned = c.rotation * pm + c.translation;

@@ -158,6 +158,19 @@ RobotModel ParseRobotJson(const std::string& text, const std::string& origin);
 /// mass and springs of joints with a section are recomputed.
 RobotModel WithMaterial(const RobotModel& model, const RobotMaterial& material);
 
+/// What a robot differs in from a model of it, as factors on the model's
+/// values: what `softlab synthesize mocap` perturbs and `softlab identify` fits.
+struct RobotScales {
+  double friction{1.0};    // ground friction
+  double force{1.0};       // every actuator's force
+  double stiffness{1.0};   // the material's Young's modulus (joint springs with a section follow)
+  double damping{1.0};     // the material's damping time (joint dampers with a section follow)
+  double rise_time{1.0};   // every actuator's rise time (the chambers' filling and venting lag)
+};
+
+/// The model with its values scaled; InputError unless every scale is positive and finite.
+RobotModel ScaledRobot(const RobotModel& model, const RobotScales& scales);
+
 /// The springs of a bar section of `material`: axial E A / l, bending E I / l
 /// about joint y and z, torsion G J / l (J of a rectangle, Roark), each
 /// damping = damping_s times its stiffness.

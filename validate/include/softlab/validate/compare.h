@@ -78,6 +78,11 @@ struct Comparison {
 std::vector<std::pair<int, int>> MatchMarkers(const MocapData& measured, const MocapData& simulated,
                                               const std::map<std::string, std::string>& marker_map);
 
+/// Position of marker m at time t (s from the first frame), linear between
+/// frames; NaN past the ends or when either neighbouring frame is a gap (gaps
+/// are never bridged).
+Eigen::Vector3d SampleMarker(const MocapData& data, int marker, double t);
+
 /// Compares; InputError when the trials do not overlap or too few markers match.
 Comparison CompareTrajectories(const MocapData& measured, const MocapData& simulated, const CompareOptions& options);
 

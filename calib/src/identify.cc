@@ -1,0 +1,428 @@
+#include "softlab/calib/identify.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "fit_statistics.h"
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+#include "softlab/core/parallel.h"
+#include "softlab/validate/compare.h"
+
+namespace softlab {
+namespace {
+
+// The lags are settled when none moves by more than this share of a frame
+// after a fit.
+constexpr double kLagSettled = 0.1;
+
+double& ScaleOf(RobotScales* scales, RobotParameter parameter) {
+  switch (parameter) {
+    case RobotParameter::kFriction: return scales->friction;
+    case RobotParameter::kForce: return scales->force;
+    case RobotParameter::kStiffness: return scales->stiffness;
+    case RobotParameter::kDamping: return scales->damping;
+    case RobotParameter::kDelay: return scales->rise_time;
+  }
+  return scales->friction;
+}
+
+// The trial's options with enough periods to cover its log.
+GaitOptions Covering(const IdentifyTrial& trial) {
+  GaitOptions options = trial.options;
+  const double log_s = (trial.measured.num_frames() - 1) / trial.measured.rate_hz;
+  const double needed = std::ceil((log_s - options.settle_s) / trial.gait.period_s) - options.warmup_periods;
+  options.periods = std::max(options.periods, static_cast<int>(std::max(needed, 1.0)));
+  return options;
+}
+
+// The simulated log, or false when the gait blows up on `model`.
+bool Simulate(const RobotModel& model, const IdentifyTrial& trial, MocapData* log) {
+  const GaitTrace trace = TraceGait(model, trial.gait, Covering(trial), trial.measured.rate_hz);
+  if (trace.result.failed) return false;
+  *log = MocapData();
+  log->rate_hz = trial.measured.rate_hz;
+  log->format = "trace-csv";
+  for (const RobotMarker& marker : model.markers) {
+    log->labels.push_back(marker.name);
+    log->descriptions.push_back("");
+    log->units.push_back("m");
+  }
+  for (const auto& sample : trace.markers) {
+    for (const Eigen::Vector3d& x : sample) log->positions.push_back(x);
+  }
+  log->residuals_m.assign(log->positions.size(), 0.0);
+  return true;
+}
+
+// One trial's alignment, held while Ceres runs: the lag, the simulated
+// frames of the common window and the measured markers sampled there.
+struct Alignment {
+  double lag_s{0.0};
+  std::vector<std::pair<int, int>> pairs;  // (measured, simulated) markers
+  std::vector<int> frames;                 // simulated frames
+  std::vector<Eigen::Vector3d> measured;   // frames x pairs, NaN where gapped
+  int residuals() const { return static_cast<int>(3 * frames.size() * pairs.size()); }
+};
+
+Alignment Align(const MocapData& simulated, const IdentifyTrial& trial, const IdentifyOptions& options) {
+  CompareOptions compare;
+  compare.period_s = trial.gait.period_s;
+  compare.max_lag_s = options.max_lag_s >= 0 ? options.max_lag_s : std::max(trial.gait.period_s, kDefaultMaxLag);
+  const Comparison c = CompareTrajectories(trial.measured, simulated, compare);
+  Alignment a;
+  a.lag_s = c.time_lag_s;
+  a.pairs = MatchMarkers(trial.measured, simulated, {});
+  const double measured_s = (trial.measured.num_frames() - 1) / trial.measured.rate_hz;
+  for (int f = 0; f < simulated.num_frames(); ++f) {
+    const double t = f / simulated.rate_hz + a.lag_s;
+    if (t < 0 || t > measured_s) continue;
+    a.frames.push_back(f);
+    for (const auto& [m, s] : a.pairs) a.measured.push_back(SampleMarker(trial.measured, m, t));
+  }
+  return a;
+}
+
+bool Finite(const Eigen::Vector3d& p) { return p.allFinite(); }
+
+// Aligned measured minus simulated positions of every marker sample, after
+// the best rigid motion of the measured onto the simulated (zero where a
+// sample is gapped); returns their sum of squares.
+double Residuals(const Alignment& a, const MocapData& simulated, double* out) {
+  std::vector<Eigen::Vector3d> from, to;
+  for (size_t i = 0; i < a.frames.size(); ++i) {
+    for (size_t k = 0; k < a.pairs.size(); ++k) {
+      const Eigen::Vector3d& m = a.measured[i * a.pairs.size() + k];
+      if (Finite(m)) {
+        from.push_back(m);
+        to.push_back(simulated.at(a.frames[i], a.pairs[k].second));
+      }
+    }
+  }
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  if (from.size() >= 3) RigidRegistration(from, to, &rotation, &translation);
+  double squares = 0;
+  int r = 0;
+  for (size_t i = 0; i < a.frames.size(); ++i) {
+    for (size_t k = 0; k < a.pairs.size(); ++k) {
+      const Eigen::Vector3d& m = a.measured[i * a.pairs.size() + k];
+      const Eigen::Vector3d e = Finite(m) ? Eigen::Vector3d(rotation * m + translation -
+                                                             simulated.at(a.frames[i], a.pairs[k].second))
+                                          : Eigen::Vector3d::Zero();
+      for (int j = 0; j < 3; ++j) out[r++] = e[j];
+      squares += e.squaredNorm();
+    }
+  }
+  return squares;
+}
+
+// Residuals of every trial and their Jacobian in u = log(scale), by forward
+// differences (backward at the upper bound); the centre and the perturbed
+// points of all trials run as one parallel batch. Ceres sees u, bounded to
+// log([kMinScale, kMaxScale]).
+class TrialResiduals : public ceres::CostFunction {
+ public:
+  TrialResiduals(const RobotModel* model, const std::vector<IdentifyTrial>* trials,
+                 const std::vector<Alignment>* alignments, const IdentifyOptions* options, std::atomic<int>* simulations)
+      : model_(model), trials_(trials), alignments_(alignments), options_(options), simulations_(simulations) {
+    int count = 0;
+    for (const Alignment& a : *alignments) count += a.residuals();
+    set_num_residuals(count);
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(options->parameters.size()));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const int k = static_cast<int>(options_->parameters.size());
+    const std::vector<double> u(parameters[0], parameters[0] + k);
+    std::vector<std::vector<double>> points = {u};
+    std::vector<double> step(k, 0.0);
+    const bool jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+    if (jacobian) {
+      for (int i = 0; i < k; ++i) {
+        std::vector<double> moved = u;
+        const bool up = u[i] + options_->relative_step <= std::log(kMaxScale);
+        moved[i] = up ? u[i] + options_->relative_step : u[i] - options_->relative_step;
+        step[i] = moved[i] - u[i];
+        points.push_back(moved);
+      }
+    }
+    const int trials = static_cast<int>(trials_->size());
+    std::vector<MocapData> logs(points.size() * trials);
+    std::vector<char> ok(logs.size(), 0);
+    ParallelFor(static_cast<int>(logs.size()), options_->threads, [&](int run) {
+      const std::vector<double>& point = points[run / trials];
+      std::vector<double> scales(k);
+      for (int i = 0; i < k; ++i) scales[i] = std::exp(point[i]);
+      ok[run] = Simulate(ScaledRobot(*model_, WithScales(options_->parameters, scales)), (*trials_)[run % trials],
+                         &logs[run]);
+    });
+    *simulations_ += static_cast<int>(logs.size());
+    for (char good : ok) {
+      if (!good) return false;  // a blown-up run is an unusable step, never a residual
+    }
+    auto fill = [&](size_t point, double* out) {
+      for (int t = 0; t < trials; ++t) {
+        Residuals((*alignments_)[t], logs[point * trials + t], out);
+        out += (*alignments_)[t].residuals();
+      }
+    };
+    fill(0, residuals);
+    if (jacobian) {
+      std::vector<double> moved(num_residuals());
+      for (int i = 0; i < k; ++i) {
+        fill(1 + i, moved.data());
+        for (int r = 0; r < num_residuals(); ++r) jacobians[0][r * k + i] = (moved[r] - residuals[r]) / step[i];
+      }
+    }
+    return true;
+  }
+
+ private:
+  const RobotModel* model_;
+  const std::vector<IdentifyTrial>* trials_;
+  const std::vector<Alignment>* alignments_;
+  const IdentifyOptions* options_;
+  std::atomic<int>* simulations_;
+};
+
+// The RMS marker error of each trial on `model` under `alignments`.
+std::vector<double> TrialRmse(const RobotModel& model, const std::vector<IdentifyTrial>& trials,
+                              const std::vector<Alignment>& alignments) {
+  std::vector<double> rmse;
+  for (size_t t = 0; t < trials.size(); ++t) {
+    MocapData log;
+    if (!Simulate(model, trials[t], &log)) {
+      rmse.push_back(NAN);
+      continue;
+    }
+    std::vector<double> out(alignments[t].residuals());
+    const double squares = Residuals(alignments[t], log, out.data());
+    int seen = 0;
+    for (const Eigen::Vector3d& m : alignments[t].measured) seen += Finite(m) ? 1 : 0;
+    rmse.push_back(seen > 0 ? std::sqrt(squares / seen) : NAN);
+  }
+  return rmse;
+}
+
+}  // namespace
+
+const char* RobotParameterName(RobotParameter parameter) {
+  switch (parameter) {
+    case RobotParameter::kFriction: return "friction";
+    case RobotParameter::kForce: return "force";
+    case RobotParameter::kStiffness: return "stiffness";
+    case RobotParameter::kDamping: return "damping";
+    case RobotParameter::kDelay: return "delay";
+  }
+  return "";
+}
+
+std::vector<RobotParameter> ParseRobotParameters(const std::string& list) {
+  std::vector<RobotParameter> parameters;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = list.find(',', start);
+    const std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    bool found = false;
+    for (RobotParameter p : {RobotParameter::kFriction, RobotParameter::kForce, RobotParameter::kStiffness,
+                             RobotParameter::kDamping, RobotParameter::kDelay}) {
+      if (name == RobotParameterName(p)) {
+        if (std::find(parameters.begin(), parameters.end(), p) != parameters.end()) {
+          throw InputError("--params: '" + name + "' is named twice");
+        }
+        parameters.push_back(p);
+        found = true;
+      }
+    }
+    if (!found) {
+      throw InputError("--params: unknown parameter '" + name + "' (friction, force, stiffness, damping, delay)");
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return parameters;
+}
+
+std::vector<double> ScalesOf(const RobotScales& scales, const std::vector<RobotParameter>& parameters) {
+  RobotScales copy = scales;
+  std::vector<double> values;
+  for (RobotParameter p : parameters) values.push_back(ScaleOf(&copy, p));
+  return values;
+}
+
+RobotScales WithScales(const std::vector<RobotParameter>& parameters, const std::vector<double>& values) {
+  RobotScales scales;
+  for (size_t i = 0; i < parameters.size(); ++i) ScaleOf(&scales, parameters[i]) = values[i];
+  return scales;
+}
+
+MocapData SimulatedLog(const RobotModel& model, const IdentifyTrial& trial) {
+  MocapData log;
+  if (!Simulate(model, trial, &log)) throw SimulationError(trial.label + ": the gait blows up on robot '" + model.name + "'");
+  return log;
+}
+
+IdentifyTrial StandInTrial(const RobotModel& model, const RobotScales& truth, const Gait& gait,
+                           const GaitOptions& options, double rate_hz, const LogDegradation& degradation,
+                           const std::string& label) {
+  IdentifyTrial trial;
+  trial.label = label;
+  trial.log_file = label;
+  trial.gait = gait;
+  trial.options = options;
+  trial.measured.rate_hz = rate_hz;
+  MocapData clean;
+  if (!Simulate(ScaledRobot(model, truth), trial, &clean)) throw SimulationError(label + ": the stand-in robot blows up");
+  trial.measured = DegradeLog(clean, degradation);
+  return trial;
+}
+
+IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<IdentifyTrial>& trials,
+                             const IdentifyOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (trials.empty()) throw InputError("identify: no trials");
+  const int k = static_cast<int>(options.parameters.size());
+  if (k == 0) throw InputError("identify: no parameters to fit");
+  IdentifyResult result;
+  std::atomic<int> simulations{0};
+  // Aligned on the model as given.
+  std::vector<Alignment> alignments;
+  for (const IdentifyTrial& trial : trials) {
+    if (trial.measured.num_frames() < 2) throw InputError(trial.log_file + ": the log has fewer than two frames");
+    alignments.push_back(Align(SimulatedLog(model, trial), trial, options));
+    if (alignments.back().pairs.size() < 3) {
+      throw InputError(trial.log_file + ": only " + std::to_string(alignments.back().pairs.size()) +
+                       " of its markers match the robot's; identification needs 3");
+    }
+  }
+  result.rmse_before_m = TrialRmse(model, trials, alignments);
+
+  std::vector<double> best(k, 0.0);  // u = log(scale)
+  double best_cost = INFINITY;
+  std::vector<std::vector<double>> starts = {std::vector<double>(k, 0.0)};
+  if (options.several_starts) {
+    starts.push_back(std::vector<double>(k, std::log(0.6)));
+    starts.push_back(std::vector<double>(k, std::log(1.6)));
+  }
+  ceres::Solver::Summary summary;
+  int points = 0;
+  for (int alignment = 0; alignment < std::max(options.alignments, 1); ++alignment) {
+    // From several starts (the first round only): stick and slip make the
+    // cost's landscape rough, and a fit from one start can end in a valley
+    // that fits clearly worse than the truth's.
+    result.starts += static_cast<int>(starts.size());
+    for (const std::vector<double>& from : starts) {
+      std::vector<double> u = from;
+      auto* cost = new TrialResiduals(&model, &trials, &alignments, &options, &simulations);
+      points = cost->num_residuals();
+      ceres::Problem problem;
+      problem.AddResidualBlock(cost, nullptr, u.data());
+      for (int i = 0; i < k; ++i) {
+        problem.SetParameterLowerBound(u.data(), i, std::log(kMinScale));
+        problem.SetParameterUpperBound(u.data(), i, std::log(kMaxScale));
+      }
+      ceres::Solver::Summary run;
+      SolveQuietly(&problem, options.max_iterations, &run);
+      result.iterations += static_cast<int>(run.iterations.size());
+      if (run.final_cost < best_cost) {
+        best_cost = run.final_cost;
+        best = u;
+        summary = run;
+      }
+    }
+    // Re-align on the fitted model; done when no lag moves.
+    std::vector<double> scales(k);
+    for (int i = 0; i < k; ++i) scales[i] = std::exp(best[i]);
+    const RobotModel fitted = ScaledRobot(model, WithScales(options.parameters, scales));
+    double moved = 0;
+    for (size_t t = 0; t < trials.size(); ++t) {
+      Alignment next = Align(SimulatedLog(fitted, trials[t]), trials[t], options);
+      moved = std::max(moved, std::abs(next.lag_s - alignments[t].lag_s));
+      alignments[t] = next;
+    }
+    starts = {best};
+    best_cost = INFINITY;  // the cost under the new alignment is measured afresh
+    if (moved < kLagSettled * (1 / trials[0].measured.rate_hz)) break;
+  }
+  std::vector<double> scales(k);
+  for (int i = 0; i < k; ++i) scales[i] = std::exp(best[i]);
+  result.scales = WithScales(options.parameters, scales);
+  const RobotModel fitted = ScaledRobot(model, result.scales);
+  result.rmse_after_m = TrialRmse(fitted, trials, alignments);
+  for (const Alignment& a : alignments) result.lag_s.push_back(a.lag_s);
+
+  FitSummary& fit = result.fit;
+  for (RobotParameter p : options.parameters) fit.names.push_back(std::string(RobotParameterName(p)) + "_scale");
+  fit.values = scales;
+  fit.points = points;
+  fit.converged = summary.termination_type == ceres::CONVERGENCE;
+  fit.termination = std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " + summary.message;
+
+  // The covariance from the Jacobian at the fit, times the residual variance.
+  // A parameter whose column is zero (the trials do not see it) is left out,
+  // its sigma unknown; the others' covariance is that of the rest.
+  // (Under the final alignment, whose window may differ from the fit's.)
+  TrialResiduals at(&model, &trials, &alignments, &options, &simulations);
+  points = at.num_residuals();
+  Eigen::MatrixXd jacobian(points, k);
+  double final_squares = 0;
+  {
+    std::vector<double> r(points), j(static_cast<size_t>(points) * k);
+    const double* block = best.data();
+    double* jacobians[1] = {j.data()};
+    if (!at.Evaluate(&block, r.data(), jacobians)) throw SimulationError("identify: the fitted robot blows up");
+    for (int row = 0; row < points; ++row) {
+      final_squares += r[row] * r[row];
+      for (int c = 0; c < k; ++c) jacobian(row, c) = j[static_cast<size_t>(row) * k + c];
+    }
+  }
+  const Eigen::VectorXd norms = jacobian.colwise().norm();
+  std::vector<int> seen;
+  for (int i = 0; i < k; ++i) {
+    if (norms[i] > 1e-9 * norms.maxCoeff()) seen.push_back(i);
+  }
+  std::vector<double> covariance(k * k, NAN);
+  const double variance = final_squares / std::max(points - static_cast<int>(seen.size()), 1);
+  Eigen::MatrixXd normal(seen.size(), seen.size());
+  for (size_t a = 0; a < seen.size(); ++a)
+    for (size_t b = 0; b < seen.size(); ++b) normal(a, b) = jacobian.col(seen[a]).dot(jacobian.col(seen[b]));
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
+  if (ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > 0) {
+    const Eigen::MatrixXd inverse = ldlt.solve(Eigen::MatrixXd::Identity(seen.size(), seen.size()));
+    // sigma(scale) = scale sigma(log scale): cov_ij = s_i s_j cov(u_i, u_j).
+    for (size_t a = 0; a < seen.size(); ++a)
+      for (size_t b = 0; b < seen.size(); ++b)
+        covariance[k * seen[a] + seen[b]] = variance * inverse(a, b) * scales[seen[a]] * scales[seen[b]];
+  }
+  SetUncertainties(covariance, k, &fit);
+  fit.rmse = std::sqrt(final_squares / std::max(points, 1));
+  fit.points = points;
+  for (int i = 0; i < k; ++i) {
+    const std::string name = RobotParameterName(options.parameters[i]);
+    if (std::find(seen.begin(), seen.end(), i) == seen.end()) {
+      result.not_identifiable.push_back(name + ": the trials do not change with it (its scale stays at " +
+                                        FormatNumber(scales[i]) + ")");
+    } else if (!(fit.sigmas[i] <= scales[i])) {
+      result.not_identifiable.push_back(name + ": its sigma " + FormatNumber(fit.sigmas[i]) + " is larger than its " +
+                                        "scale " + FormatNumber(scales[i]) + ": the trials do not determine it");
+    }
+    for (int j = i + 1; j < k; ++j) {
+      if (std::abs(fit.correlation[i][j]) > 0.95) {
+        result.not_identifiable.push_back(name + " and " + RobotParameterName(options.parameters[j]) +
+                                          ": correlation " + FormatNumber(fit.correlation[i][j]) +
+                                          ": the trials cannot tell them apart");
+      }
+    }
+  }
+  result.simulations = simulations;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace softlab

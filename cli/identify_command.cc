@@ -1,0 +1,228 @@
+// softlab identify: the robot's own parameters (ground friction, actuator
+// force and rise time, the material's stiffness and damping as scales) fitted
+// to the motion capture of the gaits it ran; writes a robot file that every
+// command reads, with the fitted values, their sigmas and the logs' SHA-256,
+// and report.html with each trial before and after (calib/identify.h).
+
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "commands.h"
+#include "robot_flags.h"
+#include "softlab/calib/identify.h"
+#include "softlab/core/error.h"
+#include "softlab/core/io.h"
+#include "softlab/core/json.h"
+#include "softlab/core/sha256.h"
+#include "softlab/core/units.h"
+#include "softlab/evolve/gait_genome.h"
+#include "softlab/reports/html.h"
+#include "softlab/reports/plot.h"
+#include "softlab/validate/compare.h"
+#include "softlab/validate/mocap_files.h"
+
+namespace softlab {
+namespace {
+
+struct TrialLine {
+  std::string measured, genome, label;
+  int entry{1};
+};
+
+// trials.csv: measured,genome[,entry][,label] per line, paths relative to its
+// folder; a first line starting with "measured" is a header.
+std::vector<TrialLine> ReadTrialLines(const std::string& path) {
+  std::vector<TrialLine> trials;
+  for (const TableRow& row : ReadTableRows(path)) {
+    const std::vector<std::string>& cells = row.cells;
+    if (row.line == 1 && cells[0] == "measured") continue;
+    if (cells.size() < 2 || cells[0].empty() || cells[1].empty()) {
+      throw InputError(Located(path, row.line, "needs a measured log and a genome file"));
+    }
+    TrialLine trial;
+    trial.measured = BesideTable(path, cells[0]);
+    trial.genome = BesideTable(path, cells[1]);
+    if (cells.size() > 2 && !cells[2].empty()) {
+      const double entry = ParseQuantity(cells[2], Dimension::kDimensionless, Located(path, row.line, "entry"));
+      trial.entry = static_cast<int>(entry);
+      if (!(entry >= 1) || entry != trial.entry) throw InputError(Located(path, row.line, "entry must be 1, 2, ..."));
+    }
+    trial.label = cells.size() > 3 && !cells[3].empty() ? cells[3] : "trial " + std::to_string(trials.size() + 1);
+    for (const std::string& file : {trial.measured, trial.genome}) {
+      if (!FileExists(file)) throw InputError(Located(path, row.line, "no such file: " + file));
+    }
+    trials.push_back(trial);
+  }
+  if (trials.empty()) throw InputError(path + ": no trials");
+  return trials;
+}
+
+// The robot file with the fitted values in place and the identification
+// beside them.
+std::string FittedRobotJson(const std::string& robot_path, const RobotModel& fitted, const IdentifyResult& result,
+                            const IdentifyOptions& options, const std::vector<IdentifyTrial>& trials,
+                            const RobotModel& model) {
+  Json json = ParseJsonText(ReadFileBytes(robot_path), robot_path);
+  json["ground"]["friction"] = fitted.ground.friction;
+  json["material"]["name"] = fitted.material.name;
+  json["material"]["density_kg_m3"] = fitted.material.density_kg_m3;
+  json["material"]["youngs_modulus_pa"] = fitted.material.youngs_modulus_pa;
+  json["material"]["poisson_ratio"] = fitted.material.poisson_ratio;
+  json["material"]["damping_s"] = fitted.material.damping_s;
+  for (size_t i = 0; i < fitted.actuators.size() && i < json["actuators"].size(); ++i) {
+    json["actuators"][i]["force_n"] = fitted.actuators[i].force_n;
+    json["actuators"][i]["rise_time_s"] = fitted.actuators[i].rise_time_s;
+  }
+  Json parameters = Json::array();
+  for (size_t i = 0; i < options.parameters.size(); ++i) {
+    const bool known = std::isfinite(result.fit.sigmas[i]);
+    parameters.push_back({{"name", RobotParameterName(options.parameters[i])},
+                          {"scale", result.fit.values[i]},
+                          {"sigma", known ? Json(result.fit.sigmas[i]) : Json(nullptr)}});
+  }
+  Json logs = Json::array();
+  for (size_t t = 0; t < trials.size(); ++t) {
+    logs.push_back({{"label", trials[t].label},
+                    {"file", trials[t].log_file},
+                    {"sha256", trials[t].log_sha256},
+                    {"lag_s", result.lag_s[t]},
+                    {"rmse_before_m", result.rmse_before_m[t]},
+                    {"rmse_after_m", result.rmse_after_m[t]}});
+  }
+  Json correlation = Json::array();
+  for (const auto& row : result.fit.correlation) {
+    Json values = Json::array();
+    for (double v : row) values.push_back(std::isfinite(v) ? Json(v) : Json(nullptr));
+    correlation.push_back(values);
+  }
+  json["description"] = model.description + " Identified from " + std::to_string(trials.size()) +
+                        " motion-capture trials by softlab identify.";
+  json["identification"] = {{"robot", model.name},
+                            {"robot_sha256", model.source_sha256},
+                            {"parameters", parameters},
+                            {"correlation", correlation},
+                            {"not_identifiable", result.not_identifiable},
+                            {"rmse_m", result.fit.rmse},
+                            {"logs", logs},
+                            {"termination", result.fit.termination},
+                            {"simulations", result.simulations}};
+  return json.dump(2) + "\n";
+}
+
+// x(t) of the markers' centroid: the log aligned, the model before and after.
+std::string TrialFigure(const IdentifyTrial& trial, const MocapData& before, const MocapData& after,
+                        const std::string& folder, int index) {
+  CompareOptions compare;
+  compare.period_s = trial.gait.period_s;
+  const Comparison b = CompareTrajectories(trial.measured, before, compare);
+  const Comparison a = CompareTrajectories(trial.measured, after, compare);
+  Plot plot;
+  plot.title = trial.label + ": x of the markers' centroid";
+  plot.x_label = "time (s)";
+  plot.y_label = "x (mm)";
+  PlotSeries measured{"measured (aligned)", a.time_s, {}}, model{"model as given", b.time_s, {}},
+      fitted{"fitted model", a.time_s, {}};
+  measured.dashed = true;
+  const double origin = a.simulated_centroid.front().x();
+  for (size_t i = 0; i < a.time_s.size(); ++i) {
+    measured.y.push_back((a.measured_centroid[i].x() - origin) * 1e3);
+    fitted.y.push_back((a.simulated_centroid[i].x() - origin) * 1e3);
+  }
+  for (size_t i = 0; i < b.time_s.size(); ++i) model.y.push_back((b.simulated_centroid[i].x() - origin) * 1e3);
+  plot.series = {model, fitted, measured};
+  const std::string path = JoinPath(folder, "trial" + std::to_string(index) + "_x_t.png");
+  WritePlotPng(plot, path);
+  return path;
+}
+
+}  // namespace
+
+CommandRunner AddIdentifyCommand(CLI::App* app) {
+  CLI::App* command = app->add_subcommand(
+      "identify", "Fit the robot's friction, actuator force and timing, stiffness and damping to its motion capture");
+  struct Args {
+    std::string robot{"pneumatic"}, material, trials, output, params{"friction,force,stiffness"}, max_lag;
+    int threads{0};
+  };
+  auto args = std::make_shared<Args>();
+  command->add_option("--robot", args->robot, "a robot in data/robots/ or a robot file")->capture_default_str();
+  command->add_option("--material", args->material, "material.json from softlab calibrate");
+  command->add_option("--trials", args->trials, "trials.csv: measured,genome[,entry][,label] per line")->required();
+  command->add_option("--params", args->params, "what to fit: friction,force,stiffness,damping,delay")
+      ->capture_default_str();
+  command->add_option("--max-lag", args->max_lag, "largest time offset searched per trial (s, ms; default 2 s, or one period if longer)");
+  command->add_option("--threads", args->threads, "simulation threads (0 = all cores)")->capture_default_str();
+  command->add_option("-o,--output-dir", args->output, "folder for robot.json and report.html")->required();
+
+  return [args]() {
+    IdentifyOptions options;
+    options.parameters = ParseRobotParameters(args->params);
+    options.threads = args->threads;
+    if (!args->max_lag.empty()) options.max_lag_s = ParseQuantity(args->max_lag, Dimension::kTime, "--max-lag");
+    RobotFlags flags;
+    flags.robot = args->robot;
+    flags.material = args->material;
+    if (flags.IsSoft()) {
+      throw InputError("identify: soft robots are not supported yet (the lumped robots are: --robot pneumatic or a "
+                       "softlab.robot/1 file)");
+    }
+    std::string material_name;
+    const RobotModel model = flags.LoadModel(&material_name);
+    std::vector<IdentifyTrial> trials;
+    for (const TrialLine& line : ReadTrialLines(args->trials)) {
+      IdentifyTrial trial;
+      trial.label = line.label;
+      trial.log_file = line.measured;
+      const std::string bytes = ReadFileBytes(line.measured);
+      trial.log_sha256 = Sha256Hex(bytes);
+      trial.measured = ReadMocapLog(line.measured);
+      const GenomeRecord genome = ReadGenomeFile(line.genome, model, line.entry - 1);
+      trial.gait = genome.gait;
+      trial.options = genome.evaluation;
+      trials.push_back(trial);
+    }
+    MakeDirectories(args->output);
+    CheckWritable(JoinPath(args->output, "robot.json"));
+    std::cout << "identify: " << trials.size() << " trial" << (trials.size() > 1 ? "s" : "") << ", fitting "
+              << args->params << " of robot '" << model.name << "'" << std::endl;
+    const IdentifyResult result = IdentifyRobot(model, trials, options);
+    const RobotModel fitted = ScaledRobot(model, result.scales);
+    const std::string robot_path = ResolveRobotPath(args->robot);
+    WriteFileAtomic(JoinPath(args->output, "robot.json"),
+                    FittedRobotJson(robot_path, fitted, result, options, trials, model));
+
+    HtmlReport report("softlab identify: robot '" + model.name + "' from " + std::to_string(trials.size()) +
+                      " trials");
+    std::vector<std::vector<std::string>> parameter_rows;
+    for (size_t i = 0; i < options.parameters.size(); ++i) {
+      parameter_rows.push_back({RobotParameterName(options.parameters[i]), FormatNumber(result.fit.values[i]),
+                                FormatNumber(result.fit.sigmas[i])});
+      std::cout << "  " << RobotParameterName(options.parameters[i]) << " x " << FormatNumber(result.fit.values[i])
+                << " +/- " << FormatNumber(result.fit.sigmas[i]) << "\n";
+    }
+    report.Table({"parameter", "scale", "sigma"}, parameter_rows);
+    for (const std::string& warning : result.not_identifiable) {
+      std::cerr << "softlab: warning: not identifiable: " << warning << "\n";
+      report.Paragraph("Not identifiable: " + warning);
+    }
+    std::vector<std::vector<std::string>> trial_rows;
+    for (size_t t = 0; t < trials.size(); ++t) {
+      trial_rows.push_back({trials[t].label, FormatNumber(result.lag_s[t]), FormatNumber(result.rmse_before_m[t] * 1e3),
+                            FormatNumber(result.rmse_after_m[t] * 1e3)});
+    }
+    report.Table({"trial", "lag (s)", "RMSE, model as given (mm)", "RMSE, fitted (mm)"}, trial_rows);
+    for (size_t t = 0; t < trials.size(); ++t) {
+      const std::string png = TrialFigure(trials[t], SimulatedLog(model, trials[t]), SimulatedLog(fitted, trials[t]),
+                                          args->output, static_cast<int>(t + 1));
+      report.Figure(png, trials[t].label + ": the markers' centroid, measured and simulated before and after");
+    }
+    WriteFileAtomic(JoinPath(args->output, "report.html"), report.ToString());
+    std::cout << "identify: " << result.simulations << " simulations, " << result.iterations << " iterations, "
+              << FormatNumber(std::round(result.seconds * 10) / 10) << " s; RMSE " << FormatNumber(result.fit.rmse * 1e3)
+              << " mm -> " << args->output << "/robot.json\n";
+    return 0;
+  };
+}
+
+}  // namespace softlab

@@ -1,0 +1,119 @@
+// Known answers for identification: logs of gaits run on a robot perturbed by
+// known scales (as `softlab synthesize mocap` makes them: a lead before the
+// start, noise, dropouts) are fitted back to those scales.
+
+#include "softlab/calib/identify.h"
+
+#include <gtest/gtest.h>
+
+#include "softlab/core/error.h"
+
+namespace softlab {
+namespace {
+
+// The rear-to-front wave over equal shares of the period, and one with two
+// chambers at a time: different loads on the joints and the ground.
+Gait Wave(double period_s, double share) {
+  Gait gait{period_s, {}, {}};
+  for (int i = 0; i < 4; ++i) {
+    gait.on_fraction.push_back(i * 0.25);
+    gait.off_fraction.push_back(std::fmod(i * 0.25 + share, 1.0));
+  }
+  return gait;
+}
+
+// One trial: the gait on the perturbed robot, 3 periods, recorded at 100 Hz with a 0.5 s lead.
+IdentifyTrial Trial(const RobotModel& model, const RobotScales& truth, const Gait& gait, double noise_m,
+                    double gaps, uint64_t seed) {
+  GaitOptions options;
+  options.periods = 3;
+  LogDegradation degradation;
+  degradation.lead_s = 0.5;
+  degradation.noise_m = noise_m;
+  degradation.gap_fraction = gaps;
+  degradation.seed = seed;
+  return StandInTrial(model, truth, gait, options, 100, degradation, "period " + std::to_string(gait.period_s));
+}
+
+RobotModel Pneumatic() { return ReadRobotFile(SOFTLAB_SOURCE_DIR "/data/robots/pneumatic.json"); }
+
+struct Known {
+  RobotScales truth;
+  double noise_m;
+  double gaps;
+  double tolerance;  // relative, on every scale
+};
+
+class IdentifyTest : public ::testing::TestWithParam<Known> {};
+
+TEST_P(IdentifyTest, RecoversTheScalesOfThePerturbedRobot) {
+  const Known& k = GetParam();
+  const RobotModel model = Pneumatic();
+  const std::vector<IdentifyTrial> trials = {Trial(model, k.truth, Wave(0.8, 0.25), k.noise_m, k.gaps, 1),
+                                             Trial(model, k.truth, Wave(1.3, 0.5), k.noise_m, k.gaps, 2)};
+  IdentifyOptions options;
+  options.parameters = {RobotParameter::kFriction, RobotParameter::kForce, RobotParameter::kStiffness};
+  const IdentifyResult result = IdentifyRobot(model, trials, options);
+  EXPECT_NEAR(result.scales.friction / k.truth.friction, 1.0, k.tolerance);
+  EXPECT_NEAR(result.scales.force / k.truth.force, 1.0, k.tolerance);
+  EXPECT_NEAR(result.scales.stiffness / k.truth.stiffness, 1.0, k.tolerance);
+  for (size_t t = 0; t < trials.size(); ++t) {
+    EXPECT_LT(result.rmse_after_m[t], result.rmse_before_m[t]);
+    EXPECT_NEAR(result.lag_s[t], 0.5, 0.011);
+  }
+  EXPECT_TRUE(result.not_identifiable.empty()) << result.not_identifiable[0];
+}
+
+INSTANTIATE_TEST_SUITE_P(Perturbations, IdentifyTest,
+                         ::testing::Values(Known{{0.6, 0.8, 1.3, 1.0, 1.0}, 0.0, 0.0, 0.01},
+                                           Known{{1.2, 0.7, 0.8, 1.0, 1.0}, 0.0, 0.0, 0.01},
+                                           Known{{0.6, 0.8, 1.3, 1.0, 1.0}, 0.0002, 0.02, 0.05}));
+
+// A parameter that does not change what the trials see is named, not
+// reported as if known: the actuators' rise time scale of a robot whose
+// chambers have none.
+TEST(IdentifyTest, AParameterTheTrialsDoNotSeeIsNotIdentifiable) {
+  RobotModel model = Pneumatic();
+  for (RobotActuator& actuator : model.actuators) actuator.rise_time_s = 0;
+  RobotScales truth;
+  truth.friction = 0.7;
+  const std::vector<IdentifyTrial> trials = {Trial(model, truth, Wave(0.8, 0.25), 0.0, 0.0, 1)};
+  IdentifyOptions options;
+  options.parameters = {RobotParameter::kFriction, RobotParameter::kDelay};
+  options.several_starts = false;
+  const IdentifyResult result = IdentifyRobot(model, trials, options);
+  EXPECT_NEAR(result.scales.friction, 0.7, 0.007);
+  ASSERT_EQ(result.not_identifiable.size(), 1u);
+  EXPECT_EQ(result.not_identifiable[0].rfind("delay: ", 0), 0u) << result.not_identifiable[0];
+}
+
+// The same fit on 1 and 2 threads.
+TEST(IdentifyTest, TheFitIsTheSameOnAnyThreadCount) {
+  const RobotModel model = Pneumatic();
+  RobotScales truth;
+  truth.force = 0.8;
+  const std::vector<IdentifyTrial> trials = {Trial(model, truth, Wave(1.0, 0.25), 0.0002, 0.02, 3)};
+  IdentifyOptions options;
+  options.parameters = {RobotParameter::kForce};
+  options.several_starts = false;
+  options.threads = 1;
+  const IdentifyResult one = IdentifyRobot(model, trials, options);
+  options.threads = 2;
+  const IdentifyResult two = IdentifyRobot(model, trials, options);
+  EXPECT_EQ(one.scales.force, two.scales.force);
+  EXPECT_EQ(one.fit.sigmas, two.fit.sigmas);
+  EXPECT_NEAR(one.scales.force, 0.8, 0.04);
+}
+
+TEST(IdentifyTest, UnknownParametersAreNamed) {
+  EXPECT_EQ(ParseRobotParameters("friction,delay").size(), 2u);
+  try {
+    ParseRobotParameters("friction,stickiness");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "--params: unknown parameter 'stickiness' (friction, force, stiffness, damping, delay)");
+  }
+}
+
+}  // namespace
+}  // namespace softlab
