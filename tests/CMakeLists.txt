@@ -9,6 +9,11 @@ function(softlab_test name source)
   # Where the project (and ../shared/data beside it) and the built CLI are.
   target_compile_definitions(${name} PRIVATE
     SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SOFTLAB_BIN="$<TARGET_FILE:softlab>")
+  # The sanitized and coverage-instrumented build runs simulations about 100
+  # times slower: fits with the simulator in the loop skip there (common/sanitized.h).
+  if(SOFTLAB_SANITIZE)
+    target_compile_definitions(${name} PRIVATE SOFTLAB_SANITIZED_BUILD=1)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -295,7 +295,11 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
   std::vector<Alignment> alignments;
   for (const IdentifyTrial& trial : trials) {
     if (trial.measured.num_frames() < 2) throw InputError(trial.log_file + ": the log has fewer than two frames");
-    alignments.push_back(Align(SimulatedLog(model, trial), trial, options));
+    try {
+      alignments.push_back(Align(SimulatedLog(model, trial), trial, options));
+    } catch (const InputError& e) {
+      throw InputError(trial.log_file + ": " + e.what());  // which log's markers do not match
+    }
     if (alignments.back().pairs.size() < 3) {
       throw InputError(trial.log_file + ": only " + std::to_string(alignments.back().pairs.size()) +
                        " of its markers match the robot's; identification needs 3");

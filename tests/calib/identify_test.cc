@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <ostream>
+
+#include "common/sanitized.h"
 #include "softlab/core/error.h"
 
 namespace softlab {
@@ -44,9 +47,15 @@ struct Known {
   double tolerance;  // relative, on every scale
 };
 
+void PrintTo(const Known& k, std::ostream* out) {
+  *out << "friction x " << k.truth.friction << ", force x " << k.truth.force << ", stiffness x " << k.truth.stiffness
+       << ", noise " << k.noise_m << " m, gaps " << k.gaps;
+}
+
 class IdentifyTest : public ::testing::TestWithParam<Known> {};
 
 TEST_P(IdentifyTest, RecoversTheScalesOfThePerturbedRobot) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
   const Known& k = GetParam();
   const RobotModel model = Pneumatic();
   const std::vector<IdentifyTrial> trials = {Trial(model, k.truth, Wave(0.8, 0.25), k.noise_m, k.gaps, 1),
@@ -73,6 +82,7 @@ INSTANTIATE_TEST_SUITE_P(Perturbations, IdentifyTest,
 // reported as if known: the actuators' rise time scale of a robot whose
 // chambers have none.
 TEST(IdentifyTest, AParameterTheTrialsDoNotSeeIsNotIdentifiable) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
   RobotModel model = Pneumatic();
   for (RobotActuator& actuator : model.actuators) actuator.rise_time_s = 0;
   RobotScales truth;
@@ -89,6 +99,7 @@ TEST(IdentifyTest, AParameterTheTrialsDoNotSeeIsNotIdentifiable) {
 
 // The same fit on 1 and 2 threads.
 TEST(IdentifyTest, TheFitIsTheSameOnAnyThreadCount) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
   const RobotModel model = Pneumatic();
   RobotScales truth;
   truth.force = 0.8;
@@ -103,6 +114,30 @@ TEST(IdentifyTest, TheFitIsTheSameOnAnyThreadCount) {
   EXPECT_EQ(one.scales.force, two.scales.force);
   EXPECT_EQ(one.fit.sigmas, two.fit.sigmas);
   EXPECT_NEAR(one.scales.force, 0.8, 0.04);
+}
+
+// A log whose markers are not the robot's: one line naming the log.
+TEST(IdentifyTest, ALogOfOtherMarkersIsNamed) {
+  const RobotModel model = Pneumatic();
+  IdentifyTrial trial = Trial(model, RobotScales(), Wave(0.8, 0.25), 0.0, 0.0, 1);
+  trial.log_file = "arm.c3d";
+  // 5 markers of other names against the robot's 6.
+  MocapData five;
+  five.rate_hz = 100;
+  for (int m = 0; m < 5; ++m) five.labels.push_back("elbow" + std::to_string(m));
+  for (int f = 0; f < 50; ++f) {
+    for (int m = 0; m < 5; ++m) five.positions.push_back(Eigen::Vector3d(0.01 * m, 0, 0.02));
+  }
+  five.residuals_m.assign(five.positions.size(), 0.0);
+  trial.measured = five;
+  try {
+    IdentifyRobot(model, {trial}, IdentifyOptions());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("arm.c3d: no marker names match, and the measured log has 5 markers", 0),
+              0u)
+        << e.what();
+  }
 }
 
 TEST(IdentifyTest, UnknownParametersAreNamed) {

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "common/run_command.h"
+#include "common/sanitized.h"
 #include "common/shared_data.h"
 #include "common/temp_folder.h"
 #include "meshing/procedural.h"
@@ -636,6 +637,7 @@ TEST(CliTest, MocapInfoReadsAShortC3dAndShowsBothFrameCounts) {
 // identify on a stand-in log of a gait: the fitted robot file reads, holds
 // the fit and the log's SHA-256, and bad trials get one line naming the file.
 TEST(CliTest, IdentifyFitsTheStandInAndWritesARobotFile) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
   const std::string folder = TempFolder();
   ASSERT_EQ(Softlab(std::string(kTinyEvolve) + " --generations 1 -o " + folder + "/run").exit_code, 0);
   const Outcome log = Softlab("synthesize mocap " + folder + "/run/best.json --periods 4 --friction-scale 0.7 "
@@ -657,7 +659,11 @@ TEST(CliTest, IdentifyFitsTheStandInAndWritesARobotFile) {
   const Outcome replay = Softlab("replay " + folder + "/run/best.json --robot " + folder + "/fitted/robot.json -o " +
                                  folder + "/trace.csv");
   EXPECT_EQ(replay.exit_code, 0) << replay.out;
+}
 
+TEST(CliTest, IdentifyRefusesBadTrialsWithOneLine) {
+  const std::string folder = TempFolder();
+  std::ofstream(folder + "/trials.csv") << "measured,genome\nlog.c3d,best.json\n";
   std::ofstream(folder + "/missing.csv") << "measured,genome\nnothere.c3d,run/best.json\n";
   const Outcome missing = Softlab("identify --trials " + folder + "/missing.csv -o " + folder + "/x");
   EXPECT_EQ(missing.exit_code, 1);

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <ostream>
 #include <random>
 
 #include "softlab/core/error.h"
@@ -200,6 +201,12 @@ struct RigidCase {
   double noise_m;
   int format;            // 0-2: C3D Intel, DEC, MIPS; 3: Nexus CSV
 };
+
+void PrintTo(const RigidCase& k, std::ostream* out) {
+  const char* formats[4] = {"C3D Intel", "C3D DEC", "C3D MIPS", "Nexus CSV"};
+  *out << "lag " << k.lag_s << " s, axis (" << k.axis.transpose() << "), noise " << k.noise_m << " m, "
+       << formats[k.format];
+}
 
 class RigidLagTest : public ::testing::TestWithParam<RigidCase> {};
 
