@@ -334,12 +334,14 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
       ceres::Solver::Summary run;
       SolveQuietly(&problem, options.max_iterations, &run);
       result.iterations += static_cast<int>(run.iterations.size());
-      if (run.final_cost < best_cost) {
+      // (A start whose very first run blows up leaves no usable fit.)
+      if (run.IsSolutionUsable() && run.final_cost < best_cost) {
         best_cost = run.final_cost;
         best = u;
         summary = run;
       }
     }
+    if (!std::isfinite(best_cost)) throw SimulationError("identify: the robot blows up from every start");
     // Re-align on the fitted model; done when no lag moves.
     std::vector<double> scales(k);
     for (int i = 0; i < k; ++i) scales[i] = std::exp(best[i]);
