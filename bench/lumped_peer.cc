@@ -2,7 +2,7 @@
 // for lumped robots: the bundled pneumatic robot built in MuJoCo from the
 // same RobotModel and run beside softlab-rigid and Bullet (with softlab's
 // sequential impulses, and with Bullet's direct btMLCPSolver by Dantzig's and
-// Lemke's pivoting, the other candidates). For each step dt
+// Lemke's pivoting). For each step dt
 // (0.25 to 5 ms; Bullet to 2 ms) it prints the drift of the robot held under
 // steady actuation, the travel of the rear-to-front wave gait and of its
 // mirror as EvaluateGait scores them, and the cost of a step; then each
