@@ -88,8 +88,6 @@ Alignment Align(const MocapData& simulated, const IdentifyTrial& trial, const Id
   return a;
 }
 
-bool Finite(const Eigen::Vector3d& p) { return p.allFinite(); }
-
 // Aligned measured minus simulated positions of every marker sample, after
 // the best rigid motion of the measured onto the simulated (zero where a
 // sample is gapped); returns their sum of squares.
@@ -98,7 +96,7 @@ double Residuals(const Alignment& a, const MocapData& simulated, double* out) {
   for (size_t i = 0; i < a.frames.size(); ++i) {
     for (size_t k = 0; k < a.pairs.size(); ++k) {
       const Eigen::Vector3d& m = a.measured[i * a.pairs.size() + k];
-      if (Finite(m)) {
+      if (m.allFinite()) {
         from.push_back(m);
         to.push_back(simulated.at(a.frames[i], a.pairs[k].second));
       }
@@ -112,7 +110,7 @@ double Residuals(const Alignment& a, const MocapData& simulated, double* out) {
   for (size_t i = 0; i < a.frames.size(); ++i) {
     for (size_t k = 0; k < a.pairs.size(); ++k) {
       const Eigen::Vector3d& m = a.measured[i * a.pairs.size() + k];
-      const Eigen::Vector3d e = Finite(m) ? Eigen::Vector3d(rotation * m + translation -
+      const Eigen::Vector3d e = m.allFinite() ? Eigen::Vector3d(rotation * m + translation -
                                                              simulated.at(a.frames[i], a.pairs[k].second))
                                           : Eigen::Vector3d::Zero();
       for (int j = 0; j < 3; ++j) out[r++] = e[j];
@@ -191,20 +189,15 @@ class TrialResiduals : public ceres::CostFunction {
   std::atomic<int>* simulations_;
 };
 
-// The RMS marker error of each trial on `model` under `alignments`.
-std::vector<double> TrialRmse(const RobotModel& model, const std::vector<IdentifyTrial>& trials,
-                              const std::vector<Alignment>& alignments) {
+// The RMS marker error of each trial under its alignment, on the simulated
+// log the alignment was made on.
+std::vector<double> TrialRmse(const std::vector<Alignment>& alignments, const std::vector<MocapData>& logs) {
   std::vector<double> rmse;
-  for (size_t t = 0; t < trials.size(); ++t) {
-    MocapData log;
-    if (!Simulate(model, trials[t], &log)) {
-      rmse.push_back(NAN);
-      continue;
-    }
+  for (size_t t = 0; t < alignments.size(); ++t) {
     std::vector<double> out(alignments[t].residuals());
-    const double squares = Residuals(alignments[t], log, out.data());
+    const double squares = Residuals(alignments[t], logs[t], out.data());
     int seen = 0;
-    for (const Eigen::Vector3d& m : alignments[t].measured) seen += Finite(m) ? 1 : 0;
+    for (const Eigen::Vector3d& m : alignments[t].measured) seen += m.allFinite() ? 1 : 0;
     rmse.push_back(seen > 0 ? std::sqrt(squares / seen) : NAN);
   }
   return rmse;
@@ -293,10 +286,12 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
   std::atomic<int> simulations{0};
   // Aligned on the model as given.
   std::vector<Alignment> alignments;
+  std::vector<MocapData> logs;  // the simulated logs the alignments were made on
   for (const IdentifyTrial& trial : trials) {
     if (trial.measured.num_frames() < 2) throw InputError(trial.log_file + ": the log has fewer than two frames");
     try {
-      alignments.push_back(Align(SimulatedLog(model, trial), trial, options));
+      logs.push_back(SimulatedLog(model, trial));
+      alignments.push_back(Align(logs.back(), trial, options));
     } catch (const InputError& e) {
       throw InputError(trial.log_file + ": " + e.what());  // which log's markers do not match
     }
@@ -305,7 +300,7 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
                        " of its markers match the robot's; identification needs 3");
     }
   }
-  result.rmse_before_m = TrialRmse(model, trials, alignments);
+  result.rmse_before_m = TrialRmse(alignments, logs);
 
   std::vector<double> best(k, 0.0);  // u = log(scale)
   double best_cost = INFINITY;
@@ -348,7 +343,8 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
     const RobotModel fitted = ScaledRobot(model, WithScales(options.parameters, scales));
     double moved = 0;
     for (size_t t = 0; t < trials.size(); ++t) {
-      Alignment next = Align(SimulatedLog(fitted, trials[t]), trials[t], options);
+      logs[t] = SimulatedLog(fitted, trials[t]);
+      Alignment next = Align(logs[t], trials[t], options);
       moved = std::max(moved, std::abs(next.lag_s - alignments[t].lag_s));
       alignments[t] = next;
     }
@@ -359,8 +355,7 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
   std::vector<double> scales(k);
   for (int i = 0; i < k; ++i) scales[i] = std::exp(best[i]);
   result.scales = WithScales(options.parameters, scales);
-  const RobotModel fitted = ScaledRobot(model, result.scales);
-  result.rmse_after_m = TrialRmse(fitted, trials, alignments);
+  result.rmse_after_m = TrialRmse(alignments, logs);  // the last alignment's logs are the fitted robot's
   for (const Alignment& a : alignments) result.lag_s.push_back(a.lag_s);
 
   FitSummary& fit = result.fit;
