@@ -22,6 +22,13 @@ std::vector<TableRow> ReadTableRows(const std::string& path);
 /// A file named in the table at `table_path`: relative to its folder unless absolute.
 std::string BesideTable(const std::string& table_path, const std::string& file);
 
+/// What the stand-in robot of `softlab synthesize mocap` differs in by
+/// default from the model it is given (its --friction-scale, --force-scale
+/// and --stiffness-scale): the demo's "real" robot.
+constexpr double kStandInFrictionScale = 0.6;
+constexpr double kStandInForceScale = 0.8;
+constexpr double kStandInStiffnessScale = 1.3;
+
 struct MocapData;  // validate/mocap.h
 /// ReadMocapFile, with what its reader accepted but warned about printed on
 /// stderr ("softlab: warning: PATH: ..."); mocap and validate read logs so.

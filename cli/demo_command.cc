@@ -10,12 +10,15 @@
 //      CSV from a perturbed robot), and the period sweep (Figures 3-5);
 //   6. the caterpillar on softlab-fem: the hand-made wave, a short evolution,
 //      its best replayed (trace, video, stills);
-//   7. the report.
+//   7. identify the robot from the logs of stage 5, evolve again on the
+//      identified robot, and validate the new gaits on the same stand-in;
+//   8. the report.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "commands.h"
@@ -51,7 +54,10 @@ struct Budget {
   // The caterpillar on softlab-fem: a short evolution, scored over as many
   // controller steps (10 ms) as the hand-made wave runs.
   int crawl_population{8}, crawl_generations{2}, crawl_elites{2}, crawl_steps{1500};
-  double estimate_s[6] = {80, 40, 2, 25, 5, 65};
+  // Identification: how many of the validated trials it fits, and how hard.
+  int identify_trials{5}, identify_iterations{30};
+  bool identify_starts{true};  // from three starts, or from the model as given only
+  double estimate_s[7] = {80, 40, 2, 25, 5, 65, 170};
 };
 
 Budget MakeBudget(const std::string& name) {
@@ -66,6 +72,8 @@ Budget MakeBudget(const std::string& name) {
     b.crawl_generations = 25;
     b.crawl_elites = 10;
     b.estimate_s[5] = 10000;
+    b.identify_trials = 10;
+    b.estimate_s[6] = 800;  // identify 10 trials, then the paper-scale evolution again
     return b;
   }
   if (name == "tiny") {  // for the end-to-end test: every stage, minimal work
@@ -85,6 +93,10 @@ Budget MakeBudget(const std::string& name) {
     b.crawl_elites = 0;
     b.crawl_steps = 60;
     b.estimate_s[5] = 5;
+    b.identify_trials = 2;
+    b.identify_iterations = 2;
+    b.identify_starts = false;
+    b.estimate_s[6] = 15;
     return b;
   }
   throw UsageError("--budget must be small, paper or tiny, not '" + name + "'");
@@ -101,6 +113,9 @@ std::string Quoted(const std::string& arg) {
   for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
 }
+
+// The stages that run commands; the report is the last step.
+constexpr size_t kStages = 7;
 
 struct Stage {
   std::string title;
@@ -119,7 +134,7 @@ class Demo {
   void Begin(const std::string& title) {
     stages_.push_back({title, {}, 0});
     stage_start_ = Now();
-    std::cout << "[" << stages_.size() << "/7] " << title << "\n" << std::flush;
+    std::cout << "[" << stages_.size() << "/" << kStages + 1 << "] " << title << "\n" << std::flush;
   }
 
   // Runs one softlab command; a failure stops the demo, naming the command.
@@ -136,7 +151,7 @@ class Demo {
     Stage& stage = stages_.back();
     stage.seconds = Now() - stage_start_;
     double left = 0;
-    for (size_t i = stages_.size(); i < 6; ++i) left += budget_.estimate_s[i];
+    for (size_t i = stages_.size(); i < kStages; ++i) left += budget_.estimate_s[i];
     std::cout << "  done in " << Minutes(stage.seconds) << "; " << Minutes(Now() - start_) << " so far"
               << (left > 0 ? ", about " + Minutes(left) + " left" : std::string()) << "\n"
               << std::flush;
@@ -253,6 +268,49 @@ void Mesh(Demo* demo) {
   demo->End();
 }
 
+// Replays the first `gaits` entries of RUN/hall_of_fame.json on the robot
+// `robot` names (its flags) into PREFIXk.csv, the first also as `video`
+// unless that is empty.
+void ReplayFame(Demo* demo, const std::string& run, int gaits, const std::vector<std::string>& robot,
+                const std::string& prefix, const std::string& video) {
+  for (int k = 1; k <= gaits; ++k) {
+    std::vector<std::string> replay = {"replay", JoinPath(run, "hall_of_fame.json"), "--entry", std::to_string(k)};
+    replay.insert(replay.end(), robot.begin(), robot.end());
+    replay.insert(replay.end(), {"-o", prefix + std::to_string(k) + ".csv"});
+    if (k == 1 && !video.empty()) replay.insert(replay.end(), {"--video", video});
+    demo->Run(replay);
+  }
+}
+
+// The stand-in log of hall-of-fame entry k: odd trials as C3D, even ones as
+// Vicon Nexus CSV, so both readers serve in one table.
+std::string LogName(int k) { return "trial_" + std::to_string(k) + (k % 2 == 1 ? ".c3d" : ".csv"); }
+
+// Records the first `gaits` entries of RUN/hall_of_fame.json on the stand-in
+// "real" robot (`synthesize mocap`: the pneumatic robot with the calibrated
+// material, perturbed) into FOLDER/logs and validates them against the
+// replays TRACESk.csv (relative to FOLDER/logs) into FOLDER.
+void RecordAndValidate(Demo* demo, const std::string& run, int gaits, const std::string& folder,
+                       const std::string& traces) {
+  const std::string material = demo->Path("1-calibrate/material.json");
+  MakeDirectories(JoinPath(folder, "logs"));
+  const Json fame = ParseJsonText(ReadFileBytes(JoinPath(run, "hall_of_fame.json")), JoinPath(run, "hall_of_fame.json"));
+  std::string trials = "measured,simulated,label,period_s\n";
+  for (int k = 1; k <= gaits; ++k) {
+    demo->Run({"synthesize", "mocap", JoinPath(run, "hall_of_fame.json"), "--entry", std::to_string(k), "--robot",
+               "pneumatic", "--material", material, "--seed", std::to_string(k), "-o",
+               JoinPath(folder, "logs/" + LogName(k))});
+    const double period = fame["entries"][k - 1]["gait"]["period_s"].get<double>();
+    trials += LogName(k) + "," + traces + std::to_string(k) + ".csv,gait " + std::to_string(k) + "," +
+              FormatNumber(period) + "\n";
+  }
+  // The trial list sits with the logs (its paths are relative to it);
+  // validate writes its own trials.csv, the results, into the folder.
+  WriteFileAtomic(JoinPath(folder, "logs/trials.csv"), trials);
+  // The logs start 0.5 s early, more than a short gait's period: search 1 s.
+  demo->Run({"validate", "--trials", JoinPath(folder, "logs/trials.csv"), "--max-lag", "1s", "-o", folder});
+}
+
 void Evolve(Demo* demo, int threads) {
   const Budget& b = demo->budget();
   demo->Begin("Evolve: the pneumatic robot with the fitted material, " + std::to_string(b.population) + " x " +
@@ -267,13 +325,8 @@ void Evolve(Demo* demo, int threads) {
   demo->Run(evolve);
   // The hall of fame holds the elites: fewer when the run found fewer distinct genomes.
   demo->set_gaits(std::min(b.gaits, CountGenomes(JoinPath(run, "hall_of_fame.json"))));
-  for (int k = 1; k <= demo->gaits(); ++k) {
-    std::vector<std::string> replay = {"replay", JoinPath(run, "hall_of_fame.json"), "--entry", std::to_string(k),
-                                       "--robot", "pneumatic", "--material", material, "-o",
-                                       demo->Path("4-evolve/trace_" + std::to_string(k) + ".csv")};
-    if (k == 1) replay.insert(replay.end(), {"--video", demo->Path("4-evolve/best.avi")});
-    demo->Run(replay);
-  }
+  ReplayFame(demo, run, demo->gaits(), {"--robot", "pneumatic", "--material", material}, demo->Path("4-evolve/trace_"),
+             demo->Path("4-evolve/best.avi"));
   // GA progress: best and mean per generation.
   const std::string log = JoinPath(run, "log.csv");
   Plot plot;
@@ -343,27 +396,49 @@ void Validate(Demo* demo) {
   const std::string material = demo->Path("1-calibrate/material.json");
   const std::string run = demo->Path("4-evolve/run");
   const std::string folder = demo->Path("5-validate");
-  MakeDirectories(JoinPath(folder, "logs"));
-  const Json fame = ParseJsonText(ReadFileBytes(JoinPath(run, "hall_of_fame.json")), JoinPath(run, "hall_of_fame.json"));
-  std::string trials = "measured,simulated,label,period_s\n";
-  for (int k = 1; k <= demo->gaits(); ++k) {
-    // Odd trials as C3D, even ones as Vicon Nexus CSV: both readers in one table.
-    const std::string log = "trial_" + std::to_string(k) + (k % 2 == 1 ? ".c3d" : ".csv");
-    demo->Run({"synthesize", "mocap", JoinPath(run, "hall_of_fame.json"), "--entry", std::to_string(k), "--robot",
-               "pneumatic", "--material", material, "--seed", std::to_string(k), "-o", JoinPath(folder, "logs/" + log)});
-    const double period = fame["entries"][k - 1]["gait"]["period_s"].get<double>();
-    trials += log + ",../../4-evolve/trace_" + std::to_string(k) + ".csv,gait " + std::to_string(k) + "," +
-              FormatNumber(period) + "\n";
-  }
-  // The trial list sits with the logs (its paths are relative to it);
-  // validate writes its own trials.csv, the results, into the folder.
-  WriteFileAtomic(JoinPath(folder, "logs/trials.csv"), trials);
-  // The logs start 0.5 s early, more than a short gait's period: search 1 s.
-  demo->Run({"validate", "--trials", JoinPath(folder, "logs/trials.csv"), "--max-lag", "1s", "-o", folder});
+  RecordAndValidate(demo, run, demo->gaits(), folder, "../../4-evolve/trace_");
   std::vector<std::string> sweep = {"period-sweep", JoinPath(run, "best.json"), "--robot", "pneumatic", "--material",
                                     material, "-o", JoinPath(folder, "sweep.csv"), "--plot", JoinPath(folder, "sweep.png")};
   if (!b.full_sweeps) sweep.insert(sweep.end(), {"--scales", "0.5,1,1.5"});
   demo->Run(sweep);
+  demo->End();
+}
+
+// Closing the loop: the robot's friction, actuator force and stiffness fitted
+// to the validated logs, the gaits evolved again on the fitted robot (the
+// same budget and seed as stage 4), and the new hall of fame recorded on the
+// same stand-in robot and validated again.
+void CloseLoop(Demo* demo, int threads) {
+  const Budget& b = demo->budget();
+  const int trials = std::min(b.identify_trials, demo->gaits());
+  demo->Begin("Identify: the robot fitted to " + std::to_string(trials) + " of the logs, evolved again on the " +
+              "fitted robot, and validated again");
+  const std::string folder = demo->Path("7-identify");
+  MakeDirectories(folder);
+  std::string list = "measured,genome,entry,label\n";
+  for (int k = 1; k <= trials; ++k) {
+    list += "../5-validate/logs/" + LogName(k) + ",../4-evolve/run/hall_of_fame.json," + std::to_string(k) +
+            ",gait " + std::to_string(k) + "\n";
+  }
+  WriteFileAtomic(JoinPath(folder, "trials.csv"), list);
+  std::vector<std::string> identify = {"identify", "--robot", "pneumatic", "--material",
+                                       demo->Path("1-calibrate/material.json"), "--trials",
+                                       JoinPath(folder, "trials.csv"), "--max-lag", "1s", "--max-iterations",
+                                       std::to_string(b.identify_iterations), "--threads", std::to_string(threads),
+                                       "-o", JoinPath(folder, "fitted")};
+  if (!b.identify_starts) identify.push_back("--single-start");
+  demo->Run(identify);
+  const std::string robot = JoinPath(folder, "fitted/robot.json");
+  const std::string run = JoinPath(folder, "run");
+  std::vector<std::string> evolve = {"evolve", "--robot", robot, "--population", std::to_string(b.population),
+                                     "--generations", std::to_string(b.generations), "--elites",
+                                     std::to_string(b.elites), "--seed", "1", "--threads", std::to_string(threads),
+                                     "-o", run};
+  if (FileExists(JoinPath(run, "checkpoint.json"))) evolve.push_back("--resume");
+  demo->Run(evolve);
+  const int gaits = std::min(b.gaits, CountGenomes(JoinPath(run, "hall_of_fame.json")));
+  ReplayFame(demo, run, gaits, {"--robot", robot}, JoinPath(folder, "trace_"), "");
+  RecordAndValidate(demo, run, gaits, JoinPath(folder, "validate"), "../../trace_");
   demo->End();
 }
 
@@ -551,13 +626,68 @@ void WriteReport(const Demo& demo) {
            {"6-caterpillar/wave.json", "6-caterpillar/wave.json: the hand-made wave's travel"}});
   Commands(&r, demo.stage(5));
 
+  // 7. Identify and close the loop.
+  r.Heading("7. Identify the robot and close the loop");
+  const std::string fitted_path = demo.Path("7-identify/fitted/robot.json");
+  const Json identified = ParseJsonText(ReadFileBytes(fitted_path), fitted_path)["identification"];
+  r.Paragraph("The paper measured its reality gap and stopped there. softlab uses the logs: 'softlab identify' fits "
+              "the robot's ground friction, actuator force and stiffness (as scales on the model) to the marker "
+              "trajectories of " + std::to_string(identified["logs"].size()) + " of the trials above, with the "
+              "simulator in the loop. The gaits are then evolved again on the fitted robot, with the budget and "
+              "seed of stage 4, and the new hall of fame is recorded on the same stand-in robot and validated "
+              "again.");
+  const std::map<std::string, double> truth = {
+      {"friction", kStandInFrictionScale}, {"force", kStandInForceScale}, {"stiffness", kStandInStiffnessScale}};
+  rows.clear();
+  for (const Json& p : identified["parameters"]) {
+    const std::string name = p["name"].get<std::string>();
+    const auto known = truth.find(name);
+    rows.push_back({name, known == truth.end() ? "1" : Fixed(known->second, 3),
+                    Fixed(p["scale"].get<double>(), 3) + " +/- " +
+                        (p["sigma"].is_null() ? std::string("?") : Fixed(p["sigma"].get<double>(), 3))});
+  }
+  r.Table({"scale on the model", "stand-in robot (truth)", "identified"}, rows);
+  for (const Json& line : identified["not_identifiable"]) r.Paragraph("Not identifiable: " + line.get<std::string>());
+  // Before: stage 5 (evolved on the model as given); after: the new run.
+  auto gap_row = [&](const std::string& label, const std::string& summary_file) {
+    const Json s = ParseJsonText(ReadFileBytes(demo.Path(summary_file)), summary_file);
+    double rmse = 0;
+    for (const Json& t : s["trials"]) rmse += t["rmse_m"].is_null() ? NAN : t["rmse_m"].get<double>();
+    rmse /= std::max<size_t>(s["trials"].size(), 1);
+    const Json& d = s["distance_ratio"];
+    const Json& rank = s["rank_correlation"];
+    return std::vector<std::string>{
+        label, d.is_null() ? "-" : Fixed(d["mean"].get<double>(), 3),
+        d.is_null() ? "-" : Fixed(d["min"].get<double>(), 3) + " to " + Fixed(d["max"].get<double>(), 3),
+        rank.is_null() ? "-" : Fixed(rank["spearman"].get<double>(), 3), Fixed(rmse * 1e3, 2),
+        std::to_string(s["trials"].size())};
+  };
+  r.Table({"hall of fame recorded on the stand-in robot", "distance ratio, mean", "range",
+           "rank correlation (Spearman)", "mean RMSE (mm)", "trials"},
+          {gap_row("evolved on the model as given (stage 5)", "5-validate/summary.json"),
+           gap_row("evolved on the identified robot", "7-identify/validate/summary.json")});
+  r.Paragraph("A distance ratio of 1 means the robot travels as far as the simulation said; a rank correlation of 1 "
+              "that the simulator orders the gaits as the robot does.");
+  for (const auto& [png, caption] : std::vector<std::pair<std::string, std::string>>{
+           {"7-identify/fitted/trial1_x_t.png",
+            "Trial 1: the measured markers' x against the model as given and the identified robot"},
+           {"7-identify/validate/trial1/x_t.png",
+            "The best gait evolved on the identified robot: x over time, on the stand-in and in simulation"}}) {
+    if (FileExists(demo.Path(png))) r.Figure(demo.Path(png), caption);
+  }
+  r.Links({{"7-identify/fitted/robot.json", "7-identify/fitted/robot.json: the identified robot, with its sigmas"},
+           {"7-identify/fitted/report.html", "7-identify/fitted/report.html: every trial before and after"},
+           {"7-identify/validate/report.html", "7-identify/validate/report.html: the new gaits validated"}});
+  Commands(&r, demo.stage(6));
+
   r.Heading("Files");
   r.Links({{"1-calibrate/material.json", "1-calibrate/material.json: the material file the simulators read"},
            {"2-stretch", "2-stretch: Figure 6 and 7 CSV and PNG, fitted-material curves"},
            {"3-mesh/caterpillar.vtk", "3-mesh/caterpillar.vtk and quality.json"},
            {"4-evolve", "4-evolve: the run folder, traces, video"},
            {"5-validate", "5-validate: logs, metrics, figures"},
-           {"6-caterpillar", "6-caterpillar: the wave, the evolution, the best gait's trace, video and stills"}});
+           {"6-caterpillar", "6-caterpillar: the wave, the evolution, the best gait's trace, video and stills"},
+           {"7-identify", "7-identify: the identified robot, the evolution on it, its validation"}});
   WriteFileAtomic(JoinPath(out, "index.html"), r.ToString());
 }
 
@@ -592,7 +722,8 @@ CommandRunner AddDemoCommand(CLI::App* app) {
     Evolve(&demo, args->threads);
     Validate(&demo);
     Crawl(&demo, args->threads);
-    std::cout << "[7/7] Report\n";
+    CloseLoop(&demo, args->threads);
+    std::cout << "[" << kStages + 1 << "/" << kStages + 1 << "] Report\n";
     WriteReport(demo);
     std::cout << "demo finished in " << Minutes(demo.elapsed()) << "; report: " << JoinPath(args->output_dir, "index.html")
               << "\n";

@@ -17,6 +17,7 @@
 #include "softlab/core/sha256.h"
 #include "softlab/core/units.h"
 #include "softlab/evolve/gait_genome.h"
+#include "softlab/evolve/soft_gait.h"
 #include "softlab/reports/html.h"
 #include "softlab/reports/plot.h"
 #include "softlab/validate/compare.h"
@@ -58,22 +59,11 @@ std::vector<TrialLine> ReadTrialLines(const std::string& path) {
   return trials;
 }
 
-// The robot file with the fitted values in place and the identification
-// beside them.
-std::string FittedRobotJson(const std::string& robot_path, const RobotModel& fitted, const IdentifyResult& result,
-                            const IdentifyOptions& options, const std::vector<IdentifyTrial>& trials,
-                            const RobotModel& model) {
-  Json json = ParseJsonText(ReadFileBytes(robot_path), robot_path);
-  json["ground"]["friction"] = fitted.ground.friction;
-  json["material"]["name"] = fitted.material.name;
-  json["material"]["density_kg_m3"] = fitted.material.density_kg_m3;
-  json["material"]["youngs_modulus_pa"] = fitted.material.youngs_modulus_pa;
-  json["material"]["poisson_ratio"] = fitted.material.poisson_ratio;
-  json["material"]["damping_s"] = fitted.material.damping_s;
-  for (size_t i = 0; i < fitted.actuators.size() && i < json["actuators"].size(); ++i) {
-    json["actuators"][i]["force_n"] = fitted.actuators[i].force_n;
-    json["actuators"][i]["rise_time_s"] = fitted.actuators[i].rise_time_s;
-  }
+// The "identification" block of a fitted robot file: what was fitted, how
+// well, and from which logs.
+Json IdentificationJson(const IdentifyResult& result, const IdentifyOptions& options,
+                        const std::vector<IdentifyTrial>& trials, const std::string& robot,
+                        const std::string& robot_sha256) {
   Json parameters = Json::array();
   for (size_t i = 0; i < options.parameters.size(); ++i) {
     const bool known = std::isfinite(result.fit.sigmas[i]);
@@ -96,25 +86,89 @@ std::string FittedRobotJson(const std::string& robot_path, const RobotModel& fit
     for (double v : row) values.push_back(std::isfinite(v) ? Json(v) : Json(nullptr));
     correlation.push_back(values);
   }
-  json["description"] = model.description + " Identified from " + std::to_string(trials.size()) +
-                        " motion-capture trials by softlab identify.";
-  json["identification"] = {{"robot", model.name},
-                            {"robot_sha256", model.source_sha256},
-                            {"parameters", parameters},
-                            {"correlation", correlation},
-                            {"not_identifiable", result.not_identifiable},
-                            {"rmse_m", result.fit.rmse},
-                            {"logs", logs},
-                            {"termination", result.fit.termination},
-                            {"simulations", result.simulations}};
+  return {{"robot", robot},
+          {"robot_sha256", robot_sha256},
+          {"parameters", parameters},
+          {"correlation", correlation},
+          {"not_identifiable", result.not_identifiable},
+          {"rmse_m", result.fit.rmse},
+          {"logs", logs},
+          {"termination", result.fit.termination},
+          {"simulations", result.simulations}};
+}
+
+std::string IdentifiedDescription(const std::string& description, size_t trials) {
+  return description + (description.empty() ? "" : " ") + "Identified from " + std::to_string(trials) +
+         " motion-capture trials by softlab identify.";
+}
+
+// The lumped robot file with the fitted values in place and the
+// identification beside them.
+std::string FittedRobotJson(const std::string& robot_path, const RobotModel& model, const IdentifyResult& result,
+                            const IdentifyOptions& options, const std::vector<IdentifyTrial>& trials) {
+  const RobotModel fitted = ScaledRobot(model, result.scales);
+  Json json = ParseJsonText(ReadFileBytes(robot_path), robot_path);
+  json["ground"]["friction"] = fitted.ground.friction;
+  json["material"]["name"] = fitted.material.name;
+  json["material"]["density_kg_m3"] = fitted.material.density_kg_m3;
+  json["material"]["youngs_modulus_pa"] = fitted.material.youngs_modulus_pa;
+  json["material"]["poisson_ratio"] = fitted.material.poisson_ratio;
+  json["material"]["damping_s"] = fitted.material.damping_s;
+  for (size_t i = 0; i < fitted.actuators.size() && i < json["actuators"].size(); ++i) {
+    json["actuators"][i]["force_n"] = fitted.actuators[i].force_n;
+    json["actuators"][i]["rise_time_s"] = fitted.actuators[i].rise_time_s;
+  }
+  json["description"] = IdentifiedDescription(model.description, trials.size());
+  json["identification"] = IdentificationJson(result, options, trials, model.name, model.source_sha256);
   return json.dump(2) + "\n";
+}
+
+// The soft robot file with the fitted values in place and the
+// identification beside them; its mesh is named as `mesh_name`, a copy
+// beside it.
+std::string FittedSoftRobotJson(const std::string& robot_path, const SoftRobotModel& model,
+                                const IdentifyResult& result, const IdentifyOptions& options,
+                                const std::vector<IdentifyTrial>& trials, const std::string& mesh_name) {
+  const SoftRobotModel fitted = ScaledSoftRobot(model, result.scales);
+  Json json = ParseJsonText(ReadFileBytes(robot_path), robot_path);
+  json["mesh"] = mesh_name;
+  json["ground"]["friction"] = fitted.friction;
+  json["sma"]["strain"] = fitted.sma.strain;
+  json["sma"]["max_force_n"] = fitted.sma.max_force_n;
+  json["sma"]["heating_s"] = fitted.sma.heating_s;
+  json["sma"]["cooling_s"] = fitted.sma.cooling_s;
+  const RobotMaterial& bulk = fitted.material.bulk;
+  json["material"]["name"] = bulk.name;
+  json["material"]["density_kg_m3"] = bulk.density_kg_m3;
+  json["material"]["youngs_modulus_pa"] = bulk.youngs_modulus_pa;
+  json["material"]["poisson_ratio"] = bulk.poisson_ratio;
+  json["material"]["damping_s"] = bulk.damping_s;
+  const std::string description = json.contains("description") ? json["description"].get<std::string>() : "";
+  json["description"] = IdentifiedDescription(description, trials.size());
+  json["identification"] = IdentificationJson(result, options, trials, model.name, model.source_sha256);
+  return json.dump(2) + "\n";
+}
+
+std::string FileName(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// A trial's log, read, with its SHA-256.
+IdentifyTrial ReadTrialLog(const TrialLine& line) {
+  IdentifyTrial trial;
+  trial.label = line.label;
+  trial.log_file = line.measured;
+  trial.log_sha256 = Sha256Hex(ReadFileBytes(line.measured));
+  trial.measured = ReadMocapLog(line.measured);
+  return trial;
 }
 
 // x(t) of the markers' centroid: the log aligned, the model before and after.
 std::string TrialFigure(const IdentifyTrial& trial, const MocapData& before, const MocapData& after,
                         const std::string& folder, int index) {
   CompareOptions compare;
-  compare.period_s = trial.gait.period_s;
+  compare.period_s = trial.soft.genes.empty() ? trial.gait.period_s : 0.0;
   const Comparison b = CompareTrajectories(trial.measured, before, compare);
   const Comparison a = CompareTrajectories(trial.measured, after, compare);
   Plot plot;
@@ -144,6 +198,8 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
   struct Args {
     std::string robot{"pneumatic"}, material, trials, output, params{"friction,force,stiffness"}, max_lag;
     int threads{0};
+    int max_iterations{IdentifyOptions().max_iterations};
+    bool single_start{false};
   };
   auto args = std::make_shared<Args>();
   command->add_option("--robot", args->robot, "a robot in data/robots/ or a robot file")->capture_default_str();
@@ -152,47 +208,73 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
   command->add_option("--params", args->params, "what to fit: friction,force,stiffness,damping,delay")
       ->capture_default_str();
   command->add_option("--max-lag", args->max_lag, "largest time offset searched per trial (s, ms; default 2 s, or one period if longer)");
+  command->add_option("--max-iterations", args->max_iterations, "Ceres iterations per start")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  command->add_flag("--single-start", args->single_start,
+                    "fit from the model as given only (default: also from every scale at 0.6 and 1.6)");
   command->add_option("--threads", args->threads, "simulation threads (0 = all cores)")->capture_default_str();
   command->add_option("-o,--output-dir", args->output, "folder for robot.json and report.html")->required();
 
   return [args]() {
-    IdentifyOptions options;
-    options.parameters = ParseRobotParameters(args->params);
-    options.threads = args->threads;
-    if (!args->max_lag.empty()) options.max_lag_s = ParseQuantity(args->max_lag, Dimension::kTime, "--max-lag");
     RobotFlags flags;
     flags.robot = args->robot;
     flags.material = args->material;
-    if (flags.IsSoft()) {
-      throw InputError("identify: soft robots are not supported yet (the lumped robots are: --robot pneumatic or a "
-                       "softlab.robot/1 file)");
-    }
-    std::string material_name;
-    const RobotModel model = flags.LoadModel(&material_name);
-    std::vector<IdentifyTrial> trials;
-    for (const TrialLine& line : ReadTrialLines(args->trials)) {
-      IdentifyTrial trial;
-      trial.label = line.label;
-      trial.log_file = line.measured;
-      const std::string bytes = ReadFileBytes(line.measured);
-      trial.log_sha256 = Sha256Hex(bytes);
-      trial.measured = ReadMocapLog(line.measured);
-      const GenomeRecord genome = ReadGenomeFile(line.genome, model, line.entry - 1);
-      trial.gait = genome.gait;
-      trial.options = genome.evaluation;
-      trials.push_back(trial);
-    }
-    MakeDirectories(args->output);
-    CheckWritable(JoinPath(args->output, "robot.json"));
-    std::cout << "identify: " << trials.size() << " trial" << (trials.size() > 1 ? "s" : "") << ", fitting "
-              << args->params << " of robot '" << model.name << "'" << std::endl;
-    const IdentifyResult result = IdentifyRobot(model, trials, options);
-    const RobotModel fitted = ScaledRobot(model, result.scales);
+    const bool soft = flags.IsSoft();
+    IdentifyOptions options;
+    options.parameters = ParseRobotParameters(args->params, soft);
+    options.threads = args->threads;
+    options.max_iterations = args->max_iterations;
+    options.several_starts = !args->single_start;
+    if (!args->max_lag.empty()) options.max_lag_s = ParseQuantity(args->max_lag, Dimension::kTime, "--max-lag");
+    const std::vector<TrialLine> lines = ReadTrialLines(args->trials);
     const std::string robot_path = ResolveRobotPath(args->robot);
-    WriteFileAtomic(JoinPath(args->output, "robot.json"),
-                    FittedRobotJson(robot_path, fitted, result, options, trials, model));
+    const std::string robot_out = JoinPath(args->output, "robot.json");
+    auto announce = [&](size_t trials, const std::string& robot) {
+      MakeDirectories(args->output);
+      CheckWritable(robot_out);
+      std::cout << "identify: " << trials << " trial" << (trials > 1 ? "s" : "") << ", fitting " << args->params
+                << " of robot '" << robot << "'" << std::endl;
+    };
+    std::vector<IdentifyTrial> trials;
+    IdentifyResult result;
+    std::string robot_name;
+    std::string material_name;
+    if (soft) {
+      const SoftRobotModel model = flags.LoadSoftModel(&material_name);
+      robot_name = model.name;
+      for (const TrialLine& line : lines) {
+        IdentifyTrial trial = ReadTrialLog(line);
+        const SoftGenomeRecord genome = ReadSoftGenomeFile(line.genome, model, line.entry - 1);
+        if (genome.evaluation.sim.body == SoftBodyKind::kPbd) {
+          throw InputError(line.genome + ": the gait runs on the position-based body, whose stiffness has no "
+                           "units to identify; identify runs a soft robot's gaits on softlab-fem or fem");
+        }
+        trial.soft = {genome.controller, genome.genes, genome.evaluation};
+        trials.push_back(trial);
+      }
+      announce(trials.size(), model.name);
+      result = IdentifyRobot(model, trials, options);
+      // The fitted file names a copy of the mesh beside it, so the folder stands alone.
+      const std::string mesh_name = FileName(model.mesh_path);
+      WriteFileAtomic(JoinPath(args->output, mesh_name), ReadFileBytes(model.mesh_path));
+      WriteFileAtomic(robot_out, FittedSoftRobotJson(robot_path, model, result, options, trials, mesh_name));
+    } else {
+      const RobotModel model = flags.LoadModel(&material_name);
+      robot_name = model.name;
+      for (const TrialLine& line : lines) {
+        IdentifyTrial trial = ReadTrialLog(line);
+        const GenomeRecord genome = ReadGenomeFile(line.genome, model, line.entry - 1);
+        trial.gait = genome.gait;
+        trial.options = genome.evaluation;
+        trials.push_back(trial);
+      }
+      announce(trials.size(), model.name);
+      result = IdentifyRobot(model, trials, options);
+      WriteFileAtomic(robot_out, FittedRobotJson(robot_path, model, result, options, trials));
+    }
 
-    HtmlReport report("softlab identify: robot '" + model.name + "' from " + std::to_string(trials.size()) +
+    HtmlReport report("softlab identify: robot '" + robot_name + "' from " + std::to_string(trials.size()) +
                       " trials");
     std::vector<std::vector<std::string>> parameter_rows;
     for (size_t i = 0; i < options.parameters.size(); ++i) {
@@ -213,7 +295,7 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
     }
     report.Table({"trial", "lag (s)", "RMSE, model as given (mm)", "RMSE, fitted (mm)"}, trial_rows);
     for (size_t t = 0; t < trials.size(); ++t) {
-      const std::string png = TrialFigure(trials[t], SimulatedLog(model, trials[t]), SimulatedLog(fitted, trials[t]),
+      const std::string png = TrialFigure(trials[t], result.simulated_before[t], result.simulated_after[t],
                                           args->output, static_cast<int>(t + 1));
       report.Figure(png, trials[t].label + ": the markers' centroid, measured and simulated before and after");
     }

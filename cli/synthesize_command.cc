@@ -17,6 +17,7 @@
 #include "softlab/core/io.h"
 #include "softlab/core/units.h"
 #include "softlab/evolve/gait_genome.h"
+#include "softlab/evolve/soft_gait.h"
 #include "softlab/validate/mocap.h"
 #include "softlab/validate/mocap_files.h"
 #include "softlab/validate/synthetic_log.h"
@@ -30,26 +31,21 @@ bool EndsWith(const std::string& text, const std::string& end) {
 
 // What the stand-in robot differs in from the model the gait was evolved on.
 struct RobotPerturbation {
-  double friction_scale{0.6};
-  double force_scale{0.8};
-  double stiffness_scale{1.3};
+  RobotScales scales;
+  RobotPerturbation() {
+    scales.friction = kStandInFrictionScale;
+    scales.force = kStandInForceScale;
+    scales.stiffness = kStandInStiffnessScale;
+  }
 
   std::string Describe() const {
-    return "friction x " + FormatNumber(friction_scale) + ", actuator force x " + FormatNumber(force_scale) +
-           ", Young's modulus x " + FormatNumber(stiffness_scale);
+    std::string text = "friction x " + FormatNumber(scales.friction) + ", actuator force x " +
+                       FormatNumber(scales.force) + ", Young's modulus x " + FormatNumber(scales.stiffness);
+    if (scales.heating != 1) text += ", heating time x " + FormatNumber(scales.heating);
+    if (scales.cooling != 1) text += ", cooling time x " + FormatNumber(scales.cooling);
+    return text;
   }
 };
-
-RobotModel Perturbed(const RobotModel& model, const RobotPerturbation& p) {
-  for (double scale : {p.friction_scale, p.force_scale, p.stiffness_scale}) {
-    if (!(scale > 0) || !std::isfinite(scale)) throw InputError("synthesize mocap: scales must be positive");
-  }
-  RobotScales scales;
-  scales.friction = p.friction_scale;
-  scales.force = p.force_scale;
-  scales.stiffness = p.stiffness_scale;
-  return ScaledRobot(model, scales);
-}
 
 // Each registers its subcommand and returns what runs it.
 std::pair<CLI::App*, std::function<void()>> AddMaterials(CLI::App* parent) {
@@ -114,11 +110,15 @@ std::pair<CLI::App*, std::function<void()>> AddMocap(CLI::App* parent) {
       ->capture_default_str();
   command->add_option("-o,--output", args->output, "LOG.c3d or LOG.csv (Nexus export), by extension")->required();
   args->robot.Register(command);
-  command->add_option("--friction-scale", args->perturbation.friction_scale, "stand-in robot: ground friction x")
+  RobotScales& scales = args->perturbation.scales;
+  command->add_option("--friction-scale", scales.friction, "stand-in robot: ground friction x")->capture_default_str();
+  command->add_option("--force-scale", scales.force, "stand-in robot: actuator force (soft: wire pull) x")
       ->capture_default_str();
-  command->add_option("--force-scale", args->perturbation.force_scale, "stand-in robot: actuator force x")
+  command->add_option("--stiffness-scale", scales.stiffness, "stand-in robot: Young's modulus x")
       ->capture_default_str();
-  command->add_option("--stiffness-scale", args->perturbation.stiffness_scale, "stand-in robot: Young's modulus x")
+  command->add_option("--heating-scale", scales.heating, "soft stand-in robot: wire heating time x")
+      ->capture_default_str();
+  command->add_option("--cooling-scale", scales.cooling, "soft stand-in robot: wire cooling time x")
       ->capture_default_str();
   command->add_option("--noise", args->noise, "marker noise per coordinate (m, mm)")->capture_default_str();
   command->add_option("--gaps", args->gaps, "fraction of each marker's frames lost")->capture_default_str();
@@ -133,31 +133,39 @@ std::pair<CLI::App*, std::function<void()>> AddMocap(CLI::App* parent) {
       throw UsageError("-o must end in .c3d or .csv (a Vicon Nexus export), not '" + args->output + "'");
     }
     CheckWritable(args->output);
-    if (args->robot.IsSoft()) throw InputError("synthesize mocap: soft robots are not supported yet");
-    std::string material;
-    const RobotModel model = args->robot.LoadModel(&material);
-    const GenomeRecord genome = ReadGenomeFile(args->genome, model, args->entry - 1);
-    GaitOptions defaults = genome.evaluation;
-    if (command->count("--periods") == 0) defaults.periods = 5;
-    const GaitOptions options = args->robot.ToGaitOptions(defaults);
     const double rate = ParseQuantity(args->rate, Dimension::kDimensionless, "--rate");
     if (!(rate > 0)) throw InputError("--rate must be positive");
-    const RobotModel stand_in = Perturbed(model, args->perturbation);
-    const GaitTrace trace = TraceGait(stand_in, genome.gait, options, rate);
-    if (trace.result.failed) throw SimulationError(args->genome + ": the stand-in robot blew up: " + trace.result.failure);
-
     const std::string label = "synthetic: softlab synthesize mocap, " + args->perturbation.Describe();
-    MocapData clean;
-    clean.rate_hz = rate;
-    for (const RobotMarker& marker : model.markers) {
-      clean.labels.push_back("Robot:" + marker.name);
-      clean.descriptions.push_back(label);
-      clean.units.push_back("mm");
+    std::vector<std::string> labels;
+    std::vector<std::vector<Eigen::Vector3d>> markers;
+    std::string travel;
+    if (args->robot.IsSoft()) {
+      std::string material;
+      const SoftRobotModel model = args->robot.LoadSoftModel(&material);
+      const SoftGenomeRecord genome = ReadSoftGenomeFile(args->genome, model, args->entry - 1);
+      const SoftGaitOptions options = args->robot.ToSoftGaitOptions(genome.evaluation);
+      const SoftRobotModel stand_in = ScaledSoftRobot(model, args->perturbation.scales);
+      const SoftGaitTrace trace = TraceSoftGait(stand_in, genome.controller, genome.genes, options, rate);
+      if (trace.result.failed) throw SimulationError(args->genome + ": the stand-in robot blew up: " + trace.result.failure);
+      for (const SoftMarker& marker : model.markers) labels.push_back("Robot:" + marker.name);
+      markers = trace.samples.markers;
+      travel = FormatNumber(trace.result.com_travel_m * 1e3) + " mm (centre of mass) in " +
+               FormatNumber(trace.result.simulated_s) + " s";
+    } else {
+      std::string material;
+      const RobotModel model = args->robot.LoadModel(&material);
+      const GenomeRecord genome = ReadGenomeFile(args->genome, model, args->entry - 1);
+      GaitOptions defaults = genome.evaluation;
+      if (command->count("--periods") == 0) defaults.periods = 5;
+      const GaitOptions options = args->robot.ToGaitOptions(defaults);
+      const RobotModel stand_in = ScaledRobot(model, args->perturbation.scales);
+      const GaitTrace trace = TraceGait(stand_in, genome.gait, options, rate);
+      if (trace.result.failed) throw SimulationError(args->genome + ": the stand-in robot blew up: " + trace.result.failure);
+      for (const RobotMarker& marker : model.markers) labels.push_back("Robot:" + marker.name);
+      markers = trace.markers;
+      travel = FormatNumber(trace.result.distance_per_period_m * 1e3) + " mm per period";
     }
-    for (const auto& sample : trace.markers) {
-      for (const Eigen::Vector3d& x : sample) clean.positions.push_back(x);
-    }
-    clean.residuals_m.assign(clean.positions.size(), 0.0);
+    const MocapData clean = MarkerLog(rate, labels, markers, label, "mm");
     LogDegradation degradation;
     degradation.noise_m = ParseQuantity(args->noise, Dimension::kLength, "--noise");
     degradation.lead_s = ParseQuantity(args->lead, Dimension::kTime, "--lead");
@@ -171,8 +179,7 @@ std::pair<CLI::App*, std::function<void()>> AddMocap(CLI::App* parent) {
       WriteFileAtomic(args->output, NexusCsv(log, label));
     }
     std::cout << "synthesize: " << log.num_frames() << " frames of " << log.num_markers() << " markers ("
-              << args->perturbation.Describe() << "; the stand-in travelled "
-              << FormatNumber(trace.result.distance_per_period_m * 1e3) << " mm per period) -> " << args->output
+              << args->perturbation.Describe() << "; the stand-in travelled " << travel << ") -> " << args->output
               << "\n";
   }};
 }

@@ -185,7 +185,7 @@ CommandRunner AddValidateCommand(CLI::App* app) {
 
     HtmlReport report("softlab validate");
     std::vector<std::vector<std::string>> rows;
-    std::vector<double> ratios;
+    std::vector<double> ratios, measured_travel, simulated_travel;
     PlotSeries measured_per_cycle{"measured", {}, {}, true}, simulated_per_cycle{"simulated", {}, {}, true};
     measured_per_cycle.dashed = true;
     Json trials_json = Json::array();
@@ -207,6 +207,10 @@ CommandRunner AddValidateCommand(CLI::App* app) {
       WriteFileAtomic(JoinPath(folder, "metrics.json"), metrics.dump(2) + "\n");
       trials_json.push_back(metrics);
       if (std::isfinite(c.distance_ratio)) ratios.push_back(c.distance_ratio);
+      if (std::isfinite(c.measured_distance_m) && std::isfinite(c.simulated_distance_m)) {
+        measured_travel.push_back(c.measured_distance_m);
+        simulated_travel.push_back(c.simulated_distance_m);
+      }
       rows.push_back({trial.label, Fixed(c.time_lag_s), Mm(c.rmse_m), Mm(c.max_error_m), Mm(c.measured_distance_m),
                       Mm(c.simulated_distance_m), Fixed(c.distance_ratio), std::to_string(c.gaps)});
       if (options.period_s > 0) {
@@ -238,6 +242,13 @@ CommandRunner AddValidateCommand(CLI::App* app) {
                         " trials: mean " + Fixed(sum / ratios.size()) + ", range " + Fixed(low) + " to " + Fixed(high) +
                         " (the paper: mean 0.35, range 0.11 to 0.74 over 50 tests).");
     }
+    // Does the simulator rank the gaits as the robot does?
+    const double rank = RankCorrelation(simulated_travel, measured_travel);
+    if (std::isfinite(rank)) {
+      summary.Paragraph("Rank correlation (Spearman) of simulated against measured travel over " +
+                        std::to_string(measured_travel.size()) + " trials: " + Fixed(rank) +
+                        " (1: the simulator orders the gaits as the robot does).");
+    }
     // Figure 5 when the trials differ in period.
     const bool periods_differ =
         std::adjacent_find(measured_per_cycle.x.begin(), measured_per_cycle.x.end(), std::not_equal_to<double>()) !=
@@ -265,13 +276,18 @@ CommandRunner AddValidateCommand(CLI::App* app) {
                               m["lag_determined"].get<bool>() ? "1" : "0"});
       }
       WriteFileAtomic(JoinPath(args->output, "trials.csv"), table.ToString());
-      const Json summary_json = {{"format", "softlab.trials/1"}, {"distance_ratio", stats}, {"trials", trials_json}};
+      const Json rank_json =
+          std::isfinite(rank) ? Json{{"spearman", rank}, {"trials", measured_travel.size()}} : Json(nullptr);
+      const Json summary_json = {{"format", "softlab.trials/1"}, {"distance_ratio", stats},
+                                 {"rank_correlation", rank_json}, {"trials", trials_json}};
       WriteFileAtomic(JoinPath(args->output, "summary.json"), summary_json.dump(2) + "\n");
     }
     summary.Append(report);
     WriteFileAtomic(JoinPath(args->output, "report.html"), summary.ToString());
     std::cout << "validate: " << trials.size() << " trial" << (trials.size() > 1 ? "s" : "") << ", distance ratio "
-              << (stats.is_null() ? "-" : Fixed(stats["mean"].get<double>())) << " -> " << args->output << "/report.html\n";
+              << (stats.is_null() ? "-" : Fixed(stats["mean"].get<double>()))
+              << (std::isfinite(rank) ? ", rank correlation " + Fixed(rank) : std::string()) << " -> " << args->output
+              << "/report.html\n";
     return 0;
   };
 }

@@ -7,12 +7,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include "fit_statistics.h"
 #include "softlab/core/error.h"
 #include "softlab/core/io.h"
 #include "softlab/core/parallel.h"
 #include "softlab/validate/compare.h"
+#include "softlab/validate/synthetic_log.h"
 
 namespace softlab {
 namespace {
@@ -28,37 +30,85 @@ double& ScaleOf(RobotScales* scales, RobotParameter parameter) {
     case RobotParameter::kStiffness: return scales->stiffness;
     case RobotParameter::kDamping: return scales->damping;
     case RobotParameter::kDelay: return scales->rise_time;
+    case RobotParameter::kHeating: return scales->heating;
+    case RobotParameter::kCooling: return scales->cooling;
   }
   return scales->friction;
 }
 
+// A lumped robot's actuators have a rise time; a soft robot's wires heat and cool.
+bool Applies(RobotParameter parameter, bool soft) {
+  if (parameter == RobotParameter::kDelay) return !soft;
+  if (parameter == RobotParameter::kHeating || parameter == RobotParameter::kCooling) return soft;
+  return true;
+}
+
+constexpr RobotParameter kAllParameters[] = {RobotParameter::kFriction, RobotParameter::kForce,
+                                             RobotParameter::kStiffness, RobotParameter::kDamping,
+                                             RobotParameter::kDelay, RobotParameter::kHeating,
+                                             RobotParameter::kCooling};
+
+std::string ParameterList(bool soft) {
+  std::string list;
+  for (RobotParameter p : kAllParameters) {
+    if (Applies(p, soft)) list += (list.empty() ? "" : ", ") + std::string(RobotParameterName(p));
+  }
+  return list;
+}
+
+double LogSeconds(const MocapData& log) { return (log.num_frames() - 1) / log.rate_hz; }
+
 // The trial's options with enough periods to cover its log.
 GaitOptions Covering(const IdentifyTrial& trial) {
   GaitOptions options = trial.options;
-  const double log_s = (trial.measured.num_frames() - 1) / trial.measured.rate_hz;
-  const double needed = std::ceil((log_s - options.settle_s) / trial.gait.period_s) - options.warmup_periods;
+  const double needed = std::ceil((LogSeconds(trial.measured) - options.settle_s) / trial.gait.period_s) -
+                        options.warmup_periods;
   options.periods = std::max(options.periods, static_cast<int>(std::max(needed, 1.0)));
   return options;
+}
+
+// The soft trial's options with enough controller steps to cover its log.
+SoftGaitOptions Covering(const SoftRobotModel& model, const IdentifyTrial& trial) {
+  SoftGaitOptions options = trial.soft.options;
+  const double needed = std::ceil((LogSeconds(trial.measured) - options.settle_s) / ControlStep(model, options));
+  options.steps = std::max(options.steps, static_cast<int>(std::max(needed, 1.0)));
+  return options;
+}
+
+std::vector<std::string> MarkerNames(const RobotModel& model) {
+  std::vector<std::string> names;
+  for (const RobotMarker& marker : model.markers) names.push_back(marker.name);
+  return names;
+}
+
+std::vector<std::string> MarkerNames(const SoftRobotModel& model) {
+  std::vector<std::string> names;
+  for (const SoftMarker& marker : model.markers) names.push_back(marker.name);
+  return names;
 }
 
 // The simulated log, or false when the gait blows up on `model`.
 bool Simulate(const RobotModel& model, const IdentifyTrial& trial, MocapData* log) {
   const GaitTrace trace = TraceGait(model, trial.gait, Covering(trial), trial.measured.rate_hz);
   if (trace.result.failed) return false;
-  *log = MocapData();
-  log->rate_hz = trial.measured.rate_hz;
-  log->format = "trace-csv";
-  for (const RobotMarker& marker : model.markers) {
-    log->labels.push_back(marker.name);
-    log->descriptions.push_back("");
-    log->units.push_back("m");
-  }
-  for (const auto& sample : trace.markers) {
-    for (const Eigen::Vector3d& x : sample) log->positions.push_back(x);
-  }
-  log->residuals_m.assign(log->positions.size(), 0.0);
+  *log = MarkerLog(trial.measured.rate_hz, MarkerNames(model), trace.markers);
   return true;
 }
+
+bool Simulate(const SoftRobotModel& model, const IdentifyTrial& trial, MocapData* log) {
+  const SoftGaitTrace trace =
+      TraceSoftGait(model, trial.soft.snn, trial.soft.genes, Covering(model, trial), trial.measured.rate_hz);
+  if (trace.result.failed) return false;
+  *log = MarkerLog(trial.measured.rate_hz, MarkerNames(model), trace.samples.markers);
+  return true;
+}
+
+// A trial simulated on the robot scaled by `scales`; false when it blows up.
+using TrialSimulator = std::function<bool(const RobotScales& scales, const IdentifyTrial& trial, MocapData* log)>;
+
+// The period the validator aligns a trial with: a soft robot's closed-loop
+// gait has none.
+double TrialPeriod(const IdentifyTrial& trial) { return trial.soft.genes.empty() ? trial.gait.period_s : 0.0; }
 
 // One trial's alignment, held while Ceres runs: the lag, the simulated
 // frames of the common window and the measured markers sampled there.
@@ -72,8 +122,8 @@ struct Alignment {
 
 Alignment Align(const MocapData& simulated, const IdentifyTrial& trial, const IdentifyOptions& options) {
   CompareOptions compare;
-  compare.period_s = trial.gait.period_s;
-  compare.max_lag_s = options.max_lag_s >= 0 ? options.max_lag_s : std::max(trial.gait.period_s, kDefaultMaxLag);
+  compare.period_s = TrialPeriod(trial);
+  compare.max_lag_s = options.max_lag_s >= 0 ? options.max_lag_s : std::max(compare.period_s, kDefaultMaxLag);
   const Comparison c = CompareTrajectories(trial.measured, simulated, compare);
   Alignment a;
   a.lag_s = c.time_lag_s;
@@ -126,9 +176,11 @@ double Residuals(const Alignment& a, const MocapData& simulated, double* out) {
 // log([kMinScale, kMaxScale]).
 class TrialResiduals : public ceres::CostFunction {
  public:
-  TrialResiduals(const RobotModel* model, const std::vector<IdentifyTrial>* trials,
-                 const std::vector<Alignment>* alignments, const IdentifyOptions* options, std::atomic<int>* simulations)
-      : model_(model), trials_(trials), alignments_(alignments), options_(options), simulations_(simulations) {
+  TrialResiduals(const TrialSimulator* simulate, const std::vector<IdentifyTrial>* trials,
+                 const std::vector<Alignment>* alignments, const IdentifyOptions* options, double relative_step,
+                 std::atomic<int>* simulations)
+      : simulate_(simulate), trials_(trials), alignments_(alignments), options_(options),
+        relative_step_(relative_step), simulations_(simulations) {
     int count = 0;
     for (const Alignment& a : *alignments) count += a.residuals();
     set_num_residuals(count);
@@ -144,8 +196,8 @@ class TrialResiduals : public ceres::CostFunction {
     if (jacobian) {
       for (int i = 0; i < k; ++i) {
         std::vector<double> moved = u;
-        const bool up = u[i] + options_->relative_step <= std::log(kMaxScale);
-        moved[i] = up ? u[i] + options_->relative_step : u[i] - options_->relative_step;
+        const bool up = u[i] + relative_step_ <= std::log(kMaxScale);
+        moved[i] = up ? u[i] + relative_step_ : u[i] - relative_step_;
         step[i] = moved[i] - u[i];
         points.push_back(moved);
       }
@@ -157,8 +209,7 @@ class TrialResiduals : public ceres::CostFunction {
       const std::vector<double>& point = points[run / trials];
       std::vector<double> scales(k);
       for (int i = 0; i < k; ++i) scales[i] = std::exp(point[i]);
-      ok[run] = Simulate(ScaledRobot(*model_, WithScales(options_->parameters, scales)), (*trials_)[run % trials],
-                         &logs[run]);
+      ok[run] = (*simulate_)(WithScales(options_->parameters, scales), (*trials_)[run % trials], &logs[run]);
     });
     *simulations_ += static_cast<int>(logs.size());
     for (char good : ok) {
@@ -182,10 +233,11 @@ class TrialResiduals : public ceres::CostFunction {
   }
 
  private:
-  const RobotModel* model_;
+  const TrialSimulator* simulate_;
   const std::vector<IdentifyTrial>* trials_;
   const std::vector<Alignment>* alignments_;
   const IdentifyOptions* options_;
+  double relative_step_;
   std::atomic<int>* simulations_;
 };
 
@@ -203,81 +255,19 @@ std::vector<double> TrialRmse(const std::vector<Alignment>& alignments, const st
   return rmse;
 }
 
-}  // namespace
-
-const char* RobotParameterName(RobotParameter parameter) {
-  switch (parameter) {
-    case RobotParameter::kFriction: return "friction";
-    case RobotParameter::kForce: return "force";
-    case RobotParameter::kStiffness: return "stiffness";
-    case RobotParameter::kDamping: return "damping";
-    case RobotParameter::kDelay: return "delay";
-  }
-  return "";
-}
-
-std::vector<RobotParameter> ParseRobotParameters(const std::string& list) {
-  std::vector<RobotParameter> parameters;
-  size_t start = 0;
-  while (start <= list.size()) {
-    const size_t comma = list.find(',', start);
-    const std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    bool found = false;
-    for (RobotParameter p : {RobotParameter::kFriction, RobotParameter::kForce, RobotParameter::kStiffness,
-                             RobotParameter::kDamping, RobotParameter::kDelay}) {
-      if (name == RobotParameterName(p)) {
-        if (std::find(parameters.begin(), parameters.end(), p) != parameters.end()) {
-          throw InputError("--params: '" + name + "' is named twice");
-        }
-        parameters.push_back(p);
-        found = true;
-      }
-    }
-    if (!found) {
-      throw InputError("--params: unknown parameter '" + name + "' (friction, force, stiffness, damping, delay)");
-    }
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return parameters;
-}
-
-std::vector<double> ScalesOf(const RobotScales& scales, const std::vector<RobotParameter>& parameters) {
-  RobotScales copy = scales;
-  std::vector<double> values;
-  for (RobotParameter p : parameters) values.push_back(ScaleOf(&copy, p));
-  return values;
-}
-
-RobotScales WithScales(const std::vector<RobotParameter>& parameters, const std::vector<double>& values) {
-  RobotScales scales;
-  for (size_t i = 0; i < parameters.size(); ++i) ScaleOf(&scales, parameters[i]) = values[i];
-  return scales;
-}
-
-MocapData SimulatedLog(const RobotModel& model, const IdentifyTrial& trial) {
+// The simulated log of a trial on the robot scaled by `scales`;
+// SimulationError when it blows up.
+MocapData SimulatedLog(const TrialSimulator& simulate, const std::string& robot, const RobotScales& scales,
+                       const IdentifyTrial& trial) {
   MocapData log;
-  if (!Simulate(model, trial, &log)) throw SimulationError(trial.label + ": the gait blows up on robot '" + model.name + "'");
+  if (!simulate(scales, trial, &log)) throw SimulationError(trial.label + ": the gait blows up on robot '" + robot + "'");
   return log;
 }
 
-IdentifyTrial StandInTrial(const RobotModel& model, const RobotScales& truth, const Gait& gait,
-                           const GaitOptions& options, double rate_hz, const LogDegradation& degradation,
-                           const std::string& label) {
-  IdentifyTrial trial;
-  trial.label = label;
-  trial.log_file = label;
-  trial.gait = gait;
-  trial.options = options;
-  trial.measured.rate_hz = rate_hz;
-  MocapData clean;
-  if (!Simulate(ScaledRobot(model, truth), trial, &clean)) throw SimulationError(label + ": the stand-in robot blows up");
-  trial.measured = DegradeLog(clean, degradation);
-  return trial;
-}
-
-IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<IdentifyTrial>& trials,
-                             const IdentifyOptions& options) {
+// The fit of calib/identify.h on any robot `simulate` runs; `robot` names it.
+IdentifyResult FitScales(const TrialSimulator& simulate, const std::string& robot,
+                         const std::vector<IdentifyTrial>& trials, const IdentifyOptions& options,
+                         double relative_step) {
   const auto start = std::chrono::steady_clock::now();
   if (trials.empty()) throw InputError("identify: no trials");
   const int k = static_cast<int>(options.parameters.size());
@@ -290,7 +280,7 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
   for (const IdentifyTrial& trial : trials) {
     if (trial.measured.num_frames() < 2) throw InputError(trial.log_file + ": the log has fewer than two frames");
     try {
-      logs.push_back(SimulatedLog(model, trial));
+      logs.push_back(SimulatedLog(simulate, robot, RobotScales(), trial));
       alignments.push_back(Align(logs.back(), trial, options));
     } catch (const InputError& e) {
       throw InputError(trial.log_file + ": " + e.what());  // which log's markers do not match
@@ -301,6 +291,7 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
     }
   }
   result.rmse_before_m = TrialRmse(alignments, logs);
+  result.simulated_before = logs;
 
   std::vector<double> best(k, 0.0);  // u = log(scale)
   double best_cost = INFINITY;
@@ -318,7 +309,7 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
     result.starts += static_cast<int>(starts.size());
     for (const std::vector<double>& from : starts) {
       std::vector<double> u = from;
-      auto* cost = new TrialResiduals(&model, &trials, &alignments, &options, &simulations);
+      auto* cost = new TrialResiduals(&simulate, &trials, &alignments, &options, relative_step, &simulations);
       points = cost->num_residuals();
       ceres::Problem problem;
       problem.AddResidualBlock(cost, nullptr, u.data());
@@ -340,10 +331,9 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
     // Re-align on the fitted model; done when no lag moves.
     std::vector<double> scales(k);
     for (int i = 0; i < k; ++i) scales[i] = std::exp(best[i]);
-    const RobotModel fitted = ScaledRobot(model, WithScales(options.parameters, scales));
     double moved = 0;
     for (size_t t = 0; t < trials.size(); ++t) {
-      logs[t] = SimulatedLog(fitted, trials[t]);
+      logs[t] = SimulatedLog(simulate, robot, WithScales(options.parameters, scales), trials[t]);
       Alignment next = Align(logs[t], trials[t], options);
       moved = std::max(moved, std::abs(next.lag_s - alignments[t].lag_s));
       alignments[t] = next;
@@ -356,6 +346,7 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
   for (int i = 0; i < k; ++i) scales[i] = std::exp(best[i]);
   result.scales = WithScales(options.parameters, scales);
   result.rmse_after_m = TrialRmse(alignments, logs);  // the last alignment's logs are the fitted robot's
+  result.simulated_after = logs;
   for (const Alignment& a : alignments) result.lag_s.push_back(a.lag_s);
 
   FitSummary& fit = result.fit;
@@ -369,7 +360,7 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
   // A parameter whose column is zero (the trials do not see it) is left out,
   // its sigma unknown; the others' covariance is that of the rest.
   // (Under the final alignment, whose window may differ from the fit's.)
-  TrialResiduals at(&model, &trials, &alignments, &options, &simulations);
+  TrialResiduals at(&simulate, &trials, &alignments, &options, relative_step, &simulations);
   points = at.num_residuals();
   Eigen::MatrixXd jacobian(points, k);
   double final_squares = 0;
@@ -394,7 +385,7 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
   for (size_t a = 0; a < seen.size(); ++a)
     for (size_t b = 0; b < seen.size(); ++b) normal(a, b) = jacobian.col(seen[a]).dot(jacobian.col(seen[b]));
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
-  if (ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > 0) {
+  if (!seen.empty() && ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > 0) {
     const Eigen::MatrixXd inverse = ldlt.solve(Eigen::MatrixXd::Identity(seen.size(), seen.size()));
     // sigma(scale) = scale sigma(log scale): cov_ij = s_i s_j cov(u_i, u_j).
     for (size_t a = 0; a < seen.size(); ++a)
@@ -424,6 +415,148 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
   result.simulations = simulations;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+}  // namespace
+
+const char* RobotParameterName(RobotParameter parameter) {
+  switch (parameter) {
+    case RobotParameter::kFriction: return "friction";
+    case RobotParameter::kForce: return "force";
+    case RobotParameter::kStiffness: return "stiffness";
+    case RobotParameter::kDamping: return "damping";
+    case RobotParameter::kDelay: return "delay";
+    case RobotParameter::kHeating: return "heating";
+    case RobotParameter::kCooling: return "cooling";
+  }
+  return "";
+}
+
+std::vector<RobotParameter> ParseRobotParameters(const std::string& list, bool soft) {
+  std::vector<RobotParameter> parameters;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = list.find(',', start);
+    const std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    bool found = false;
+    for (RobotParameter p : kAllParameters) {
+      if (name == RobotParameterName(p)) {
+        if (!Applies(p, soft)) {
+          throw InputError("--params: a " + std::string(soft ? "soft" : "lumped") + " robot has no '" + name +
+                           "' (" + ParameterList(soft) + ")");
+        }
+        if (std::find(parameters.begin(), parameters.end(), p) != parameters.end()) {
+          throw InputError("--params: '" + name + "' is named twice");
+        }
+        parameters.push_back(p);
+        found = true;
+      }
+    }
+    if (!found) {
+      throw InputError("--params: unknown parameter '" + name + "' (" + ParameterList(soft) + ")");
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return parameters;
+}
+
+std::vector<double> ScalesOf(const RobotScales& scales, const std::vector<RobotParameter>& parameters) {
+  RobotScales copy = scales;
+  std::vector<double> values;
+  for (RobotParameter p : parameters) values.push_back(ScaleOf(&copy, p));
+  return values;
+}
+
+RobotScales WithScales(const std::vector<RobotParameter>& parameters, const std::vector<double>& values) {
+  RobotScales scales;
+  for (size_t i = 0; i < parameters.size(); ++i) ScaleOf(&scales, parameters[i]) = values[i];
+  return scales;
+}
+
+namespace {
+
+TrialSimulator LumpedSimulator(const RobotModel& model) {
+  return [&model](const RobotScales& scales, const IdentifyTrial& trial, MocapData* log) {
+    return Simulate(ScaledRobot(model, scales), trial, log);
+  };
+}
+
+TrialSimulator SoftSimulator(const SoftRobotModel& model) {
+  return [&model](const RobotScales& scales, const IdentifyTrial& trial, MocapData* log) {
+    return Simulate(ScaledSoftRobot(model, scales), trial, log);
+  };
+}
+
+void CheckParameters(const std::vector<RobotParameter>& parameters, bool soft, const std::string& robot) {
+  for (RobotParameter p : parameters) {
+    if (!Applies(p, soft)) {
+      throw InputError("identify: robot '" + robot + "' has no '" + RobotParameterName(p) + "' (" +
+                       ParameterList(soft) + ")");
+    }
+  }
+}
+
+// `trial` (its gait set) recorded on the robot `simulate` runs, scaled by
+// `truth`, at `rate_hz` as `degradation` says.
+IdentifyTrial Recorded(IdentifyTrial trial, const TrialSimulator& simulate, const RobotScales& truth, double rate_hz,
+                       const LogDegradation& degradation) {
+  trial.log_file = trial.label;
+  trial.measured.rate_hz = rate_hz;  // no frames: the gait's own length
+  MocapData clean;
+  if (!simulate(truth, trial, &clean)) throw SimulationError(trial.label + ": the stand-in robot blows up");
+  trial.measured = DegradeLog(clean, degradation);
+  return trial;
+}
+
+}  // namespace
+
+MocapData SimulatedLog(const RobotModel& model, const IdentifyTrial& trial) {
+  return SimulatedLog(LumpedSimulator(model), model.name, RobotScales(), trial);
+}
+
+MocapData SimulatedLog(const SoftRobotModel& model, const IdentifyTrial& trial) {
+  return SimulatedLog(SoftSimulator(model), model.name, RobotScales(), trial);
+}
+
+IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<IdentifyTrial>& trials,
+                             const IdentifyOptions& options) {
+  CheckParameters(options.parameters, false, model.name);
+  for (const IdentifyTrial& trial : trials) {
+    if (!trial.soft.genes.empty()) throw InputError(trial.label + ": a soft robot's gait, for lumped robot '" +
+                                                    model.name + "'");
+  }
+  return FitScales(LumpedSimulator(model), model.name, trials, options,
+                   options.relative_step > 0 ? options.relative_step : kLumpedStep);
+}
+
+IdentifyResult IdentifyRobot(const SoftRobotModel& model, const std::vector<IdentifyTrial>& trials,
+                             const IdentifyOptions& options) {
+  CheckParameters(options.parameters, true, model.name);
+  for (const IdentifyTrial& trial : trials) {
+    if (trial.soft.genes.empty()) throw InputError(trial.label + ": no controller genes for soft robot '" +
+                                                   model.name + "'");
+  }
+  return FitScales(SoftSimulator(model), model.name, trials, options,
+                   options.relative_step > 0 ? options.relative_step : kSoftStep);
+}
+
+IdentifyTrial StandInTrial(const RobotModel& model, const RobotScales& truth, const Gait& gait,
+                           const GaitOptions& options, double rate_hz, const LogDegradation& degradation,
+                           const std::string& label) {
+  IdentifyTrial trial;
+  trial.label = label;
+  trial.gait = gait;
+  trial.options = options;
+  return Recorded(trial, LumpedSimulator(model), truth, rate_hz, degradation);
+}
+
+IdentifyTrial StandInTrial(const SoftRobotModel& model, const RobotScales& truth, const SoftTrialGait& gait,
+                           double rate_hz, const LogDegradation& degradation, const std::string& label) {
+  IdentifyTrial trial;
+  trial.label = label;
+  trial.soft = gait;
+  return Recorded(trial, SoftSimulator(model), truth, rate_hz, degradation);
 }
 
 }  // namespace softlab

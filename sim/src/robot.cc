@@ -387,11 +387,19 @@ RobotModel ParseRobotJson(const std::string& text, const std::string& origin) {
 
 RobotModel ReadRobotFile(const std::string& path) { return ParseRobotJson(ReadFileBytes(path), path); }
 
-RobotModel ScaledRobot(const RobotModel& model, const RobotScales& scales) {
-  for (double scale : {scales.friction, scales.force, scales.stiffness, scales.damping, scales.rise_time}) {
+void CheckRobotScales(const std::string& robot, const RobotScales& scales) {
+  for (double scale : {scales.friction, scales.force, scales.stiffness, scales.damping, scales.rise_time,
+                       scales.heating, scales.cooling}) {
     if (!(scale > 0) || !std::isfinite(scale)) {
-      throw InputError("robot '" + model.name + "': a scale must be positive and finite, not " + FormatNumber(scale));
+      throw InputError("robot '" + robot + "': a scale must be positive and finite, not " + FormatNumber(scale));
     }
+  }
+}
+
+RobotModel ScaledRobot(const RobotModel& model, const RobotScales& scales) {
+  CheckRobotScales(model.name, scales);
+  if (scales.heating != 1 || scales.cooling != 1) {
+    throw InputError("robot '" + model.name + "' has no SMA wires whose heating or cooling time could be scaled");
   }
   RobotMaterial material = model.material;
   material.youngs_modulus_pa *= scales.stiffness;

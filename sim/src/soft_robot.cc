@@ -206,6 +206,22 @@ SoftRobotModel WithSoftMaterial(const SoftRobotModel& model, const SoftMaterial&
   return out;
 }
 
+SoftRobotModel ScaledSoftRobot(const SoftRobotModel& model, const RobotScales& scales) {
+  CheckRobotScales(model.name, scales);
+  if (scales.rise_time != 1) {
+    throw InputError("robot '" + model.name + "' has SMA wires, not actuators with a rise time: scale its heating "
+                     "and cooling times");
+  }
+  SoftRobotModel out = model;
+  out.friction *= scales.friction;
+  out.sma.max_force_n *= scales.force;
+  out.sma.heating_s *= scales.heating;
+  out.sma.cooling_s *= scales.cooling;
+  out.material.bulk.youngs_modulus_pa *= scales.stiffness;
+  out.material.bulk.damping_s *= scales.damping;
+  return out;
+}
+
 bool CaterpillarShape::IsValid(std::string* error) const {
   std::ostringstream why;
   if (segments < 2 || segments > 64) {

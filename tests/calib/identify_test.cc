@@ -38,6 +38,9 @@ IdentifyTrial Trial(const RobotModel& model, const RobotScales& truth, const Gai
   return StandInTrial(model, truth, gait, options, 100, degradation, "period " + std::to_string(gait.period_s));
 }
 
+// The caterpillar's trials: 2 s of crawling (controller steps of 10 ms).
+constexpr int kSoftTrialSteps = 200;
+
 RobotModel Pneumatic() { return ReadRobotFile(SOFTLAB_SOURCE_DIR "/data/robots/pneumatic.json"); }
 
 struct Known {
@@ -147,6 +150,103 @@ TEST(IdentifyTest, UnknownParametersAreNamed) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "--params: unknown parameter 'stickiness' (friction, force, stiffness, damping, delay)");
+  }
+  EXPECT_EQ(ParseRobotParameters("friction,heating,cooling", true).size(), 3u);
+  try {
+    ParseRobotParameters("friction,heating");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "--params: a lumped robot has no 'heating' (friction, force, stiffness, damping, delay)");
+  }
+  try {
+    ParseRobotParameters("delay", true);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "--params: a soft robot has no 'delay' (friction, force, stiffness, damping, heating, "
+                           "cooling)");
+  }
+}
+
+// ---- the soft caterpillar on softlab-fem ------------------------------------
+
+SoftRobotModel Caterpillar() { return ReadSoftRobotFile(SOFTLAB_SOURCE_DIR "/data/robots/caterpillar.json"); }
+
+// The hand-wired relay crawler (soft_gait.h), head first (forward) or tail
+// first (backward), for `steps` controller steps of 10 ms on softlab-fem.
+SoftTrialGait Relay(const SoftRobotModel& model, bool head_first, int steps) {
+  const HandWiredController relay = RelayController(model, head_first);
+  SoftTrialGait gait;
+  gait.snn = relay.options;
+  gait.genes = relay.genes;
+  gait.options.sim.body = SoftBodyKind::kSoftlabFem;
+  gait.options.steps = steps;
+  return gait;
+}
+
+IdentifyTrial SoftTrial(const SoftRobotModel& model, const RobotScales& truth, bool head_first, double noise_m,
+                        double gaps, uint64_t seed) {
+  LogDegradation degradation;
+  degradation.lead_s = 0.3;
+  degradation.noise_m = noise_m;
+  degradation.gap_fraction = gaps;
+  degradation.seed = seed;
+  return StandInTrial(model, truth, Relay(model, head_first, kSoftTrialSteps), 100, degradation,
+                      head_first ? "head first" : "tail first");
+}
+
+// The caterpillar's wire cooling time, from a crawl of a caterpillar whose
+// wires cool 25% slower than the model's.
+TEST(IdentifySoftTest, RecoversTheCaterpillarsCoolingTime) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
+  const SoftRobotModel model = Caterpillar();
+  RobotScales truth;
+  truth.cooling = 1.25;
+  const std::vector<IdentifyTrial> trials = {SoftTrial(model, truth, true, 0.0, 0.0, 1)};
+  IdentifyOptions options;
+  options.parameters = {RobotParameter::kCooling};
+  options.several_starts = false;
+  const IdentifyResult result = IdentifyRobot(model, trials, options);
+  EXPECT_NEAR(result.scales.cooling / truth.cooling, 1.0, 0.02);
+  EXPECT_LT(result.rmse_after_m[0], result.rmse_before_m[0]);
+  EXPECT_NEAR(result.lag_s[0], 0.3, 0.011);
+}
+
+// A scale a robot does not have is refused, not ignored: the lumped robot has
+// no wires to heat, the caterpillar's wires no rise time.
+TEST(IdentifySoftTest, ScalesTheRobotDoesNotHaveAreRefused) {
+  RobotScales heating;
+  heating.heating = 1.1;
+  try {
+    ScaledRobot(Pneumatic(), heating);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "robot 'pneumatic' has no SMA wires whose heating or cooling time could be scaled");
+  }
+  RobotScales rise;
+  rise.rise_time = 1.1;
+  const SoftRobotModel caterpillar = Caterpillar();
+  EXPECT_THROW(ScaledSoftRobot(caterpillar, rise), InputError);
+  RobotScales scaled;
+  scaled.friction = 0.5;
+  scaled.force = 2;
+  scaled.stiffness = 1.5;
+  scaled.damping = 0.5;
+  scaled.heating = 2;
+  scaled.cooling = 0.25;
+  const SoftRobotModel s = ScaledSoftRobot(caterpillar, scaled);
+  EXPECT_DOUBLE_EQ(s.friction, caterpillar.friction * 0.5);
+  EXPECT_DOUBLE_EQ(s.sma.max_force_n, caterpillar.sma.max_force_n * 2);
+  EXPECT_DOUBLE_EQ(s.material.bulk.youngs_modulus_pa, caterpillar.material.bulk.youngs_modulus_pa * 1.5);
+  EXPECT_DOUBLE_EQ(s.material.bulk.damping_s, caterpillar.material.bulk.damping_s * 0.5);
+  EXPECT_DOUBLE_EQ(s.sma.heating_s, caterpillar.sma.heating_s * 2);
+  EXPECT_DOUBLE_EQ(s.sma.cooling_s, caterpillar.sma.cooling_s * 0.25);
+  IdentifyOptions options;
+  options.parameters = {RobotParameter::kDelay};
+  try {
+    IdentifyRobot(caterpillar, {}, options);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("identify: robot 'caterpillar' has no 'delay'", 0), 0u) << e.what();
   }
 }
 

@@ -661,6 +661,45 @@ TEST(CliTest, IdentifyFitsTheStandInAndWritesARobotFile) {
   EXPECT_EQ(replay.exit_code, 0) << replay.out;
 }
 
+// The soft caterpillar through the same chain: a stand-in log of an evolved
+// controller (synthesize mocap), identify, and a fitted soft-robot file that
+// stands alone (its mesh copied beside it) and replays.
+TEST(CliTest, IdentifyWritesAFittedSoftRobotThatReplays) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
+  const std::string folder = TempFolder();
+  const Outcome evolve = Softlab("evolve --robot caterpillar --population 2 --generations 1 --elites 0 --steps 40 "
+                                 "--quiet -o " + folder + "/run");
+  ASSERT_EQ(evolve.exit_code, 0) << evolve.out;
+  const Outcome log = Softlab("synthesize mocap " + folder + "/run/best.json --robot caterpillar --steps 80 "
+                              "--cooling-scale 1.2 --friction-scale 1 --force-scale 1 --stiffness-scale 1 --lead 0.2s "
+                              "-o " + folder + "/log.csv");
+  ASSERT_EQ(log.exit_code, 0) << log.out;
+  EXPECT_NE(log.out.find("cooling time x 1.2"), std::string::npos) << log.out;
+  std::ofstream(folder + "/trials.csv") << "measured,genome\nlog.csv,run/best.json\n";
+  const Outcome run = Softlab("identify --robot caterpillar --trials " + folder + "/trials.csv --params cooling "
+                              "--single-start --max-iterations 2 -o " + folder + "/fitted");
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_NE(run.out.find("fitting cooling of robot 'caterpillar'"), std::string::npos) << run.out;
+  const nlohmann::json robot = nlohmann::json::parse(ReadText(folder + "/fitted/robot.json"));
+  EXPECT_EQ(robot["format"], "softlab.soft_robot/1");
+  EXPECT_EQ(robot["mesh"], "caterpillar.vtk");
+  EXPECT_TRUE(Exists(folder + "/fitted/caterpillar.vtk"));
+  const double scale = robot["identification"]["parameters"][0]["scale"].get<double>();
+  EXPECT_NEAR(robot["sma"]["cooling_s"].get<double>(), 0.4 * scale, 1e-12);
+  EXPECT_EQ(robot["identification"]["logs"][0]["sha256"].get<std::string>().size(), 64u);
+  const Outcome replay = Softlab("replay " + folder + "/run/best.json --robot " + folder + "/fitted/robot.json -o " +
+                                 folder + "/trace.csv");
+  EXPECT_EQ(replay.exit_code, 0) << replay.out;
+  // A parameter only the lumped robot has is refused, naming the soft ones.
+  const Outcome delay = Softlab("identify --robot caterpillar --trials " + folder + "/trials.csv --params delay -o " +
+                                folder + "/x");
+  EXPECT_EQ(delay.exit_code, 1);
+  EXPECT_NE(delay.out.find("--params: a soft robot has no 'delay' (friction, force, stiffness, damping, heating, "
+                           "cooling)"),
+            std::string::npos)
+      << delay.out;
+}
+
 TEST(CliTest, IdentifyRefusesBadTrialsWithOneLine) {
   const std::string folder = TempFolder();
   std::ofstream(folder + "/trials.csv") << "measured,genome\nlog.c3d,best.json\n";

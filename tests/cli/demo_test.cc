@@ -47,8 +47,8 @@ Outcome* DemoTest::outcome_ = nullptr;
 
 TEST_F(DemoTest, EveryStageRunsAndTheReportSaysWhatItShows) {
   ASSERT_EQ(outcome_->exit_code, 0) << outcome_->out;
-  for (const char* stage : {"[1/7] Calibrate", "[2/7] Stretch", "[3/7] Mesh", "[4/7] Evolve", "[5/7] Validate",
-                            "[6/7] Caterpillar", "[7/7] Report"}) {
+  for (const char* stage : {"[1/8] Calibrate", "[2/8] Stretch", "[3/8] Mesh", "[4/8] Evolve", "[5/8] Validate",
+                            "[6/8] Caterpillar", "[7/8] Identify", "[8/8] Report"}) {
     EXPECT_NE(outcome_->out.find(stage), std::string::npos) << stage;
   }
   EXPECT_NE(outcome_->out.find("report: " + *folder_ + "/index.html"), std::string::npos) << outcome_->out;
@@ -56,7 +56,8 @@ TEST_F(DemoTest, EveryStageRunsAndTheReportSaysWhatItShows) {
   for (const char* text : {"The bundled measurements are synthetic", "1. Calibrate", "Figure 6", "Figure 7",
                            "3. Mesh", "4. Evolve", "Figure 3", "Figure 5", "0.35", "softlab calibrate ",
                            "softlab validate --trials", "6. The soft caterpillar", "hand-made wave, tail to head",
-                           "softlab caterpillar-wave ", "softlab replay "}) {
+                           "softlab caterpillar-wave ", "softlab replay ", "7. Identify the robot",
+                           "softlab identify ", "evolved on the identified robot", "rank correlation"}) {
     EXPECT_NE(html.find(text), std::string::npos) << text;
   }
   EXPECT_EQ(html.find("not run"), std::string::npos);
@@ -76,6 +77,15 @@ TEST_F(DemoTest, EveryStageRunsAndTheReportSaysWhatItShows) {
   EXPECT_NE(summary["trials"][1]["measured_file"].get<std::string>().find(".csv"), std::string::npos);
   // The stand-in logs start 0.5 s before the robot: validation finds that lag.
   for (const auto& trial : summary["trials"]) EXPECT_NEAR(trial["time_lag_s"].get<double>(), 0.5, 0.02);
+  EXPECT_TRUE(summary.contains("rank_correlation"));
+  // The closing of the loop: an identified robot file with its logs, the gaits
+  // evolved on it, and those validated on the same stand-in.
+  const nlohmann::json fitted = nlohmann::json::parse(Read(*folder_ + "/7-identify/fitted/robot.json"));
+  EXPECT_EQ(fitted["format"], "softlab.robot/1");
+  EXPECT_EQ(fitted["identification"]["logs"].size(), 2u);
+  const nlohmann::json after = nlohmann::json::parse(Read(*folder_ + "/7-identify/validate/summary.json"));
+  EXPECT_GE(after["trials"].size(), 2u);
+  for (const auto& trial : after["trials"]) EXPECT_NEAR(trial["time_lag_s"].get<double>(), 0.5, 0.02);
 }
 
 TEST_F(DemoTest, TheReportOpensInABrowserWithEveryImageAndNoConsoleError) {

@@ -292,5 +292,22 @@ TEST(CompareTest, TheShapeSignalIsKeptWhereItIsSharper) {
   EXPECT_NEAR(c.time_lag_s, kTrueLag, 0.01);
 }
 
+// Spearman's rho by hand: a monotone map keeps it at 1, a reversal makes it
+// -1, and ties take their mean rank (b's two 7s share ranks 3 and 4).
+TEST(CompareTest, RankCorrelationIsSpearmansRho) {
+  const std::vector<double> a{1, 2, 3, 4, 5};
+  std::vector<double> cubed, reversed;
+  for (double v : a) {
+    cubed.push_back(v * v * v);
+    reversed.push_back(-v);
+  }
+  EXPECT_DOUBLE_EQ(RankCorrelation(a, cubed), 1.0);
+  EXPECT_DOUBLE_EQ(RankCorrelation(a, reversed), -1.0);
+  // Ranks of b: 1, 2, 3.5, 5, 3.5; rho = 8 / sqrt(10 x 9.5).
+  EXPECT_NEAR(RankCorrelation(a, {5, 6, 7, 8, 7}), 8 / std::sqrt(95.0), 1e-12);
+  EXPECT_TRUE(std::isnan(RankCorrelation(a, {2, 2, 2, 2, 2})));
+  EXPECT_TRUE(std::isnan(RankCorrelation({1, 2}, {1, 2})));
+}
+
 }  // namespace
 }  // namespace softlab

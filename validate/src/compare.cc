@@ -41,6 +41,21 @@ double Pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : NAN;
 }
 
+// Ranks 1..n of the values, ties at their mean rank.
+std::vector<double> Ranks(const std::vector<double>& values) {
+  std::vector<int> order(values.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return values[a] < values[b]; });
+  std::vector<double> ranks(values.size());
+  for (size_t first = 0; first < order.size();) {
+    size_t last = first;
+    while (last + 1 < order.size() && values[order[last + 1]] == values[order[first]]) ++last;
+    for (size_t i = first; i <= last; ++i) ranks[order[i]] = 0.5 * static_cast<double>(first + last) + 1;
+    first = last + 1;
+  }
+  return ranks;
+}
+
 // Rigid-motion-invariant signals for the lag: the distances between marker
 // pairs over time, each made zero-mean and unit-variance (gaps stay NaN);
 // one per pair in order, empty for a pair whose distance does not change.
@@ -441,6 +456,11 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
   c.measured_per_cycle_m = c.measured_distance_m / cycles;
   c.simulated_per_cycle_m = c.simulated_distance_m / cycles;
   return c;
+}
+
+double RankCorrelation(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size() || a.size() < 3) return NAN;
+  return Pearson(Ranks(a), Ranks(b));
 }
 
 Json ComparisonJson(const Comparison& c, const CompareOptions& options) {

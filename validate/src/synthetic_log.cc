@@ -23,6 +23,21 @@ bool LogDegradation::IsValid(std::string* error) const {
   return why.str().empty();
 }
 
+MocapData MarkerLog(double rate_hz, const std::vector<std::string>& labels,
+                    const std::vector<std::vector<Eigen::Vector3d>>& samples, const std::string& description,
+                    const std::string& unit) {
+  MocapData log;
+  log.rate_hz = rate_hz;
+  log.labels = labels;
+  log.descriptions.assign(labels.size(), description);
+  log.units.assign(labels.size(), unit);
+  for (const auto& sample : samples) {
+    for (const Eigen::Vector3d& x : sample) log.positions.push_back(x);
+  }
+  log.residuals_m.assign(log.positions.size(), 0.0);
+  return log;
+}
+
 MocapData DegradeLog(const MocapData& clean, const LogDegradation& d) {
   std::string error;
   if (!d.IsValid(&error)) throw InputError("log degradation: " + error);

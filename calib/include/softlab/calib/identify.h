@@ -1,12 +1,16 @@
 #pragma once
-// Identification of a lumped robot from its motion capture (`softlab
-// identify`): the parameters the material tests cannot give (ground friction,
-// actuator force and rise time, the joint springs' stiffness and damping
-// through the material) as scales on the robot model, fitted with Ceres to
-// the recorded marker trajectories of several trials at once, the simulator
-// in the loop.
+// Identification of a robot from its motion capture (`softlab identify`):
+// the parameters the material tests cannot give as scales on the robot
+// model (RobotScales), fitted with Ceres to the recorded marker trajectories
+// of several trials at once, the simulator in the loop. A lumped robot
+// (robot.h, on softlab-rigid): ground friction, actuator force and rise time,
+// the joint springs' stiffness and damping through the material. A soft
+// robot (soft_robot.h, on its trials' body, softlab-fem by default): ground
+// friction, the SMA wires' pull and heating and cooling times, the
+// material's Young's modulus and damping time.
 //
-// Each trial is one gait run on the real robot and its log. The fit:
+// Each trial is one gait run on the real robot and its log: the lumped
+// robot's open-loop gait, or a soft robot's spiking controller. The fit:
 //   - aligns each log in time by the validator (validate/compare.h) on the
 //     current model, and holds that lag while Ceres runs; it re-aligns on the
 //     fitted model and fits again until no lag moves by a tenth of a frame
@@ -32,34 +36,53 @@
 #include <vector>
 
 #include "softlab/calib/tensile_fit.h"
+#include "softlab/evolve/soft_gait.h"
 #include "softlab/sim/gait.h"
 #include "softlab/sim/robot.h"
+#include "softlab/sim/soft_robot.h"
 #include "softlab/validate/mocap.h"
 #include "softlab/validate/synthetic_log.h"
 
 namespace softlab {
 
-enum class RobotParameter { kFriction, kForce, kStiffness, kDamping, kDelay };
+enum class RobotParameter { kFriction, kForce, kStiffness, kDamping, kDelay, kHeating, kCooling };
 
-/// "friction", "force", "stiffness", "damping", "delay" (the actuators' rise time).
+/// "friction", "force", "stiffness", "damping", "delay" (the lumped
+/// actuators' rise time), "heating" and "cooling" (the SMA wires' time constants).
 const char* RobotParameterName(RobotParameter parameter);
-/// The parameters of a comma-separated list; InputError naming an unknown one.
-std::vector<RobotParameter> ParseRobotParameters(const std::string& list);
+/// The parameters of a comma-separated list; InputError naming an unknown
+/// one, one named twice, or one the robot (soft or not) does not have.
+std::vector<RobotParameter> ParseRobotParameters(const std::string& list, bool soft = false);
 
 /// The lag searched by default (s): a log may start well before the robot
 /// does, whatever the gait's period.
 constexpr double kDefaultMaxLag = 2.0;
 
+/// Forward-difference steps in the log of a scale. A soft robot's
+/// controller switches its wires at whole control steps, so its trajectories
+/// move in small jumps with a parameter: its step spans several of them.
+constexpr double kLumpedStep = 1e-3;
+constexpr double kSoftStep = 2e-2;
+
 constexpr double kMinScale = 0.05;
 constexpr double kMaxScale = 20.0;
+
+/// A soft robot's gait: its controller's genes and how it runs (the scored
+/// steps are extended to cover the log).
+struct SoftTrialGait {
+  SnnOptions snn;
+  std::vector<double> genes;
+  SoftGaitOptions options;
+};
 
 struct IdentifyTrial {
   std::string label;
   std::string log_file;   // named in the result with its SHA-256
   std::string log_sha256;
   MocapData measured;
-  Gait gait;
+  Gait gait;              // a lumped robot's gait
   GaitOptions options;    // how the gait runs; the periods are extended to cover the log
+  SoftTrialGait soft;     // a soft robot's gait
 };
 
 struct IdentifyOptions {
@@ -68,7 +91,8 @@ struct IdentifyOptions {
   double max_lag_s{-1.0};       // the validator's bound (< 0: kDefaultMaxLag, or one period if longer)
   int alignments{3};            // re-alignments of the lags at most
   int max_iterations{30};       // Ceres iterations per start
-  double relative_step{1e-3};   // forward differences, in the log of each scale
+  double relative_step{-1.0};   // forward differences, in the log of each scale; < 0: kLumpedStep
+                                // or kSoftStep
   bool several_starts{true};    // also fit from every scale at 0.6 and at 1.6 of the model's
   int threads{0};               // 0 = all cores
 };
@@ -80,15 +104,20 @@ struct IdentifyResult {
   std::vector<double> rmse_before_m;  // per trial, on the model as given
   std::vector<double> rmse_after_m;   // per trial, on the fitted model
   std::vector<double> lag_s;          // per trial, the final alignment
+  std::vector<MocapData> simulated_before;  // per trial, the simulated markers on the model as given
+  std::vector<MocapData> simulated_after;   // and on the fitted model
   int simulations{0};
   int starts{0};                      // fits started
   int iterations{0};                  // Ceres iterations in all
   double seconds{0.0};
 };
 
-/// Fits; InputError for no trials, no parameters, a log whose markers do not
-/// match the robot's, or a trial whose gait blows up on the model as given.
+/// Fits; InputError for no trials, no parameters, a parameter the robot does
+/// not have, a log whose markers do not match the robot's, or a trial whose
+/// gait blows up on the model as given.
 IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<IdentifyTrial>& trials,
+                             const IdentifyOptions& options);
+IdentifyResult IdentifyRobot(const SoftRobotModel& model, const std::vector<IdentifyTrial>& trials,
                              const IdentifyOptions& options);
 
 /// The scales of `parameters` that `scales` holds, in that order, and back.
@@ -98,6 +127,7 @@ RobotScales WithScales(const std::vector<RobotParameter>& parameters, const std:
 /// The simulated markers of a trial on `model`, as motion capture at the log's
 /// rate over the log's duration (markers named as the robot's).
 MocapData SimulatedLog(const RobotModel& model, const IdentifyTrial& trial);
+MocapData SimulatedLog(const SoftRobotModel& model, const IdentifyTrial& trial);
 
 /// A trial with a known answer: the gait run on `model` scaled by `truth`
 /// (with `options`) and recorded at `rate_hz` as `degradation` says (a lead,
@@ -105,5 +135,7 @@ MocapData SimulatedLog(const RobotModel& model, const IdentifyTrial& trial);
 IdentifyTrial StandInTrial(const RobotModel& model, const RobotScales& truth, const Gait& gait,
                            const GaitOptions& options, double rate_hz, const LogDegradation& degradation,
                            const std::string& label);
+IdentifyTrial StandInTrial(const SoftRobotModel& model, const RobotScales& truth, const SoftTrialGait& gait,
+                           double rate_hz, const LogDegradation& degradation, const std::string& label);
 
 }  // namespace softlab

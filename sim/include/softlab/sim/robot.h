@@ -159,16 +159,25 @@ RobotModel ParseRobotJson(const std::string& text, const std::string& origin);
 RobotModel WithMaterial(const RobotModel& model, const RobotMaterial& material);
 
 /// What a robot differs in from a model of it, as factors on the model's
-/// values: what `softlab synthesize mocap` perturbs and `softlab identify` fits.
+/// values: what `softlab synthesize mocap` perturbs and `softlab identify`
+/// fits. The lumped robot's actuators have a rise time; a soft robot's SMA
+/// wires (soft_robot.h) have heating and cooling times instead.
 struct RobotScales {
   double friction{1.0};    // ground friction
-  double force{1.0};       // every actuator's force
+  double force{1.0};       // every actuator's force (a soft robot: every wire's pull)
   double stiffness{1.0};   // the material's Young's modulus (joint springs with a section follow)
   double damping{1.0};     // the material's damping time (joint dampers with a section follow)
-  double rise_time{1.0};   // every actuator's rise time (the chambers' filling and venting lag)
+  double rise_time{1.0};   // lumped: every actuator's rise time (the chambers' filling and venting lag)
+  double heating{1.0};     // soft: every wire's heating time constant
+  double cooling{1.0};     // soft: every wire's cooling time constant
 };
 
-/// The model with its values scaled; InputError unless every scale is positive and finite.
+/// InputError naming `robot` unless every scale is positive and finite.
+void CheckRobotScales(const std::string& robot, const RobotScales& scales);
+
+/// The model with its values scaled; InputError unless every scale is
+/// positive and finite, and the heating and cooling scales (which a lumped
+/// robot does not have) are 1.
 RobotModel ScaledRobot(const RobotModel& model, const RobotScales& scales);
 
 /// The springs of a bar section of `material`: axial E A / l, bending E I / l

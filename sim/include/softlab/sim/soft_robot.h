@@ -117,6 +117,14 @@ bool IsSoftRobotFile(const std::string& path);
 /// The model with another material (lumped masses follow its density).
 SoftRobotModel WithSoftMaterial(const SoftRobotModel& model, const SoftMaterial& material);
 
+/// The model with its values scaled (robot.h): the ground friction, every
+/// wire's pull (force), heating and cooling times, and the bulk material's
+/// Young's modulus (stiffness) and damping time. The position-based block is
+/// left as it is (its stiffness has no units to scale). InputError unless
+/// every scale is positive and finite, and the rise-time scale (which only a
+/// lumped robot's actuators have) is 1.
+SoftRobotModel ScaledSoftRobot(const SoftRobotModel& model, const RobotScales& scales);
+
 /// The parametric caterpillar: `segments` boxes in a row along +x, joined by
 /// narrower necks across the gaps, resting on z = 0 with its tail at x = 0.
 struct CaterpillarShape {

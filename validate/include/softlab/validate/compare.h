@@ -91,6 +91,12 @@ Comparison CompareTrajectories(const MocapData& measured, const MocapData& simul
 void RigidRegistration(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
                        Eigen::Matrix3d* rotation, Eigen::Vector3d* translation);
 
+/// Spearman's rank correlation of a with b (equal lengths): the Pearson
+/// correlation of their ranks, ties given their mean rank. NaN for fewer than
+/// three pairs or when either side is constant. Over a set of gaits: does
+/// the simulator order them as the robot does?
+double RankCorrelation(const std::vector<double>& a, const std::vector<double>& b);
+
 /// metrics.json ("format": "softlab.metrics/1"): every scalar of the
 /// comparison, per-marker metrics and the transform; NaN as null.
 Json ComparisonJson(const Comparison& comparison, const CompareOptions& options);

@@ -5,7 +5,10 @@
 // data, so `softlab synthesize mocap` makes its stand-in logs this way from
 // a perturbed robot; the demo and the tests validate against them.
 
+#include <Eigen/Core>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "softlab/validate/mocap.h"
 
@@ -20,6 +23,13 @@ struct LogDegradation {
 
   bool IsValid(std::string* error) const;
 };
+
+/// Marker samples (#samples x #labels, m) taken at `rate_hz` as a log: each
+/// marker named by `labels`, described by `description` and to be written in
+/// `unit` ("m" or "mm"); no residuals.
+MocapData MarkerLog(double rate_hz, const std::vector<std::string>& labels,
+                    const std::vector<std::vector<Eigen::Vector3d>>& samples, const std::string& description = "",
+                    const std::string& unit = "m");
 
 /// `clean` as a motion-capture system would have recorded it: `lead_s` of
 /// the first frame prepended, noise on every coordinate, dropouts (NaN) of
