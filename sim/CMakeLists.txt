@@ -11,5 +11,6 @@ softlab_add_module(sim
   src/soft_world.cc
   src/peristaltic_wave.cc
   src/fem_body.cc
+  src/reduced_body.cc
   src/held_factor.cc)
 target_link_libraries(softlab_sim PUBLIC softlab::core softlab::meshing Eigen3::Eigen PRIVATE softlab_bullet softlab_cholmod)

@@ -1,0 +1,142 @@
+#pragma once
+// A reduced-order soft body: the softlab-fem body (fem_body.h) restricted to
+// a floating frame and a few deformation modes,
+//   x_i = c + R (X_i + Phi_i q),
+// X_i the rest position of node i about the rest centre of mass, Phi (3V by
+// K) modes in the body's frame that are mass-orthonormal and mass-orthogonal
+// to the six rigid motions of the rest shape, so (c, R) is the body's centre
+// of mass and a rotation that is exact for any rigid motion, and q its shape.
+// After Goury and Duriez (IEEE T-RO 2018): the modes are the principal
+// components of full-body snapshots (PodModes), and the internal forces are
+// hyper-reduced by energy-conserving sampling and weighting (EcswCubature,
+// Farhat, Chapman and Avery 2015): a few elements with non-negative weights
+// stand in for the whole mesh.
+//
+// Each step is backward Euler posed, like the full body's, as the minimum of
+// the incremental potential, over (c, R, q):
+//   |x - x_n - h v_n - h^2 g|_M^2 / (2 h^2) + sum_e w_e V_e Psi(F_e(q))
+//   + damping_s / (2 h) |q - q_n|_K0^2 + ground + friction + wires - f . x,
+// with the inertia over every node (its Hessian from the mass moments of the
+// deformed body), the elastic energy on the cubature elements, the damping
+// on the rest small-strain stiffness in the modes (K0 = Phi^T K Phi), the
+// ground z = 0 as a stiff penalty on the surface nodes, Coulomb friction as a
+// smoothed potential of each surface node's slide in the step with the
+// normal force of the step before (after Li et al., IPC, 2020), and the
+// wires (FemTendon) as in the full body. Newton's method in (dc, dtheta, dq)
+// with R updated by the exponential map; the Hessian uses K0 for the elastic
+// part (exact at rest, positive definite) and a backtracking line search on
+// the potential.
+// A ReducedBodyModel is immutable and shared; a ReducedBody is one world's state.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "softlab/sim/fem_body.h"
+
+namespace softlab {
+
+/// Mass-weighted best rigid fit of positions x (#V by 3) to the rest shape:
+/// the rotation R and centre of mass c minimising sum m_i |c + R X_i - x_i|^2.
+void BodyFrame(const FemBodyModel& model, const Eigen::MatrixX3d& x, Eigen::Matrix3d* rotation,
+               Eigen::Vector3d* centre);
+
+/// The shape of positions x in the body's frame: R^T (x_i - c) - X_i, node-major (3V).
+Eigen::VectorXd LocalDisplacement(const FemBodyModel& model, const Eigen::MatrixX3d& x);
+
+struct PodModes {
+  Eigen::MatrixXd modes;              // 3V by K, node-major rows
+  Eigen::VectorXd singular_values;    // of every mass-weighted snapshot direction, largest first
+  double energy_captured{0.0};        // sum of the K squared singular values over all of them
+};
+
+/// The first `count` mass-weighted principal components of the local
+/// displacements (3V each), the rigid motions of the rest shape projected
+/// out first; mass-orthonormal. InputError for no snapshots or count < 1.
+PodModes ComputePodModes(const FemBodyModel& model, const std::vector<Eigen::VectorXd>& displacements, int count);
+
+struct Cubature {
+  std::vector<int> elements;    // tets
+  std::vector<double> weights;  // one each, > 0
+  double training_error{0.0};   // relative 2-norm error of the reduced forces over the training states
+};
+
+/// ECSW: non-negative weights on as few elements as the greedy non-negative
+/// least squares needs (at most max_elements) for the weighted sum of the
+/// elements' reduced elastic forces Phi_e^T f_e(q) to match the whole mesh's
+/// within `tolerance` (relative, over every training shape q together).
+Cubature EcswCubature(const FemBodyModel& model, const Eigen::MatrixXd& modes, const std::vector<Eigen::VectorXd>& shapes,
+                      double tolerance, int max_elements);
+
+struct ReducedBodyOptions {
+  double contact_stiffness_n_m{0.0};  // the ground's penalty per node; 0 = the body's weight on a tenth of
+                                      // its surface nodes sinks 1 micrometre
+  double friction_velocity_m_s{1e-4}; // slides slower than this are static friction's (smoothed)
+  double tolerance{1e-3};             // Newton: converged when no node's correction exceeds tolerance x the
+                                      // step's largest node displacement (or 1e-7 of the mean edge)
+  int max_iterations{20};
+  int friction_passes{2};             // solves per step, the normal forces lagged from the pass before
+};
+
+/// The immutable part: the full model it was made from, the modes and the
+/// cubature, and what every step needs precomputed.
+struct ReducedBodyModel {
+  std::shared_ptr<const FemBodyModel> full;
+  Eigen::MatrixXd modes;               // 3V by K
+  Cubature cubature;
+  ReducedBodyOptions options;
+  Eigen::MatrixX3d body_rest;          // #V by 3: rest positions about the rest centre of mass
+  double mass_kg{0.0};
+  Eigen::MatrixXd rest_stiffness;      // K by K: Phi^T K Phi at rest (small strain)
+  std::vector<int> surface_nodes;      // checked against the ground
+  double contact_stiffness_n_m{0.0};
+  int num_modes() const { return static_cast<int>(modes.cols()); }
+};
+
+/// InputError for modes of the wrong size, a cubature naming a tet the mesh
+/// does not have or a weight that is not positive, or invalid options.
+std::shared_ptr<const ReducedBodyModel> MakeReducedBodyModel(std::shared_ptr<const FemBodyModel> full,
+                                                             const Eigen::MatrixXd& modes, const Cubature& cubature,
+                                                             const ReducedBodyOptions& options);
+
+class ReducedBody {
+ public:
+  /// At rest: the body's rest shape (q = 0), unmoved.
+  explicit ReducedBody(std::shared_ptr<const ReducedBodyModel> model);
+
+  /// One backward Euler step with `force` (#V by 3, N) on the nodes and
+  /// `tendons` pulling implicitly; nullptr for none.
+  void Step(const Eigen::MatrixX3d* force = nullptr, const std::vector<FemTendon>* tendons = nullptr);
+
+  const ReducedBodyModel& model() const { return *model_; }
+  Eigen::MatrixX3d Positions() const;   // #V by 3 (m)
+  Eigen::MatrixX3d Velocities() const;  // #V by 3 (m/s), (x - x_n) / h of the last step
+  Eigen::Vector3d Position(int node) const;
+  const Eigen::Vector3d& centre() const { return centre_; }
+  const Eigen::Matrix3d& rotation() const { return rotation_; }
+  const Eigen::VectorXd& shape() const { return shape_; }
+  /// Places the body: frame and shape; velocities zero.
+  void SetState(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& centre, const Eigen::VectorXd& shape);
+  /// Every node's velocity (#V by 3, m/s), as the last step's (x - x_n) / h.
+  void SetVelocities(const Eigen::MatrixX3d& velocities);
+
+  double ElasticEnergy() const;  // on the cubature (J)
+  double KineticEnergy() const;  // (J)
+  int last_iterations() const { return last_iterations_; }
+  long total_iterations() const { return total_iterations_; }
+  long steps() const { return steps_; }
+
+ private:
+  std::shared_ptr<const ReducedBodyModel> model_;
+  Eigen::Matrix3d rotation_;
+  Eigen::Vector3d centre_;
+  Eigen::VectorXd shape_;
+  Eigen::MatrixX3d positions_, velocities_;
+  Eigen::VectorXd normal_force_;  // per surface node, the ground's push at the end of the last step (N)
+  int last_iterations_{0};
+  long total_iterations_{0};
+  long steps_{0};
+};
+
+}  // namespace softlab

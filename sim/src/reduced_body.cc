@@ -1,0 +1,615 @@
+#include "softlab/sim/reduced_body.h"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "softlab/core/error.h"
+#include "softlab/meshing/tet_mesh.h"
+
+namespace softlab {
+namespace {
+
+using Mat3 = Eigen::Matrix3d;
+using Vec3 = Eigen::Vector3d;
+using Mat9 = Eigen::Matrix<double, 9, 9>;
+using Vec9 = Eigen::Matrix<double, 9, 1>;
+
+// The ground's default penalty sinks the body's weight on a tenth of its
+// surface nodes by this much.
+constexpr double kDefaultSink = 1e-6;
+
+Mat3 Cross(const Vec3& v) {
+  Mat3 m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+Mat3 Exp(const Vec3& theta) {
+  const double angle = theta.norm();
+  if (angle < 1e-300) return Mat3::Identity();
+  return Eigen::AngleAxisd(angle, theta / angle).toRotationMatrix();
+}
+
+// Shape-function gradients of tet e's four nodes (rows; node 0 minus the others' sum).
+Eigen::Matrix<double, 4, 3> Gradients(const FemBodyModel& model, int e) {
+  Eigen::Matrix<double, 4, 3> g;
+  g.bottomRows<3>() = model.rest_inverse[e];
+  g.row(0) = -g.bottomRows<3>().colwise().sum();
+  return g;
+}
+
+// dF/dq of tet e (9 by K, vec column-major): F = I + reshape(G q).
+Eigen::Matrix<double, 9, Eigen::Dynamic> ShapeJacobian(const FemBodyModel& model, const Eigen::MatrixXd& modes, int e) {
+  const Eigen::Matrix<double, 4, 3> g = Gradients(model, e);
+  Eigen::Matrix<double, 9, Eigen::Dynamic> G = Eigen::Matrix<double, 9, Eigen::Dynamic>::Zero(9, modes.cols());
+  for (int a = 0; a < 4; ++a) {
+    const int node = model.T(e, a);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) G.row(i + 3 * j) += g(a, j) * modes.row(3 * node + i);
+    }
+  }
+  return G;
+}
+
+Mat3 Deformation(const Eigen::Matrix<double, 9, Eigen::Dynamic>& G, const Eigen::VectorXd& q) {
+  const Vec9 f = G * q;
+  return Mat3::Identity() + Eigen::Map<const Mat3>(f.data());
+}
+
+// The six rigid motions of the rest shape about its centre of mass, mass-orthonormal (3V by 6).
+Eigen::MatrixXd RigidModes(const FemBodyModel& model, const Eigen::MatrixX3d& body_rest) {
+  const int n = model.num_nodes;
+  Eigen::MatrixXd rigid = Eigen::MatrixXd::Zero(3 * n, 6);
+  for (int i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      rigid(3 * i + a, a) = 1;
+      const Vec3 r = Vec3::Unit(a).cross(body_rest.row(i).transpose());
+      rigid.block<3, 1>(3 * i, 3 + a) = r;
+    }
+  }
+  return rigid;
+}
+
+Eigen::VectorXd NodeMasses3(const FemBodyModel& model) {
+  Eigen::VectorXd m(3 * model.num_nodes);
+  for (int i = 0; i < model.num_nodes; ++i) m.segment<3>(3 * i).setConstant(model.mass_kg[i]);
+  return m;
+}
+
+// Mass-orthonormalises the columns of `basis` in order (modified Gram-Schmidt,
+// twice), dropping those that depend on the ones before; `against` (already
+// mass-orthonormal) is projected out first.
+Eigen::MatrixXd MassOrthonormal(const Eigen::MatrixXd& basis, const Eigen::MatrixXd& against, const Eigen::VectorXd& m) {
+  std::vector<Eigen::VectorXd> kept;
+  for (int k = 0; k < basis.cols(); ++k) {
+    Eigen::VectorXd v = basis.col(k);
+    const double norm0 = std::sqrt(v.dot(m.cwiseProduct(v)));
+    if (!(norm0 > 0)) continue;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int j = 0; j < against.cols(); ++j) v -= against.col(j) * against.col(j).dot(m.cwiseProduct(v));
+      for (const Eigen::VectorXd& u : kept) v -= u * u.dot(m.cwiseProduct(v));
+    }
+    const double norm = std::sqrt(v.dot(m.cwiseProduct(v)));
+    if (norm > 1e-8 * norm0) kept.push_back(v / norm);
+  }
+  Eigen::MatrixXd out(basis.rows(), static_cast<int>(kept.size()));
+  for (size_t k = 0; k < kept.size(); ++k) out.col(static_cast<int>(k)) = kept[k];
+  return out;
+}
+
+Eigen::MatrixX3d BodyRest(const FemBodyModel& model) {
+  Vec3 centre = Vec3::Zero();
+  for (int i = 0; i < model.num_nodes; ++i) centre += model.mass_kg[i] * model.rest.row(i).transpose();
+  centre /= model.mass_kg.sum();
+  return model.rest.rowwise() - centre.transpose();
+}
+
+// The smoothed Coulomb potential's profile of a slide y (IPC's f0) and its
+// derivatives: f0 = y past eps, a cubic below that meets it smoothly.
+double F0(double y, double eps) { return y >= eps ? y : -y * y * y / (3 * eps * eps) + y * y / eps + eps / 3; }
+double F1OverY(double y, double eps) { return y >= eps ? 1 / y : -y / (eps * eps) + 2 / eps; }
+double F1Prime(double y, double eps) { return y >= eps ? 0 : -2 * y / (eps * eps) + 2 / eps; }
+
+// A wire's energy at length L: the integral of FemTendon::Tension.
+double TendonEnergy(const FemTendon& t, double length) {
+  const double stretch = length - t.rest_length_m;
+  if (stretch <= 0 || t.max_tension_n <= 0) return 0;
+  const double knee = t.max_tension_n / t.stiffness_n_m;
+  if (stretch <= knee) return 0.5 * t.stiffness_n_m * stretch * stretch;
+  return t.max_tension_n * (stretch - 0.5 * knee);
+}
+
+}  // namespace
+
+void BodyFrame(const FemBodyModel& model, const Eigen::MatrixX3d& x, Eigen::Matrix3d* rotation,
+               Eigen::Vector3d* centre) {
+  const Eigen::MatrixX3d rest = BodyRest(model);
+  Vec3 c = Vec3::Zero();
+  for (int i = 0; i < model.num_nodes; ++i) c += model.mass_kg[i] * x.row(i).transpose();
+  c /= model.mass_kg.sum();
+  Mat3 h = Mat3::Zero();
+  for (int i = 0; i < model.num_nodes; ++i) h += model.mass_kg[i] * (x.row(i).transpose() - c) * rest.row(i);
+  const Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 d = Mat3::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  *rotation = svd.matrixU() * d * svd.matrixV().transpose();
+  *centre = c;
+}
+
+Eigen::VectorXd LocalDisplacement(const FemBodyModel& model, const Eigen::MatrixX3d& x) {
+  Mat3 r;
+  Vec3 c;
+  BodyFrame(model, x, &r, &c);
+  const Eigen::MatrixX3d rest = BodyRest(model);
+  Eigen::VectorXd d(3 * model.num_nodes);
+  for (int i = 0; i < model.num_nodes; ++i) {
+    d.segment<3>(3 * i) = r.transpose() * (x.row(i).transpose() - c) - rest.row(i).transpose();
+  }
+  return d;
+}
+
+PodModes ComputePodModes(const FemBodyModel& model, const std::vector<Eigen::VectorXd>& displacements, int count) {
+  if (displacements.empty()) throw InputError("reduce: no snapshots");
+  if (count < 1) throw InputError("reduce: at least one mode is needed");
+  const int rows = 3 * model.num_nodes;
+  const Eigen::VectorXd m = NodeMasses3(model);
+  const Eigen::MatrixXd rigid = MassOrthonormal(RigidModes(model, BodyRest(model)), Eigen::MatrixXd(rows, 0), m);
+  Eigen::MatrixXd d(rows, static_cast<int>(displacements.size()));
+  for (size_t s = 0; s < displacements.size(); ++s) {
+    if (displacements[s].size() != rows) throw InputError("reduce: a snapshot of the wrong size");
+    Eigen::VectorXd v = displacements[s];
+    for (int j = 0; j < rigid.cols(); ++j) v -= rigid.col(j) * rigid.col(j).dot(m.cwiseProduct(v));
+    d.col(static_cast<int>(s)) = v;
+  }
+  // The method of snapshots: the eigenvectors of D^T M D.
+  const Eigen::MatrixXd gram = d.transpose() * m.asDiagonal() * d;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(gram);
+  const int n = static_cast<int>(gram.rows());
+  PodModes out;
+  out.singular_values.resize(n);
+  double total = 0;
+  for (int k = 0; k < n; ++k) {
+    out.singular_values[k] = std::sqrt(std::max(eig.eigenvalues()[n - 1 - k], 0.0));
+    total += std::max(eig.eigenvalues()[k], 0.0);
+  }
+  Eigen::MatrixXd modes(rows, 0);
+  std::vector<Eigen::VectorXd> columns;
+  double captured = 0;
+  for (int k = 0; k < n && static_cast<int>(columns.size()) < count; ++k) {
+    const double sigma = out.singular_values[k];
+    // (The snapshot method's sigmas are good to about the square root of the
+    // machine precision relative to the largest.)
+    if (!(sigma > 1e-6 * std::max(out.singular_values[0], 1e-300))) break;
+    columns.push_back(d * eig.eigenvectors().col(n - 1 - k) / sigma);
+    captured += sigma * sigma;
+  }
+  Eigen::MatrixXd raw(rows, static_cast<int>(columns.size()));
+  for (size_t k = 0; k < columns.size(); ++k) raw.col(static_cast<int>(k)) = columns[k];
+  out.modes = MassOrthonormal(raw, rigid, m);
+  out.energy_captured = total > 0 ? captured / total : 1.0;
+  return out;
+}
+
+Cubature EcswCubature(const FemBodyModel& model, const Eigen::MatrixXd& modes, const std::vector<Eigen::VectorXd>& shapes,
+                      double tolerance, int max_elements) {
+  const int tets = static_cast<int>(model.T.rows());
+  const int k = static_cast<int>(modes.cols());
+  const int rows = k * static_cast<int>(shapes.size());
+  if (shapes.empty()) throw InputError("reduce: no training shapes for the cubature");
+  // Column e: element e's reduced elastic force in every training shape.
+  Eigen::MatrixXd a(rows, tets);
+  for (int e = 0; e < tets; ++e) {
+    const auto G = ShapeJacobian(model, modes, e);
+    for (size_t s = 0; s < shapes.size(); ++s) {
+      Mat3 p;
+      StableNeoHookeanEnergy(model.mu_pa, model.lambda_pa, Deformation(G, shapes[s]), &p);
+      a.block(k * static_cast<int>(s), e, k, 1) = model.volume_m3[e] * G.transpose() * Eigen::Map<const Vec9>(p.data());
+    }
+  }
+  const Eigen::VectorXd b = a.rowwise().sum();
+  const Eigen::VectorXd atb = a.transpose() * b;
+  const double target = tolerance * b.norm();
+  // The active set, its weights, and its columns' Gram matrix (the normal
+  // equations of the least squares on the set, kept as elements come and go).
+  std::vector<int> set;
+  Eigen::VectorXd w;
+  Eigen::MatrixXd gram(0, 0);
+  auto solve = [&]() {
+    Eigen::VectorXd rhs(static_cast<int>(set.size()));
+    for (size_t j = 0; j < set.size(); ++j) rhs[static_cast<int>(j)] = atb[set[j]];
+    return Eigen::VectorXd(gram.ldlt().solve(rhs));
+  };
+  std::vector<char> in(tets, 0);
+  Eigen::VectorXd r = b;
+  while (r.norm() > target && static_cast<int>(set.size()) < std::min(max_elements, tets)) {
+    const Eigen::VectorXd score = a.transpose() * r;
+    int best = -1;
+    for (int e = 0; e < tets; ++e) {
+      if (!in[e] && (best < 0 || score[e] > score[best])) best = e;
+    }
+    if (best < 0 || !(score[best] > 0)) break;
+    const int m = static_cast<int>(set.size());
+    Eigen::MatrixXd grown(m + 1, m + 1);
+    grown.topLeftCorner(m, m) = gram;
+    for (int j = 0; j < m; ++j) grown(j, m) = grown(m, j) = a.col(set[j]).dot(a.col(best));
+    grown(m, m) = a.col(best).squaredNorm();
+    gram = grown;
+    set.push_back(best);
+    in[best] = 1;
+    w.conservativeResize(m + 1);
+    w[m] = 0;
+    // Lawson-Hanson's inner loop: move towards the unconstrained least
+    // squares solution as far as every weight stays positive.
+    for (int guard = 0; guard < 3 * static_cast<int>(set.size()) + 10 && !set.empty(); ++guard) {
+      const Eigen::VectorXd z = solve();
+      if (z.minCoeff() > 0) {
+        w = z;
+        break;
+      }
+      double alpha = 1;
+      for (int j = 0; j < z.size(); ++j) {
+        if (z[j] <= 0) alpha = std::min(alpha, w[j] / (w[j] - z[j]));
+      }
+      w += alpha * (z - w);
+      std::vector<int> keep;
+      for (int j = 0; j < w.size(); ++j) {
+        if (w[j] > 1e-14) {
+          keep.push_back(j);
+        } else {
+          in[set[j]] = 0;
+        }
+      }
+      Eigen::MatrixXd kept_gram(keep.size(), keep.size());
+      Eigen::VectorXd kept_w(keep.size());
+      std::vector<int> kept_set;
+      for (size_t i = 0; i < keep.size(); ++i) {
+        kept_w[static_cast<int>(i)] = w[keep[i]];
+        kept_set.push_back(set[keep[i]]);
+        for (size_t j = 0; j < keep.size(); ++j) kept_gram(i, j) = gram(keep[i], keep[j]);
+      }
+      set = kept_set;
+      w = kept_w;
+      gram = kept_gram;
+    }
+    r = b;
+    for (size_t j = 0; j < set.size(); ++j) r -= w[static_cast<int>(j)] * a.col(set[j]);
+  }
+  Cubature c;
+  for (size_t j = 0; j < set.size(); ++j) {
+    c.elements.push_back(set[j]);
+    c.weights.push_back(w[static_cast<int>(j)]);
+  }
+  c.training_error = b.norm() > 0 ? r.norm() / b.norm() : 0.0;
+  return c;
+}
+
+std::shared_ptr<const ReducedBodyModel> MakeReducedBodyModel(std::shared_ptr<const FemBodyModel> full,
+                                                             const Eigen::MatrixXd& modes, const Cubature& cubature,
+                                                             const ReducedBodyOptions& options) {
+  if (modes.rows() != 3 * full->num_nodes || modes.cols() < 1) {
+    throw InputError("reduced body: " + std::to_string(modes.rows()) + " mode rows for a mesh of " +
+                     std::to_string(full->num_nodes) + " nodes (3 a node, at least one mode)");
+  }
+  if (cubature.elements.size() != cubature.weights.size()) throw InputError("reduced body: cubature weights missing");
+  for (size_t j = 0; j < cubature.elements.size(); ++j) {
+    if (cubature.elements[j] < 0 || cubature.elements[j] >= full->T.rows()) {
+      throw InputError("reduced body: cubature element " + std::to_string(cubature.elements[j]) + " is not a tet");
+    }
+    if (!(cubature.weights[j] > 0) || !std::isfinite(cubature.weights[j])) {
+      throw InputError("reduced body: cubature weights must be positive");
+    }
+  }
+  if (!(options.friction_velocity_m_s > 0) || !(options.tolerance > 0 && options.tolerance < 1) ||
+      options.max_iterations < 1 || options.friction_passes < 1 || !(options.contact_stiffness_n_m >= 0)) {
+    throw InputError("reduced body: invalid options");
+  }
+  auto model = std::make_shared<ReducedBodyModel>();
+  model->full = full;
+  model->modes = modes;
+  model->cubature = cubature;
+  model->options = options;
+  model->body_rest = BodyRest(*full);
+  model->mass_kg = full->mass_kg.sum();
+  const int k = static_cast<int>(modes.cols());
+  model->rest_stiffness = Eigen::MatrixXd::Zero(k, k);
+  const Mat9 c0 = StableNeoHookeanStressDerivative(full->mu_pa, full->lambda_pa, Mat3::Identity());
+  for (int e = 0; e < full->T.rows(); ++e) {
+    const auto G = ShapeJacobian(*full, modes, e);
+    model->rest_stiffness += full->volume_m3[e] * G.transpose() * c0 * G;
+  }
+  const Eigen::MatrixX3i faces = BoundaryFaces(full->T.cast<int>());
+  std::vector<char> on(full->num_nodes, 0);
+  for (int f = 0; f < faces.rows(); ++f) {
+    for (int j = 0; j < 3; ++j) on[faces(f, j)] = 1;
+  }
+  for (int i = 0; i < full->num_nodes; ++i) {
+    if (on[i]) model->surface_nodes.push_back(i);
+  }
+  const double weight = model->mass_kg * full->options.gravity_m_s2.norm();
+  model->contact_stiffness_n_m =
+      options.contact_stiffness_n_m > 0
+          ? options.contact_stiffness_n_m
+          : std::max(weight, 1e-12) / (0.1 * std::max<size_t>(model->surface_nodes.size(), 1) * kDefaultSink);
+  return model;
+}
+
+ReducedBody::ReducedBody(std::shared_ptr<const ReducedBodyModel> model) : model_(std::move(model)) {
+  const FemBodyModel& full = *model_->full;
+  Vec3 c = Vec3::Zero();
+  for (int i = 0; i < full.num_nodes; ++i) c += full.mass_kg[i] * full.rest.row(i).transpose();
+  SetState(Mat3::Identity(), c / model_->mass_kg, Eigen::VectorXd::Zero(model_->num_modes()));
+}
+
+void ReducedBody::SetState(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& centre, const Eigen::VectorXd& shape) {
+  rotation_ = rotation;
+  centre_ = centre;
+  shape_ = shape;
+  const int n = model_->full->num_nodes;
+  positions_.resize(n, 3);
+  for (int i = 0; i < n; ++i) {
+    const Vec3 y = model_->body_rest.row(i).transpose() + model_->modes.middleRows<3>(3 * i) * shape_;
+    positions_.row(i) = (centre_ + rotation_ * y).transpose();
+  }
+  velocities_ = Eigen::MatrixX3d::Zero(n, 3);
+  normal_force_ = Eigen::VectorXd::Zero(static_cast<int>(model_->surface_nodes.size()));
+}
+
+void ReducedBody::SetVelocities(const Eigen::MatrixX3d& velocities) {
+  if (velocities.rows() != positions_.rows()) throw InputError("reduced body: velocities of the wrong size");
+  velocities_ = velocities;
+}
+
+Eigen::MatrixX3d ReducedBody::Positions() const { return positions_; }
+Eigen::MatrixX3d ReducedBody::Velocities() const { return velocities_; }
+Eigen::Vector3d ReducedBody::Position(int node) const { return positions_.row(node).transpose(); }
+
+double ReducedBody::ElasticEnergy() const {
+  const FemBodyModel& full = *model_->full;
+  double energy = 0;
+  for (size_t j = 0; j < model_->cubature.elements.size(); ++j) {
+    const int e = model_->cubature.elements[j];
+    const Mat3 f = Deformation(ShapeJacobian(full, model_->modes, e), shape_);
+    energy += model_->cubature.weights[j] * full.volume_m3[e] * StableNeoHookeanEnergy(full.mu_pa, full.lambda_pa, f, nullptr);
+  }
+  return energy;
+}
+
+double ReducedBody::KineticEnergy() const {
+  double energy = 0;
+  for (int i = 0; i < model_->full->num_nodes; ++i) energy += 0.5 * model_->full->mass_kg[i] * velocities_.row(i).squaredNorm();
+  return energy;
+}
+
+void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendon>* tendons) {
+  const ReducedBodyModel& rm = *model_;
+  const FemBodyModel& full = *rm.full;
+  const FemBodyOptions& fo = full.options;
+  const int n = full.num_nodes;
+  const int k = rm.num_modes();
+  const int dim = 6 + k;
+  const double h = fo.dt_s;
+  const Eigen::MatrixXd& phi = rm.modes;
+  const Eigen::MatrixX3d x_n = positions_;
+  Eigen::MatrixX3d target = x_n + h * velocities_;
+  target.rowwise() += (h * h * fo.gravity_m_s2).transpose();
+  const Eigen::VectorXd q_n = shape_;
+  const double eps = rm.options.friction_velocity_m_s * h;
+  const double kappa = rm.contact_stiffness_n_m;
+  const double mu = fo.friction;
+  const double damping = full.material.damping_s / h;
+
+  // The cubature elements' shape Jacobians, and the wires' anchors in the body frame.
+  std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> jac;
+  for (int e : rm.cubature.elements) jac.push_back(ShapeJacobian(full, phi, e));
+  struct Anchor {
+    Vec3 rest;
+    Eigen::Matrix<double, 3, Eigen::Dynamic> modes;
+  };
+  auto anchor = [&](const std::vector<int>& nodes, const std::vector<double>& weights) {
+    Anchor a{Vec3::Zero(), Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, k)};
+    for (size_t j = 0; j < nodes.size(); ++j) {
+      a.rest += weights[j] * rm.body_rest.row(nodes[j]).transpose();
+      a.modes += weights[j] * phi.middleRows<3>(3 * nodes[j]);
+    }
+    return a;
+  };
+  std::vector<std::pair<Anchor, Anchor>> wires;
+  if (tendons != nullptr) {
+    for (const FemTendon& t : *tendons) wires.push_back({anchor(t.nodes_a, t.weights_a), anchor(t.nodes_b, t.weights_b)});
+  }
+
+  // The body-frame positions of every node, and the world positions.
+  Eigen::MatrixX3d y(n, 3), x(n, 3);
+  auto place = [&](const Mat3& r, const Vec3& c, const Eigen::VectorXd& q) {
+    for (int i = 0; i < n; ++i) {
+      y.row(i) = rm.body_rest.row(i) + (phi.middleRows<3>(3 * i) * q).transpose();
+      x.row(i) = (c + r * y.row(i).transpose()).transpose();
+    }
+  };
+  // The potential at (r, c, q), with `y` and `x` placed; gradient and
+  // Hessian in (dc, dtheta, dq) when asked.
+  auto potential = [&](const Mat3& r, const Vec3& c, const Eigen::VectorXd& q, Eigen::VectorXd* grad,
+                       Eigen::MatrixXd* hess) {
+    place(r, c, q);
+    double energy = 0;
+    Eigen::MatrixX3d p(n, 3);  // dE/dx_i of the node-wise terms
+    for (int i = 0; i < n; ++i) {
+      const Vec3 d = x.row(i) - target.row(i);
+      const double m = full.mass_kg[i] / (h * h);
+      energy += 0.5 * m * d.squaredNorm();
+      p.row(i) = m * d.transpose();
+      if (force != nullptr) {
+        energy -= force->row(i).dot(x.row(i));
+        p.row(i) -= force->row(i);
+      }
+    }
+    std::vector<std::pair<int, Mat3>> node_hessians;
+    if (fo.ground) {
+      for (size_t s = 0; s < rm.surface_nodes.size(); ++s) {
+        const int i = rm.surface_nodes[s];
+        Mat3 hi = Mat3::Zero();
+        const double z = x(i, 2);
+        if (z < 0) {
+          energy += 0.5 * kappa * z * z;
+          p(i, 2) += kappa * z;
+          hi(2, 2) += kappa;
+        }
+        const double normal = normal_force_[static_cast<int>(s)];
+        if (normal > 0 && mu > 0) {
+          const Eigen::Vector2d u(x(i, 0) - x_n(i, 0), x(i, 1) - x_n(i, 1));
+          const double slide = u.norm();
+          const double scale = mu * normal;
+          energy += scale * F0(slide, eps);
+          const double f1y = F1OverY(slide, eps);
+          p(i, 0) += scale * f1y * u.x();
+          p(i, 1) += scale * f1y * u.y();
+          Eigen::Matrix2d ht = scale * f1y * Eigen::Matrix2d::Identity();
+          if (slide > 1e-300) {
+            const Eigen::Vector2d dir = u / slide;
+            ht += scale * (F1Prime(slide, eps) - f1y) * dir * dir.transpose();
+          }
+          hi.topLeftCorner<2, 2>() += ht;
+        }
+        if (hess != nullptr && hi.squaredNorm() > 0) node_hessians.push_back({i, hi});
+      }
+    }
+    // Elastic, on the cubature; damping on the rest stiffness.
+    Eigen::VectorXd gq = Eigen::VectorXd::Zero(k);
+    for (size_t j = 0; j < jac.size(); ++j) {
+      const int e = rm.cubature.elements[j];
+      const double scale = rm.cubature.weights[j] * full.volume_m3[e];
+      Mat3 stress;
+      energy += scale * StableNeoHookeanEnergy(full.mu_pa, full.lambda_pa, Deformation(jac[j], q), &stress);
+      gq += scale * jac[j].transpose() * Eigen::Map<const Vec9>(stress.data());
+    }
+    const Eigen::VectorXd dq = q - q_n;
+    energy += 0.5 * damping * dq.dot(rm.rest_stiffness * dq);
+    gq += damping * (rm.rest_stiffness * dq);
+    // Wires: d = R (b - a), both anchors in the body frame.
+    Eigen::VectorXd g_wire = Eigen::VectorXd::Zero(dim);
+    Eigen::MatrixXd h_wire = Eigen::MatrixXd::Zero(dim, dim);
+    for (size_t w = 0; w < wires.size(); ++w) {
+      const FemTendon& t = (*tendons)[w];
+      const Vec3 local = wires[w].second.rest - wires[w].first.rest + (wires[w].second.modes - wires[w].first.modes) * q;
+      const Vec3 d = r * local;
+      const double length = d.norm();
+      energy += TendonEnergy(t, length);
+      const double tension = t.Tension(length);
+      if (tension <= 0 || length <= 0) continue;
+      const Vec3 u = d / length;
+      Eigen::Matrix<double, 3, Eigen::Dynamic> jd = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, dim);
+      jd.middleCols<3>(3) = -r * Cross(local);
+      jd.rightCols(k) = r * (wires[w].second.modes - wires[w].first.modes);
+      g_wire += jd.transpose() * (tension * u);
+      if (hess != nullptr) {
+        const double slope = length - t.rest_length_m < t.max_tension_n / t.stiffness_n_m ? t.stiffness_n_m : 0.0;
+        const Mat3 hd = slope * u * u.transpose() + tension / length * (Mat3::Identity() - u * u.transpose());
+        h_wire += jd.transpose() * hd * jd;
+      }
+    }
+    if (grad != nullptr) {
+      grad->setZero(dim);
+      for (int i = 0; i < n; ++i) {
+        const Vec3 pi = p.row(i).transpose();
+        const Vec3 local = r.transpose() * pi;
+        grad->head<3>() += pi;
+        grad->segment<3>(3) += y.row(i).transpose().cross(local);
+        grad->tail(k) += phi.middleRows<3>(3 * i).transpose() * local;
+      }
+      grad->tail(k) += gq;
+      *grad += g_wire;
+    }
+    if (hess != nullptr) {
+      hess->setZero(dim, dim);
+      // Inertia, from the deformed body's mass moments (the modes are
+      // mass-orthonormal and mass-orthogonal to translation).
+      Vec3 first = Vec3::Zero();
+      Mat3 second = Mat3::Zero();
+      Eigen::Matrix<double, 3, Eigen::Dynamic> mixed = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, k);
+      for (int i = 0; i < n; ++i) {
+        const double m = full.mass_kg[i];
+        const Vec3 yi = y.row(i).transpose();
+        first += m * yi;
+        second += m * yi * yi.transpose();
+        mixed += m * Cross(yi) * phi.middleRows<3>(3 * i);
+      }
+      const double inv = 1 / (h * h);
+      hess->topLeftCorner<3, 3>() = rm.mass_kg * inv * Mat3::Identity();
+      const Mat3 ct = -r * Cross(first) * inv;
+      hess->block<3, 3>(0, 3) = ct;
+      hess->block<3, 3>(3, 0) = ct.transpose();
+      hess->block<3, 3>(3, 3) = (second.trace() * Mat3::Identity() - second) * inv;
+      hess->block(3, 6, 3, k) = mixed * inv;
+      hess->block(6, 3, k, 3) = mixed.transpose() * inv;
+      hess->bottomRightCorner(k, k) = Eigen::MatrixXd::Identity(k, k) * inv + (1 + damping) * rm.rest_stiffness;
+      for (const auto& [i, hi] : node_hessians) {
+        Eigen::Matrix<double, 3, Eigen::Dynamic> ji(3, dim);
+        ji.leftCols<3>() = Mat3::Identity();
+        ji.middleCols<3>(3) = -r * Cross(y.row(i).transpose());
+        ji.rightCols(k) = r * phi.middleRows<3>(3 * i);
+        *hess += ji.transpose() * hi * ji;
+      }
+      *hess += h_wire;
+    }
+    return energy;
+  };
+
+  const double floor = 1e-7 * full.mean_edge_m;
+  int iterations = 0;
+  for (int pass = 0; pass < rm.options.friction_passes; ++pass) {
+    for (int it = 0; it < rm.options.max_iterations; ++it) {
+      Eigen::VectorXd grad;
+      Eigen::MatrixXd hess;
+      const double e0 = potential(rotation_, centre_, shape_, &grad, &hess);
+      ++iterations;
+      const Eigen::VectorXd delta = -hess.ldlt().solve(grad);
+      if (!delta.allFinite()) break;
+      // How far the correction moves the farthest node, against how far the step moved it.
+      double move = 0, moved = 0;
+      for (int i = 0; i < n; ++i) {
+        const Vec3 yi = y.row(i).transpose();
+        const Vec3 dx = delta.head<3>() - rotation_ * yi.cross(delta.segment<3>(3)) +
+                        rotation_ * (phi.middleRows<3>(3 * i) * delta.tail(k));
+        move = std::max(move, dx.norm());
+        moved = std::max(moved, (x.row(i) - x_n.row(i)).norm());
+      }
+      const double slope = grad.dot(delta);
+      double alpha = 1;
+      for (int halving = 0; halving < 30; ++halving, alpha *= 0.5) {
+        const Mat3 r = rotation_ * Exp(alpha * delta.segment<3>(3));
+        const Vec3 c = centre_ + alpha * delta.head<3>();
+        const Eigen::VectorXd q = shape_ + alpha * delta.tail(k);
+        if (potential(r, c, q, nullptr, nullptr) <= e0 + 1e-4 * alpha * slope) {
+          rotation_ = r;
+          centre_ = c;
+          shape_ = q;
+          break;
+        }
+      }
+      if (move <= std::max(rm.options.tolerance * moved, floor)) break;
+    }
+    // The normal forces of this solve, for the friction of the next.
+    place(rotation_, centre_, shape_);
+    bool changed = false;
+    for (size_t s = 0; s < rm.surface_nodes.size(); ++s) {
+      const double normal = fo.ground ? kappa * std::max(-x(rm.surface_nodes[s], 2), 0.0) : 0.0;
+      changed = changed || (normal > 0) != (normal_force_[static_cast<int>(s)] > 0);
+      normal_force_[static_cast<int>(s)] = normal;
+    }
+    if (!changed && pass > 0) break;
+  }
+  // Re-orthonormalise the rotation against drift.
+  const Eigen::JacobiSVD<Mat3> svd(rotation_, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  rotation_ = svd.matrixU() * svd.matrixV().transpose();
+  place(rotation_, centre_, shape_);
+  velocities_ = (x - x_n) / h;
+  positions_ = x;
+  last_iterations_ = iterations;
+  total_iterations_ += iterations;
+  ++steps_;
+}
+
+}  // namespace softlab
