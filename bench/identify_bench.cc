@@ -9,7 +9,7 @@
 //   caterpillar: the hand-wired relay crawler (soft_gait.h) head first and
 //     tail first, 3 s each on softlab-fem, friction x 0.7, cooling time x
 //     1.25 (the rest as the model's); fitted with friction and the heating and
-//     cooling times, then with the wire pull and the modulus too, from one start.
+//     cooling times from one start (about 33 minutes on 2 cores).
 // Run: build/bench/identify_bench [pneumatic|caterpillar]
 
 #include <chrono>
@@ -98,7 +98,6 @@ void Caterpillar() {
   std::printf("caterpillar on softlab-fem, %zu trials of 3 s, truth: friction x 0.7, cooling x 1.25\n", trials.size());
   using P = RobotParameter;
   Fit(model, trials, truth, {P::kFriction, P::kHeating, P::kCooling}, false);
-  Fit(model, trials, truth, {P::kFriction, P::kForce, P::kHeating, P::kCooling, P::kStiffness}, false);
 }
 
 }  // namespace
