@@ -365,6 +365,22 @@ void ReducedBody::SetVelocities(const Eigen::MatrixX3d& velocities) {
 Eigen::MatrixX3d ReducedBody::Positions() const { return positions_; }
 Eigen::MatrixX3d ReducedBody::Velocities() const { return velocities_; }
 Eigen::Vector3d ReducedBody::Position(int node) const { return positions_.row(node).transpose(); }
+Eigen::Vector3d ReducedBody::Velocity(int node) const { return velocities_.row(node).transpose(); }
+
+int ReducedBody::FirstInvertedTet(int* count) const {
+  const FemBodyModel& full = *model_->full;
+  int first = -1, inverted = 0;
+  for (int e = 0; e < full.T.rows(); ++e) {
+    Mat3 ds;
+    for (int a = 0; a < 3; ++a) ds.col(a) = (positions_.row(full.T(e, a + 1)) - positions_.row(full.T(e, 0))).transpose();
+    if (!(ds.determinant() > 0)) {
+      if (first < 0) first = e;
+      ++inverted;
+    }
+  }
+  if (count != nullptr) *count = inverted;
+  return first;
+}
 
 double ReducedBody::ElasticEnergy() const {
   const FemBodyModel& full = *model_->full;

@@ -14,6 +14,7 @@ const char* SoftBodyKindName(SoftBodyKind kind) {
     case SoftBodyKind::kPbd: return "pbd";
     case SoftBodyKind::kFem: return "fem";
     case SoftBodyKind::kSoftlabFem: return "softlab-fem";
+    case SoftBodyKind::kReduced: return "reduced";
   }
   return "?";
 }
@@ -22,7 +23,8 @@ SoftBodyKind ParseSoftBodyKind(const std::string& name) {
   if (name == "pbd") return SoftBodyKind::kPbd;
   if (name == "fem") return SoftBodyKind::kFem;
   if (name == "softlab-fem") return SoftBodyKind::kSoftlabFem;
-  throw InputError("unknown soft-body model '" + name + "' (expected softlab-fem, fem or pbd)");
+  if (name == "reduced") return SoftBodyKind::kReduced;
+  throw InputError("unknown soft-body model '" + name + "' (expected softlab-fem, fem, pbd or reduced)");
 }
 
 bool SoftSimOptions::IsValid(std::string* error) const {
@@ -38,6 +40,8 @@ bool SoftSimOptions::IsValid(std::string* error) const {
     why << "softlab-fem tolerance must be in (0, 1) (got " << softlab_fem_tolerance << ")";
   } else if (!(max_speed_m_s > 0)) {
     why << "blow-up speed must be positive (got " << max_speed_m_s << " m/s)";
+  } else if (body == SoftBodyKind::kReduced && !reduced) {
+    why << "the reduced body needs its trained model (softlab reduce)";
   }
   if (error != nullptr) *error = why.str();
   return why.str().empty();
@@ -47,7 +51,20 @@ double SoftStep(const SoftRobotModel& model, const SoftSimOptions& options) {
   if (options.dt_s > 0) return options.dt_s;
   if (options.body == SoftBodyKind::kFem) return 1e-3;
   if (options.body == SoftBodyKind::kSoftlabFem) return 1e-2;
+  if (options.body == SoftBodyKind::kReduced && options.reduced) return options.reduced->full->options.dt_s;
   return model.material.has_pbd ? model.material.pbd_dt_s : 0.0;
+}
+
+std::shared_ptr<const FemBodyModel> SoftFemBodyModel(const SoftRobotModel& model, double dt_s, double tolerance) {
+  FemBodyOptions fem;
+  fem.dt_s = dt_s;
+  fem.gravity_m_s2 = Eigen::Vector3d(0, 0, -9.80665);
+  fem.ground = true;
+  fem.friction = model.friction;
+  fem.tolerance = tolerance;
+  const RobotMaterial& bulk = model.material.bulk;
+  const FemMaterial material{bulk.youngs_modulus_pa, bulk.poisson_ratio, bulk.damping_s};
+  return MakeFemBodyModel(model.mesh, model.node_mass_kg, {}, material, fem);
 }
 
 namespace {
@@ -137,8 +154,18 @@ struct SoftRobotWorld::Impl {
   bool fem_wires{false};  // Bullet's FEM body takes the wires as a WireForce
   btSoftBody* body{nullptr};               // the Bullet bodies'
   std::unique_ptr<FemBody> own;            // softlab-fem
+  std::unique_ptr<ReducedBody> reduced;    // reduced
 
-  Eigen::Vector3d X(int n) const { return own ? own->Position(n) : ToEigen(body->m_nodes[n].m_x); }
+  Eigen::Vector3d X(int n) const {
+    if (own) return own->Position(n);
+    if (reduced) return reduced->Position(n);
+    return ToEigen(body->m_nodes[n].m_x);
+  }
+  Eigen::Vector3d V(int n) const {
+    if (own) return own->Velocity(n);
+    if (reduced) return reduced->Velocity(n);
+    return ToEigen(body->m_nodes[n].m_v);
+  }
   std::vector<bool> on;
   std::vector<double> heat;
   std::vector<double> tension;
@@ -223,7 +250,7 @@ struct SoftRobotWorld::Impl {
       const double target = on[i] ? 1.0 : 0.0;
       heat[i] = tau > 0 ? target + (heat[i] - target) * std::exp(-dt_s / tau) : target;
     }
-    if (!fem_wires && !own) return;
+    if (!fem_wires && !own && !reduced) return;
     if (tendons.empty()) {
       for (const SoftMuscle& muscle : model.muscles) {
         FemTendon t;
@@ -242,7 +269,7 @@ struct SoftRobotWorld::Impl {
       tendons[i].rest_length_m = model.muscles[i].rest_length_m * (1.0 - p.strain * heat[i]);
       tendons[i].max_tension_n = p.max_force_n * heat[i];
     }
-    if (own) return;
+    if (own || reduced) return;
     // Bullet's FEM body: the tension at the step's start, as reported.
     for (size_t i = 0; i < model.muscles.size(); ++i) {
       double ma = 0, mb = 0;
@@ -309,14 +336,13 @@ SoftRobotWorld::SoftRobotWorld(const SoftRobotModel& model, const SoftSimOptions
   w.before.assign(n, btVector3(0, 0, 0));
   const double gravity = 9.80665;
   if (options.body == SoftBodyKind::kSoftlabFem) {
-    FemBodyOptions fem;
-    fem.dt_s = w.dt_s;
-    fem.gravity_m_s2 = Eigen::Vector3d(0, 0, -gravity);
-    fem.ground = true;
-    fem.friction = model.friction;
-    fem.tolerance = options.softlab_fem_tolerance;
-    const FemMaterial material{m.bulk.youngs_modulus_pa, m.bulk.poisson_ratio, m.bulk.damping_s};
-    w.own = std::make_unique<FemBody>(MakeFemBodyModel(model.mesh, model.node_mass_kg, {}, material, fem));
+    w.own = std::make_unique<FemBody>(SoftFemBodyModel(model, w.dt_s, options.softlab_fem_tolerance));
+  } else if (options.body == SoftBodyKind::kReduced) {
+    if (options.reduced->full->num_nodes != n) {
+      throw InputError("soft robot '" + model.name + "': the reduced body was trained on a mesh of " +
+                       std::to_string(options.reduced->full->num_nodes) + " nodes, not " + std::to_string(n));
+    }
+    w.reduced = std::make_unique<ReducedBody>(options.reduced);
   } else if (options.body == SoftBodyKind::kPbd) {
     w.pbd = std::make_unique<PositionBasedWorld>(gravity);
     const int iterations = options.pbd_iterations > 0 ? options.pbd_iterations : m.pbd_iterations;
@@ -348,8 +374,12 @@ void SoftRobotWorld::SetMuscle(int m, bool on) { impl_->on.at(m) = on; }
 void SoftRobotWorld::Step() {
   Impl& w = *impl_;
   w.HeatAndPull();
-  if (w.own) {
-    w.own->Step(nullptr, &w.tendons);
+  if (w.own || w.reduced) {
+    if (w.own) {
+      w.own->Step(nullptr, &w.tendons);
+    } else {
+      w.reduced->Step(nullptr, &w.tendons);
+    }
     // The tension each wire ended the step with.
     for (size_t m = 0; m < w.tendons.size(); ++m) {
       w.tension[m] = w.tendons[m].Tension(MuscleLength(static_cast<int>(m)));
@@ -415,7 +445,7 @@ std::string SoftRobotWorld::CheckHealth() const {
   std::ostringstream why;
   for (int n = 0; n < num_nodes() && why.str().empty(); ++n) {
     const Eigen::Vector3d x = w.X(n);
-    const Eigen::Vector3d v = w.own ? w.own->Velocity(n) : ToEigen(w.body->m_nodes[n].m_v);
+    const Eigen::Vector3d v = w.V(n);
     if (!x.allFinite()) {
       why << "node " << n << " has a non-finite position";
     } else if (!(v.norm() <= w.options.max_speed_m_s)) {
@@ -424,9 +454,11 @@ std::string SoftRobotWorld::CheckHealth() const {
       why << "node " << n << " is " << -x.z() * 1e3 << " mm into the ground";
     }
   }
-  if (why.str().empty() && (w.fem || w.own)) {
+  if (why.str().empty() && (w.fem || w.own || w.reduced)) {
     int count = 0;
-    const int inverted = w.own ? w.own->FirstInvertedTet(&count) : FindInvertedTet(*w.body);
+    const int inverted = w.own       ? w.own->FirstInvertedTet(&count)
+                         : w.reduced ? w.reduced->FirstInvertedTet(&count)
+                                     : FindInvertedTet(*w.body);
     if (inverted >= 0) {
       why << "element " << inverted << " inverted";
       if (count > 1) why << " (and " << count - 1 << " more)";

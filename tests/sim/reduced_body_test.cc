@@ -10,7 +10,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "common/sanitized.h"
 #include "softlab/meshing/tet_mesh.h"
+#include "softlab/sim/soft_reduction.h"
+#include "softlab/sim/soft_world.h"
 
 namespace softlab {
 namespace {
@@ -19,6 +22,7 @@ constexpr double kExact = 1e-10;            // relative, for what is exact in fl
 constexpr double kCubatureTolerance = 1e-3;  // ECSW's training tolerance here
 constexpr double kSagTolerance = 0.03;      // reduced against full settled shape, of the sag
 constexpr double kSlideTolerance = 0.05;    // the slide against v0^2 / (2 mu g), at 1 ms (backward Euler: O(h))
+constexpr double kCaterpillarRms = 2e-4;    // markers, reduced (30 modes) against softlab-fem over 2 s (m)
 constexpr double kEnergySlack = 1e-9;       // of the initial energy: velocities are differences of positions
 
 // A 2 cm cube resting on z = 0, its centre at (0, 0, 1 cm).
@@ -218,6 +222,63 @@ TEST(ReducedBodyTest, ASlidingCubeStopsWhereCoulombSays) {
   const double theory = v0 * v0 / (2 * mu * 9.80665);
   EXPECT_NEAR((body.centre().x() - start) / theory, 1.0, kSlideTolerance);
   EXPECT_LT(body.KineticEnergy(), 1e-9);
+}
+
+// Training is deterministic in its seed: the same activity at the same time
+// whatever was asked before.
+TEST(ReducedBodyTest, TrainingActivityIsAFunctionOfRunTimeAndSeed) {
+  const SoftRobotModel model = ReadSoftRobotFile(SOFTLAB_SOURCE_DIR "/data/robots/caterpillar.json");
+  const std::vector<bool> later = TrainingActivity(model, 4, 1.3, 7);
+  TrainingActivity(model, 4, 0.1, 7);
+  EXPECT_EQ(TrainingActivity(model, 4, 1.3, 7), later);
+  EXPECT_NE(TrainingActivity(model, 4, 1.3, 8), later);
+  // The wave heats one group at a time, tail first; run 1 the head first.
+  const std::vector<bool> first = TrainingActivity(model, 0, 0.1, 1), last = TrainingActivity(model, 1, 0.1, 1);
+  for (int m : model.groups.front()) EXPECT_TRUE(first[m]);
+  for (int m : model.groups.back()) EXPECT_TRUE(last[m]);
+}
+
+// The caterpillar: a reduced body trained on the full body's waves, single
+// wires and random switching follows the full body through a wave it was
+// not trained on (other phases) without blowing up.
+TEST(ReducedBodyTest, TheReducedCaterpillarFollowsTheFullOneThroughAnUnseenWave) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
+  const SoftRobotModel model = ReadSoftRobotFile(SOFTLAB_SOURCE_DIR "/data/robots/caterpillar.json");
+  ReductionOptions options;
+  options.modes = 30;
+  options.seconds = 2.0;
+  ReductionReport report;
+  const auto reduced = ReduceSoftRobot(model, options, 5, &report);
+  EXPECT_EQ(report.modes, 30);
+  EXPECT_GT(report.energy_captured, 0.999);
+  EXPECT_LE(report.cubature_error, options.cubature_tolerance);
+  EXPECT_TRUE(report.failures.empty());
+  SoftSimOptions full_sim, reduced_sim;
+  full_sim.body = SoftBodyKind::kSoftlabFem;
+  reduced_sim.body = SoftBodyKind::kReduced;
+  reduced_sim.reduced = reduced;
+  SoftRobotWorld a(model, full_sim), b(model, reduced_sim);
+  EXPECT_EQ(b.dt_s(), a.dt_s());
+  double squares = 0;
+  long samples = 0;
+  const int groups = static_cast<int>(model.groups.size());
+  for (int s = 0; s < 200; ++s) {
+    const int slot = (s / 35) % (groups + 1);  // 0.35 s phases
+    for (int g = 0; g < groups; ++g) {
+      for (int m : model.groups[g]) {
+        a.SetMuscle(m, g == slot);
+        b.SetMuscle(m, g == slot);
+      }
+    }
+    a.Step();
+    b.Step();
+    ASSERT_EQ(b.CheckHealth(), "");
+    for (size_t k = 0; k < model.markers.size(); ++k) {
+      squares += (a.MarkerPosition(static_cast<int>(k)) - b.MarkerPosition(static_cast<int>(k))).squaredNorm();
+      ++samples;
+    }
+  }
+  EXPECT_LT(std::sqrt(squares / samples), kCaterpillarRms);
 }
 
 }  // namespace

@@ -113,6 +113,9 @@ class ReducedBody {
   Eigen::MatrixX3d Positions() const;   // #V by 3 (m)
   Eigen::MatrixX3d Velocities() const;  // #V by 3 (m/s), (x - x_n) / h of the last step
   Eigen::Vector3d Position(int node) const;
+  Eigen::Vector3d Velocity(int node) const;
+  /// The first element of the whole mesh with det F <= 0, or -1; and how many there are.
+  int FirstInvertedTet(int* count = nullptr) const;
   const Eigen::Vector3d& centre() const { return centre_; }
   const Eigen::Matrix3d& rotation() const { return rotation_; }
   const Eigen::VectorXd& shape() const { return shape_; }

@@ -16,13 +16,15 @@
 #include <vector>
 
 #include "softlab/sim/fem_body.h"
+#include "softlab/sim/reduced_body.h"
 #include "softlab/sim/soft_robot.h"
 
 namespace softlab {
 
-enum class SoftBodyKind { kPbd, kFem, kSoftlabFem };
+enum class SoftBodyKind { kPbd, kFem, kSoftlabFem, kReduced };
 
-/// "pbd", "fem" or "softlab-fem"; ParseSoftBodyKind throws InputError on anything else.
+/// "pbd", "fem", "softlab-fem" or "reduced" (reduced_body.h, trained on
+/// softlab-fem); ParseSoftBodyKind throws InputError on anything else.
 const char* SoftBodyKindName(SoftBodyKind kind);
 SoftBodyKind ParseSoftBodyKind(const std::string& name);
 
@@ -35,6 +37,7 @@ struct SoftSimOptions {
   int fem_iterations{300};     // FEM: conjugate-gradient iterations per step (at most); fewer
                                // leave a residual that moves a free body's centre of mass
   double softlab_fem_tolerance{1e-2};  // softlab-fem: FemBodyOptions::tolerance
+  std::shared_ptr<const ReducedBodyModel> reduced;  // reduced: the trained body (its step is the world's)
   double max_speed_m_s{5.0};   // a node faster than this is a blow-up
 
   bool IsValid(std::string* error) const;
@@ -42,6 +45,10 @@ struct SoftSimOptions {
 
 /// The step `options` resolve to for `model` (s).
 double SoftStep(const SoftRobotModel& model, const SoftSimOptions& options);
+
+/// The softlab-fem body of `model` at step dt_s: on the ground z = 0 with
+/// the model's friction, under gravity, its material's E, nu and damping.
+std::shared_ptr<const FemBodyModel> SoftFemBodyModel(const SoftRobotModel& model, double dt_s, double tolerance);
 
 class SoftRobotWorld {
  public:

@@ -1,0 +1,54 @@
+#pragma once
+// Training a reduced body (reduced_body.h) for a soft robot: the full
+// softlab-fem body run under varied muscle activity (peristaltic waves in
+// both directions, each wire alone, random switching), its shapes in the
+// body's frame collected as snapshots, a basis of their principal
+// components, and the ECSW cubature of the Stable Neo-Hookean forces on the
+// snapshots' shapes. Deterministic on any thread count (each training run
+// is one world; the runs are joined in order).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "softlab/sim/reduced_body.h"
+#include "softlab/sim/soft_robot.h"
+
+namespace softlab {
+
+struct ReductionOptions {
+  int modes{24};                    // POD modes kept
+  double cubature_tolerance{0.01};  // ECSW's relative training error
+  int max_elements{400};            // cubature elements at most
+  int max_cubature_shapes{150};     // training shapes ECSW fits (evenly taken from the snapshots)
+  double seconds{4.0};              // each training run after settling (s)
+  double dt_s{0.01};                // softlab-fem's step, and the reduced body's
+  int stride{2};                    // a snapshot every this many steps
+  uint64_t seed{1};                 // the random switching runs
+  int threads{0};                   // 0 = all cores
+  ReducedBodyOptions body;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Which wires a training run heats at time t: run 0 the wave from tail to
+/// head (0.5 s a group), 1 the reverse, 2 each wire alone for 0.3 s in turn,
+/// 3 and up random switching (every 0.2 s each wire on with probability 0.3).
+std::vector<bool> TrainingActivity(const SoftRobotModel& model, int run, double t_s, uint64_t seed);
+
+struct ReductionReport {
+  int runs{0};
+  int snapshots{0};
+  int modes{0};
+  double energy_captured{0};     // of the snapshots' shapes, by the kept modes
+  int elements{0};               // cubature
+  double cubature_error{0};      // ECSW's on its training shapes
+  double seconds{0};             // wall time
+  std::vector<std::string> failures;  // training runs that blew up (their snapshots until then are kept)
+};
+
+/// Trains; InputError on invalid options or a robot without muscles.
+std::shared_ptr<const ReducedBodyModel> ReduceSoftRobot(const SoftRobotModel& model, const ReductionOptions& options,
+                                                        int runs, ReductionReport* report);
+
+}  // namespace softlab

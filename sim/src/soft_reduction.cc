@@ -1,0 +1,107 @@
+#include "softlab/sim/soft_reduction.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "softlab/core/error.h"
+#include "softlab/core/parallel.h"
+#include "softlab/core/random.h"
+#include "softlab/sim/soft_world.h"
+
+namespace softlab {
+
+bool ReductionOptions::IsValid(std::string* error) const {
+  std::ostringstream why;
+  if (modes < 1) {
+    why << "at least one mode is needed (got " << modes << ")";
+  } else if (!(cubature_tolerance > 0 && cubature_tolerance < 1) || max_elements < 1 || max_cubature_shapes < 1) {
+    why << "the cubature's tolerance must be in (0, 1) and its limits positive";
+  } else if (!(seconds > 0) || !(dt_s > 0) || stride < 1) {
+    why << "training seconds, step and stride must be positive";
+  }
+  if (error != nullptr) *error = why.str();
+  return why.str().empty();
+}
+
+std::vector<bool> TrainingActivity(const SoftRobotModel& model, int run, double t_s, uint64_t seed) {
+  const int muscles = static_cast<int>(model.muscles.size());
+  std::vector<bool> on(muscles, false);
+  const int groups = static_cast<int>(model.groups.size());
+  if (run <= 1 && groups > 0) {
+    const int slot = static_cast<int>(std::floor(t_s / 0.5)) % (groups + 1);  // the last slot rests
+    const int active = slot == groups ? -1 : (run == 0 ? slot : groups - 1 - slot);
+    if (active >= 0) {
+      for (int m : model.groups[active]) on[m] = true;
+    }
+  } else if (run == 2) {
+    on[static_cast<int>(std::floor(t_s / 0.3)) % muscles] = true;
+  } else {
+    // A fresh stream per window: the same activity whatever was asked before.
+    const long window = static_cast<long>(std::floor(t_s / 0.2));
+    Random random(seed * 1000003ULL + static_cast<uint64_t>(run) * 7919ULL + static_cast<uint64_t>(window));
+    for (int m = 0; m < muscles; ++m) on[m] = random.Uniform() < 0.3;
+  }
+  return on;
+}
+
+std::shared_ptr<const ReducedBodyModel> ReduceSoftRobot(const SoftRobotModel& model, const ReductionOptions& options,
+                                                        int runs, ReductionReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("reduce: " + error);
+  if (model.muscles.empty()) throw InputError("reduce: soft robot '" + model.name + "' has no muscles");
+  if (runs < 1) throw InputError("reduce: at least one training run is needed");
+  const auto full = SoftFemBodyModel(model, options.dt_s, SoftSimOptions().softlab_fem_tolerance);
+  SoftSimOptions sim;
+  sim.body = SoftBodyKind::kSoftlabFem;
+  sim.dt_s = options.dt_s;
+  std::vector<std::vector<Eigen::VectorXd>> snapshots(runs);
+  std::vector<std::string> failures(runs);
+  ParallelFor(runs, options.threads, [&](int run) {
+    SoftRobotWorld world(model, sim);
+    const long settle = std::lround(0.25 / options.dt_s), steps = std::lround(options.seconds / options.dt_s);
+    for (long s = 0; s < settle + steps; ++s) {
+      if (s >= settle) {
+        const std::vector<bool> on = TrainingActivity(model, run, (s - settle) * options.dt_s, options.seed);
+        for (size_t m = 0; m < on.size(); ++m) world.SetMuscle(static_cast<int>(m), on[m]);
+      }
+      world.Step();
+      const std::string health = world.CheckHealth();
+      if (!health.empty()) {
+        failures[run] = "run " + std::to_string(run) + ": " + health;
+        break;
+      }
+      if ((s + 1) % options.stride == 0) snapshots[run].push_back(LocalDisplacement(*full, world.NodePositions()));
+    }
+  });
+  std::vector<Eigen::VectorXd> all;
+  ReductionReport r;
+  r.runs = runs;
+  for (int run = 0; run < runs; ++run) {
+    all.insert(all.end(), snapshots[run].begin(), snapshots[run].end());
+    if (!failures[run].empty()) r.failures.push_back(failures[run]);
+  }
+  const PodModes pod = ComputePodModes(*full, all, options.modes);
+  // The snapshots' shapes in the modes (mass-weighted projection), evenly thinned for the cubature.
+  std::vector<Eigen::VectorXd> shapes;
+  const size_t every = std::max<size_t>(1, all.size() / static_cast<size_t>(options.max_cubature_shapes));
+  for (size_t s = 0; s < all.size(); s += every) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(pod.modes.cols());
+    for (int i = 0; i < full->num_nodes; ++i) {
+      q += full->mass_kg[i] * pod.modes.middleRows<3>(3 * i).transpose() * all[s].segment<3>(3 * i);
+    }
+    shapes.push_back(q);
+  }
+  const Cubature cubature = EcswCubature(*full, pod.modes, shapes, options.cubature_tolerance, options.max_elements);
+  r.snapshots = static_cast<int>(all.size());
+  r.modes = static_cast<int>(pod.modes.cols());
+  r.energy_captured = pod.energy_captured;
+  r.elements = static_cast<int>(cubature.elements.size());
+  r.cubature_error = cubature.training_error;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (report != nullptr) *report = r;
+  return MakeReducedBodyModel(full, pod.modes, cubature, options.body);
+}
+
+}  // namespace softlab
