@@ -18,8 +18,9 @@ using Mat9 = Eigen::Matrix<double, 9, 9>;
 using Vec9 = Eigen::Matrix<double, 9, 1>;
 
 // The ground's default penalty sinks the body's weight on a tenth of its
-// surface nodes by this much.
-constexpr double kDefaultSink = 1e-6;
+// surface nodes by this much (1 micrometre is stiffer and follows softlab-fem
+// less closely on the caterpillar: 0.17 against 0.14 mm RMS, measured).
+constexpr double kDefaultSink = 1e-5;
 
 Mat3 Cross(const Vec3& v) {
   Mat3 m;
@@ -416,6 +417,23 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
   const double kappa = rm.contact_stiffness_n_m;
   const double mu = fo.friction;
   const double damping = full.material.damping_s / h;
+  // The surface nodes the ground is checked against: those near it at the
+  // step's start (within 1 mm and twice the fastest node's step), or pushed
+  // by it; one found below it after a solve joins them, and the step is
+  // solved again.
+  std::vector<int> candidates;
+  std::vector<char> candidate(rm.surface_nodes.size(), 0);
+  if (fo.ground) {
+    double fastest = 0;
+    for (int i : rm.surface_nodes) fastest = std::max(fastest, velocities_.row(i).norm());
+    const double band = 1e-3 + 2 * h * fastest;
+    for (size_t s = 0; s < rm.surface_nodes.size(); ++s) {
+      if (x_n(rm.surface_nodes[s], 2) < band || normal_force_[static_cast<int>(s)] > 0) {
+        candidates.push_back(static_cast<int>(s));
+        candidate[s] = 1;
+      }
+    }
+  }
 
   // The cubature elements' shape Jacobians, and the wires' anchors in the body frame.
   std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> jac;
@@ -464,7 +482,7 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
     }
     std::vector<std::pair<int, Mat3>> node_hessians;
     if (fo.ground) {
-      for (size_t s = 0; s < rm.surface_nodes.size(); ++s) {
+      for (const int s : candidates) {
         const int i = rm.surface_nodes[s];
         Mat3 hi = Mat3::Zero();
         const double z = x(i, 2);
@@ -473,7 +491,7 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
           p(i, 2) += kappa * z;
           hi(2, 2) += kappa;
         }
-        const double normal = normal_force_[static_cast<int>(s)];
+        const double normal = normal_force_[s];
         if (normal > 0 && mu > 0) {
           const Eigen::Vector2d u(x(i, 0) - x_n(i, 0), x(i, 1) - x_n(i, 1));
           const double slide = u.norm();
@@ -574,7 +592,7 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
   };
 
   const double floor = 1e-7 * full.mean_edge_m;
-  int iterations = 0;
+  int iterations = 0, extra_passes = 0;
   for (int pass = 0; pass < rm.options.friction_passes; ++pass) {
     for (int it = 0; it < rm.options.max_iterations; ++it) {
       Eigen::VectorXd grad;
@@ -609,13 +627,23 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
     }
     // The normal forces of this solve, for the friction of the next.
     place(rotation_, centre_, shape_);
-    bool changed = false;
+    bool changed = false, missed = false;
     for (size_t s = 0; s < rm.surface_nodes.size(); ++s) {
       const double normal = fo.ground ? kappa * std::max(-x(rm.surface_nodes[s], 2), 0.0) : 0.0;
+      if (normal > 0 && !candidate[s]) {
+        candidates.push_back(static_cast<int>(s));
+        candidate[s] = 1;
+        missed = true;
+      }
       changed = changed || (normal > 0) != (normal_force_[static_cast<int>(s)] > 0);
       normal_force_[static_cast<int>(s)] = normal;
     }
-    if (!changed && pass > 0) break;
+    if (missed && pass + 1 == rm.options.friction_passes && extra_passes < 4) {
+      ++extra_passes;
+      --pass;  // the ground missed a node: solve again with it
+      continue;
+    }
+    if (!changed && !missed && pass > 0) break;
   }
   // Re-orthonormalise the rotation against drift.
   const Eigen::JacobiSVD<Mat3> svd(rotation_, Eigen::ComputeFullU | Eigen::ComputeFullV);

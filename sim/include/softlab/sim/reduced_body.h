@@ -71,7 +71,7 @@ Cubature EcswCubature(const FemBodyModel& model, const Eigen::MatrixXd& modes, c
 
 struct ReducedBodyOptions {
   double contact_stiffness_n_m{0.0};  // the ground's penalty per node; 0 = the body's weight on a tenth of
-                                      // its surface nodes sinks 1 micrometre
+                                      // its surface nodes sinks 10 micrometres
   double friction_velocity_m_s{1e-4}; // slides slower than this are static friction's (smoothed)
   double tolerance{1e-3};             // Newton: converged when no node's correction exceeds tolerance x the
                                       // step's largest node displacement (or 1e-7 of the mean edge)
