@@ -5,6 +5,7 @@
 // another seed) and prints the markers' RMS difference, the leading edge's
 // and the centre of mass's travel on each, and each body's steps per second.
 // Run: build/bench/reduced_bench [MODES] [CUBATURE_TOLERANCE] [SECONDS] [FRICTION_VELOCITY] [FRICTION_PASSES]
+//                               [NEWTON_TOLERANCE]
 
 #include <chrono>
 #include <cmath>
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
   const double seconds = argc > 3 ? std::atof(argv[3]) : 10.0;
   if (argc > 4) options.body.friction_velocity_m_s = std::atof(argv[4]);
   if (argc > 5) options.body.friction_passes = std::atoi(argv[5]);
+  if (argc > 6) options.body.tolerance = std::atof(argv[6]);
   ReductionReport report;
   const auto reduced = ReduceSoftRobot(model, options, 5, &report);
   std::printf("caterpillar, %d nodes: %d training runs of %.1f s, %d snapshots, %d modes (%.6f of the energy), "
