@@ -455,13 +455,17 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
     for (const FemTendon& t : *tendons) wires.push_back({anchor(t.nodes_a, t.weights_a), anchor(t.nodes_b, t.weights_b)});
   }
 
-  // The body-frame positions of every node, and the world positions.
-  Eigen::MatrixX3d y(n, 3), x(n, 3);
+  // The body-frame positions of every node (node-major, so one product with
+  // the modes places them all), and the world positions.
+  using RowMatrix3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+  Eigen::VectorXd rest_flat(3 * n), y_flat(3 * n), local_flat(3 * n);
+  Eigen::Map<RowMatrix3>(rest_flat.data(), n, 3) = rm.body_rest;
+  Eigen::Map<RowMatrix3> y(y_flat.data(), n, 3);
+  Eigen::MatrixX3d x(n, 3);
   auto place = [&](const Mat3& r, const Vec3& c, const Eigen::VectorXd& q) {
-    for (int i = 0; i < n; ++i) {
-      y.row(i) = rm.body_rest.row(i) + (phi.middleRows<3>(3 * i) * q).transpose();
-      x.row(i) = (c + r * y.row(i).transpose()).transpose();
-    }
+    y_flat.noalias() = rest_flat + phi * q;
+    x.noalias() = y * r.transpose();
+    x.rowwise() += c.transpose();
   };
   // The potential at (r, c, q), with `y` and `x` placed; gradient and
   // Hessian in (dc, dtheta, dq) when asked.
@@ -469,7 +473,7 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
                        Eigen::MatrixXd* hess) {
     place(r, c, q);
     double energy = 0;
-    Eigen::MatrixX3d p(n, 3);  // dE/dx_i of the node-wise terms
+    RowMatrix3 p(n, 3);  // dE/dx_i of the node-wise terms
     for (int i = 0; i < n; ++i) {
       const Vec3 d = x.row(i) - target.row(i);
       const double m = full.mass_kg[i] / (h * h);
@@ -546,30 +550,31 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
     }
     if (grad != nullptr) {
       grad->setZero(dim);
-      for (int i = 0; i < n; ++i) {
-        const Vec3 pi = p.row(i).transpose();
-        const Vec3 local = r.transpose() * pi;
-        grad->head<3>() += pi;
-        grad->segment<3>(3) += y.row(i).transpose().cross(local);
-        grad->tail(k) += phi.middleRows<3>(3 * i).transpose() * local;
-      }
+      Eigen::Map<RowMatrix3> local(local_flat.data(), n, 3);
+      local.noalias() = p * r;  // row i: (R^T p_i)^T
+      grad->head<3>() = p.colwise().sum().transpose();
+      for (int i = 0; i < n; ++i) grad->segment<3>(3) += y.row(i).transpose().cross(local.row(i).transpose());
+      grad->tail(k).noalias() = phi.transpose() * local_flat;
       grad->tail(k) += gq;
       *grad += g_wire;
     }
     if (hess != nullptr) {
       hess->setZero(dim, dim);
       // Inertia, from the deformed body's mass moments (the modes are
-      // mass-orthonormal and mass-orthogonal to translation).
+      // mass-orthonormal and mass-orthogonal to translation): sum m y,
+      // sum m y y^T, and sum m [y]x Phi_i = W^T Phi, W's rows 3i + b
+      // holding m [y_i]x(:, b).
       Vec3 first = Vec3::Zero();
       Mat3 second = Mat3::Zero();
-      Eigen::Matrix<double, 3, Eigen::Dynamic> mixed = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, k);
+      Eigen::MatrixX3d weights(3 * n, 3);
       for (int i = 0; i < n; ++i) {
         const double m = full.mass_kg[i];
         const Vec3 yi = y.row(i).transpose();
         first += m * yi;
         second += m * yi * yi.transpose();
-        mixed += m * Cross(yi) * phi.middleRows<3>(3 * i);
+        weights.middleRows<3>(3 * i) = m * Cross(yi).transpose();
       }
+      const Eigen::Matrix<double, 3, Eigen::Dynamic> mixed = weights.transpose() * phi;
       const double inv = 1 / (h * h);
       hess->topLeftCorner<3, 3>() = rm.mass_kg * inv * Mat3::Identity();
       const Mat3 ct = -r * Cross(first) * inv;
@@ -579,12 +584,19 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
       hess->block(3, 6, 3, k) = mixed * inv;
       hess->block(6, 3, k, 3) = mixed.transpose() * inv;
       hess->bottomRightCorner(k, k) = Eigen::MatrixXd::Identity(k, k) * inv + (1 + damping) * rm.rest_stiffness;
-      for (const auto& [i, hi] : node_hessians) {
-        Eigen::Matrix<double, 3, Eigen::Dynamic> ji(3, dim);
-        ji.leftCols<3>() = Mat3::Identity();
-        ji.middleCols<3>(3) = -r * Cross(y.row(i).transpose());
-        ji.rightCols(k) = r * phi.middleRows<3>(3 * i);
-        *hess += ji.transpose() * hi * ji;
+      // The ground's nodes: sum J_i^T H_i J_i as one product of the stacked
+      // Jacobians J_i = [I, -R [y_i]x, R Phi_i].
+      const int contacts = static_cast<int>(node_hessians.size());
+      if (contacts > 0) {
+        Eigen::MatrixXd stacked(3 * contacts, dim), weighted(3 * contacts, dim);
+        for (int j = 0; j < contacts; ++j) {
+          const int i = node_hessians[j].first;
+          stacked.block<3, 3>(3 * j, 0) = Mat3::Identity();
+          stacked.block<3, 3>(3 * j, 3) = -r * Cross(y.row(i).transpose());
+          stacked.block(3 * j, 6, 3, k).noalias() = r * phi.middleRows<3>(3 * i);
+          weighted.middleRows<3>(3 * j).noalias() = node_hessians[j].second * stacked.middleRows<3>(3 * j);
+        }
+        hess->noalias() += stacked.transpose() * weighted;
       }
       *hess += h_wire;
     }
@@ -603,10 +615,10 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
       if (!delta.allFinite()) break;
       // How far the correction moves the farthest node, against how far the step moved it.
       double move = 0, moved = 0;
+      const Eigen::VectorXd shape_move = phi * delta.tail(k);
       for (int i = 0; i < n; ++i) {
         const Vec3 yi = y.row(i).transpose();
-        const Vec3 dx = delta.head<3>() - rotation_ * yi.cross(delta.segment<3>(3)) +
-                        rotation_ * (phi.middleRows<3>(3 * i) * delta.tail(k));
+        const Vec3 dx = delta.head<3>() + rotation_ * (shape_move.segment<3>(3 * i) - yi.cross(delta.segment<3>(3)));
         move = std::max(move, dx.norm());
         moved = std::max(moved, (x.row(i) - x_n.row(i)).norm());
       }
