@@ -168,7 +168,7 @@ IdentifyTrial ReadTrialLog(const TrialLine& line) {
 std::string TrialFigure(const IdentifyTrial& trial, const MocapData& before, const MocapData& after,
                         const std::string& folder, int index) {
   CompareOptions compare;
-  compare.period_s = trial.soft.genes.empty() ? trial.gait.period_s : 0.0;
+  compare.period_s = trial.period_s();
   const Comparison b = CompareTrajectories(trial.measured, before, compare);
   const Comparison a = CompareTrajectories(trial.measured, after, compare);
   Plot plot;

@@ -106,10 +106,6 @@ bool Simulate(const SoftRobotModel& model, const IdentifyTrial& trial, MocapData
 // A trial simulated on the robot scaled by `scales`; false when it blows up.
 using TrialSimulator = std::function<bool(const RobotScales& scales, const IdentifyTrial& trial, MocapData* log)>;
 
-// The period the validator aligns a trial with: a soft robot's closed-loop
-// gait has none.
-double TrialPeriod(const IdentifyTrial& trial) { return trial.soft.genes.empty() ? trial.gait.period_s : 0.0; }
-
 // One trial's alignment, held while Ceres runs: the lag, the simulated
 // frames of the common window and the measured markers sampled there.
 struct Alignment {
@@ -122,7 +118,7 @@ struct Alignment {
 
 Alignment Align(const MocapData& simulated, const IdentifyTrial& trial, const IdentifyOptions& options) {
   CompareOptions compare;
-  compare.period_s = TrialPeriod(trial);
+  compare.period_s = trial.period_s();
   compare.max_lag_s = options.max_lag_s >= 0 ? options.max_lag_s : std::max(compare.period_s, kDefaultMaxLag);
   const Comparison c = CompareTrajectories(trial.measured, simulated, compare);
   Alignment a;

@@ -101,11 +101,41 @@ Eigen::MatrixXd MassOrthonormal(const Eigen::MatrixXd& basis, const Eigen::Matri
   return out;
 }
 
+// Positions x (#V by 3) about their centre of mass, which goes to *centre.
+Eigen::MatrixX3d AboutCentre(const FemBodyModel& model, const Eigen::MatrixX3d& x, Vec3* centre) {
+  Vec3 c = Vec3::Zero();
+  for (int i = 0; i < model.num_nodes; ++i) c += model.mass_kg[i] * x.row(i).transpose();
+  *centre = c / model.mass_kg.sum();
+  return x.rowwise() - centre->transpose();
+}
+
 Eigen::MatrixX3d BodyRest(const FemBodyModel& model) {
-  Vec3 centre = Vec3::Zero();
-  for (int i = 0; i < model.num_nodes; ++i) centre += model.mass_kg[i] * model.rest.row(i).transpose();
-  centre /= model.mass_kg.sum();
-  return model.rest.rowwise() - centre.transpose();
+  Vec3 centre;
+  return AboutCentre(model, model.rest, &centre);
+}
+
+// The best rigid fit (R, c) of positions x to the rest shape about its centre of mass, `rest`.
+void Frame(const FemBodyModel& model, const Eigen::MatrixX3d& rest, const Eigen::MatrixX3d& x, Mat3* rotation,
+           Vec3* centre) {
+  const Eigen::MatrixX3d about = AboutCentre(model, x, centre);
+  Mat3 h = Mat3::Zero();
+  for (int i = 0; i < model.num_nodes; ++i) h += model.mass_kg[i] * about.row(i).transpose() * rest.row(i);
+  const Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 d = Mat3::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  *rotation = svd.matrixU() * d * svd.matrixV().transpose();
+}
+
+using RowMatrix3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+// The body-frame positions y_flat = X + Phi q (node-major, one product with
+// the modes) and the world positions x = c + R y of every node.
+void Place(const ReducedBodyModel& model, const Mat3& r, const Vec3& c, const Eigen::VectorXd& q,
+           Eigen::VectorXd* y_flat, Eigen::MatrixX3d* x) {
+  y_flat->noalias() = model.body_rest_flat + model.modes * q;
+  const Eigen::Map<const RowMatrix3> y(y_flat->data(), model.full->num_nodes, 3);
+  x->noalias() = y * r.transpose();
+  x->rowwise() += c.transpose();
 }
 
 // The smoothed Coulomb potential's profile of a slide y (IPC's f0) and its
@@ -127,29 +157,24 @@ double TendonEnergy(const FemTendon& t, double length) {
 
 void BodyFrame(const FemBodyModel& model, const Eigen::MatrixX3d& x, Eigen::Matrix3d* rotation,
                Eigen::Vector3d* centre) {
-  const Eigen::MatrixX3d rest = BodyRest(model);
-  Vec3 c = Vec3::Zero();
-  for (int i = 0; i < model.num_nodes; ++i) c += model.mass_kg[i] * x.row(i).transpose();
-  c /= model.mass_kg.sum();
-  Mat3 h = Mat3::Zero();
-  for (int i = 0; i < model.num_nodes; ++i) h += model.mass_kg[i] * (x.row(i).transpose() - c) * rest.row(i);
-  const Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 d = Mat3::Identity();
-  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
-  *rotation = svd.matrixU() * d * svd.matrixV().transpose();
-  *centre = c;
+  Frame(model, BodyRest(model), x, rotation, centre);
 }
 
 Eigen::VectorXd LocalDisplacement(const FemBodyModel& model, const Eigen::MatrixX3d& x) {
+  const Eigen::MatrixX3d rest = BodyRest(model);
   Mat3 r;
   Vec3 c;
-  BodyFrame(model, x, &r, &c);
-  const Eigen::MatrixX3d rest = BodyRest(model);
+  Frame(model, rest, x, &r, &c);
   Eigen::VectorXd d(3 * model.num_nodes);
   for (int i = 0; i < model.num_nodes; ++i) {
     d.segment<3>(3 * i) = r.transpose() * (x.row(i).transpose() - c) - rest.row(i).transpose();
   }
   return d;
+}
+
+Eigen::VectorXd ModalCoordinates(const FemBodyModel& model, const Eigen::MatrixXd& modes,
+                                 const Eigen::VectorXd& displacement) {
+  return modes.transpose() * NodeMasses3(model).cwiseProduct(displacement);
 }
 
 PodModes ComputePodModes(const FemBodyModel& model, const std::vector<Eigen::VectorXd>& displacements, int count) {
@@ -176,7 +201,6 @@ PodModes ComputePodModes(const FemBodyModel& model, const std::vector<Eigen::Vec
     out.singular_values[k] = std::sqrt(std::max(eig.eigenvalues()[n - 1 - k], 0.0));
     total += std::max(eig.eigenvalues()[k], 0.0);
   }
-  Eigen::MatrixXd modes(rows, 0);
   std::vector<Eigen::VectorXd> columns;
   double captured = 0;
   for (int k = 0; k < n && static_cast<int>(columns.size()) < count; ++k) {
@@ -312,7 +336,10 @@ std::shared_ptr<const ReducedBodyModel> MakeReducedBodyModel(std::shared_ptr<con
   model->modes = modes;
   model->cubature = cubature;
   model->options = options;
-  model->body_rest = BodyRest(*full);
+  model->body_rest = AboutCentre(*full, full->rest, &model->rest_centre);
+  model->body_rest_flat.resize(3 * full->num_nodes);
+  Eigen::Map<RowMatrix3>(model->body_rest_flat.data(), full->num_nodes, 3) = model->body_rest;
+  for (int e : cubature.elements) model->cubature_jacobians.push_back(ShapeJacobian(*full, modes, e));
   model->mass_kg = full->mass_kg.sum();
   const int k = static_cast<int>(modes.cols());
   model->rest_stiffness = Eigen::MatrixXd::Zero(k, k);
@@ -338,10 +365,7 @@ std::shared_ptr<const ReducedBodyModel> MakeReducedBodyModel(std::shared_ptr<con
 }
 
 ReducedBody::ReducedBody(std::shared_ptr<const ReducedBodyModel> model) : model_(std::move(model)) {
-  const FemBodyModel& full = *model_->full;
-  Vec3 c = Vec3::Zero();
-  for (int i = 0; i < full.num_nodes; ++i) c += full.mass_kg[i] * full.rest.row(i).transpose();
-  SetState(Mat3::Identity(), c / model_->mass_kg, Eigen::VectorXd::Zero(model_->num_modes()));
+  SetState(Mat3::Identity(), model_->rest_centre, Eigen::VectorXd::Zero(model_->num_modes()));
 }
 
 void ReducedBody::SetState(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& centre, const Eigen::VectorXd& shape) {
@@ -349,11 +373,9 @@ void ReducedBody::SetState(const Eigen::Matrix3d& rotation, const Eigen::Vector3
   centre_ = centre;
   shape_ = shape;
   const int n = model_->full->num_nodes;
+  Eigen::VectorXd y_flat(3 * n);
   positions_.resize(n, 3);
-  for (int i = 0; i < n; ++i) {
-    const Vec3 y = model_->body_rest.row(i).transpose() + model_->modes.middleRows<3>(3 * i) * shape_;
-    positions_.row(i) = (centre_ + rotation_ * y).transpose();
-  }
+  Place(*model_, rotation_, centre_, shape_, &y_flat, &positions_);
   velocities_ = Eigen::MatrixX3d::Zero(n, 3);
   normal_force_ = Eigen::VectorXd::Zero(static_cast<int>(model_->surface_nodes.size()));
 }
@@ -388,7 +410,7 @@ double ReducedBody::ElasticEnergy() const {
   double energy = 0;
   for (size_t j = 0; j < model_->cubature.elements.size(); ++j) {
     const int e = model_->cubature.elements[j];
-    const Mat3 f = Deformation(ShapeJacobian(full, model_->modes, e), shape_);
+    const Mat3 f = Deformation(model_->cubature_jacobians[j], shape_);
     energy += model_->cubature.weights[j] * full.volume_m3[e] * StableNeoHookeanEnergy(full.mu_pa, full.lambda_pa, f, nullptr);
   }
   return energy;
@@ -435,9 +457,8 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
     }
   }
 
-  // The cubature elements' shape Jacobians, and the wires' anchors in the body frame.
-  std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> jac;
-  for (int e : rm.cubature.elements) jac.push_back(ShapeJacobian(full, phi, e));
+  // The wires' anchors in the body frame.
+  const auto& jac = rm.cubature_jacobians;
   struct Anchor {
     Vec3 rest;
     Eigen::Matrix<double, 3, Eigen::Dynamic> modes;
@@ -455,18 +476,11 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
     for (const FemTendon& t : *tendons) wires.push_back({anchor(t.nodes_a, t.weights_a), anchor(t.nodes_b, t.weights_b)});
   }
 
-  // The body-frame positions of every node (node-major, so one product with
-  // the modes places them all), and the world positions.
-  using RowMatrix3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
-  Eigen::VectorXd rest_flat(3 * n), y_flat(3 * n), local_flat(3 * n);
-  Eigen::Map<RowMatrix3>(rest_flat.data(), n, 3) = rm.body_rest;
-  Eigen::Map<RowMatrix3> y(y_flat.data(), n, 3);
+  // The body-frame positions of every node, node-major, and the world positions.
+  Eigen::VectorXd y_flat(3 * n), local_flat(3 * n);
+  const Eigen::Map<const RowMatrix3> y(y_flat.data(), n, 3);
   Eigen::MatrixX3d x(n, 3);
-  auto place = [&](const Mat3& r, const Vec3& c, const Eigen::VectorXd& q) {
-    y_flat.noalias() = rest_flat + phi * q;
-    x.noalias() = y * r.transpose();
-    x.rowwise() += c.transpose();
-  };
+  auto place = [&](const Mat3& r, const Vec3& c, const Eigen::VectorXd& q) { Place(rm, r, c, q, &y_flat, &x); };
   // The potential at (r, c, q), with `y` and `x` placed; gradient and
   // Hessian in (dc, dtheta, dq) when asked.
   auto potential = [&](const Mat3& r, const Vec3& c, const Eigen::VectorXd& q, Eigen::VectorXd* grad,

@@ -86,13 +86,7 @@ std::shared_ptr<const ReducedBodyModel> ReduceSoftRobot(const SoftRobotModel& mo
   // The snapshots' shapes in the modes (mass-weighted projection), evenly thinned for the cubature.
   std::vector<Eigen::VectorXd> shapes;
   const size_t every = std::max<size_t>(1, all.size() / static_cast<size_t>(options.max_cubature_shapes));
-  for (size_t s = 0; s < all.size(); s += every) {
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(pod.modes.cols());
-    for (int i = 0; i < full->num_nodes; ++i) {
-      q += full->mass_kg[i] * pod.modes.middleRows<3>(3 * i).transpose() * all[s].segment<3>(3 * i);
-    }
-    shapes.push_back(q);
-  }
+  for (size_t s = 0; s < all.size(); s += every) shapes.push_back(ModalCoordinates(*full, pod.modes, all[s]));
   const Cubature cubature = EcswCubature(*full, pod.modes, shapes, options.cubature_tolerance, options.max_elements);
   r.snapshots = static_cast<int>(all.size());
   r.modes = static_cast<int>(pod.modes.cols());

@@ -183,9 +183,7 @@ TEST(ReducedBodyTest, ASoftCubeSettlesInTheFullBodysShape) {
   }
   const PodModes pod = ComputePodModes(*full_model, snapshots, 6);
   std::vector<Eigen::VectorXd> shapes;
-  Eigen::VectorXd m(3 * full_model->num_nodes);
-  for (int i = 0; i < full_model->num_nodes; ++i) m.segment<3>(3 * i).setConstant(full_model->mass_kg[i]);
-  for (const Eigen::VectorXd& s : snapshots) shapes.push_back(pod.modes.transpose() * m.asDiagonal() * s);
+  for (const Eigen::VectorXd& s : snapshots) shapes.push_back(ModalCoordinates(*full_model, pod.modes, s));
   const Cubature cubature = EcswCubature(*full_model, pod.modes, shapes, kCubatureTolerance, 1000);
   ReducedBody body(MakeReducedBodyModel(full_model, pod.modes, cubature, ReducedBodyOptions()));
   for (int n = 0; n < 200; ++n) body.Step();

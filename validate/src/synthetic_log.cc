@@ -28,6 +28,7 @@ MocapData MarkerLog(double rate_hz, const std::vector<std::string>& labels,
                     const std::string& unit) {
   MocapData log;
   log.rate_hz = rate_hz;
+  log.format = "trace-csv";  // simulated samples, as a trace from softlab replay
   log.labels = labels;
   log.descriptions.assign(labels.size(), description);
   log.units.assign(labels.size(), unit);

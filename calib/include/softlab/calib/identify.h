@@ -83,6 +83,10 @@ struct IdentifyTrial {
   Gait gait;              // a lumped robot's gait
   GaitOptions options;    // how the gait runs; the periods are extended to cover the log
   SoftTrialGait soft;     // a soft robot's gait
+
+  /// The period the validator aligns the trial with: the lumped gait's; a
+  /// soft robot's closed-loop gait has none (0).
+  double period_s() const { return soft.genes.empty() ? gait.period_s : 0.0; }
 };
 
 struct IdentifyOptions {

@@ -56,6 +56,11 @@ struct PodModes {
 /// out first; mass-orthonormal. InputError for no snapshots or count < 1.
 PodModes ComputePodModes(const FemBodyModel& model, const std::vector<Eigen::VectorXd>& displacements, int count);
 
+/// The coordinates q of a local displacement (3V) in mass-orthonormal
+/// modes (3V by K): Phi^T M d, its mass-weighted projection.
+Eigen::VectorXd ModalCoordinates(const FemBodyModel& model, const Eigen::MatrixXd& modes,
+                                 const Eigen::VectorXd& displacement);
+
 struct Cubature {
   std::vector<int> elements;    // tets
   std::vector<double> weights;  // one each, > 0
@@ -87,6 +92,9 @@ struct ReducedBodyModel {
   Cubature cubature;
   ReducedBodyOptions options;
   Eigen::MatrixX3d body_rest;          // #V by 3: rest positions about the rest centre of mass
+  Eigen::VectorXd body_rest_flat;      // the same, node-major (3V)
+  Eigen::Vector3d rest_centre;         // the rest centre of mass
+  std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> cubature_jacobians;  // dF/dq of each cubature element
   double mass_kg{0.0};
   Eigen::MatrixXd rest_stiffness;      // K by K: Phi^T K Phi at rest (small strain)
   std::vector<int> surface_nodes;      // checked against the ground
