@@ -16,7 +16,8 @@ add_executable(softlab
   mocap_command.cc
   validate_command.cc
   identify_command.cc
-  caterpillar_command.cc)
+  caterpillar_command.cc
+  reduce_command.cc)
 target_compile_definitions(softlab PRIVATE SOFTLAB_VERSION="${PROJECT_VERSION}" SOFTLAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(softlab PRIVATE softlab::core softlab::meshing softlab::sim softlab::calib softlab::evolve softlab::validate softlab::reports CLI11::CLI11)
 softlab_sanitizer_options(softlab)

@@ -19,7 +19,7 @@ int RunSoftlab(const std::vector<std::string>& args) {
   std::map<const CLI::App*, CommandRunner> runners;
   for (auto add : {AddCaterpillarCommand, AddCaterpillarWaveCommand, AddMeshCommand, AddCalibrateCommand,
                    AddStretchCommand, AddSweepCommand, AddEvolveCommand, AddReplayCommand, AddPeriodSweepCommand, AddMocapCommand, AddValidateCommand, AddIdentifyCommand,
-                   AddSynthesizeCommand, AddCompareRunsCommand, AddDemoCommand}) {
+                   AddSynthesizeCommand, AddCompareRunsCommand, AddReduceCommand, AddDemoCommand}) {
     const size_t before = app.get_subcommands({}).size();
     CommandRunner runner = add(&app);
     runners[app.get_subcommands({}).at(before)] = runner;

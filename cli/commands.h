@@ -49,6 +49,7 @@ CommandRunner AddCaterpillarCommand(CLI::App* app);
 CommandRunner AddCaterpillarWaveCommand(CLI::App* app);
 CommandRunner AddSynthesizeCommand(CLI::App* app);
 CommandRunner AddCompareRunsCommand(CLI::App* app);
+CommandRunner AddReduceCommand(CLI::App* app);
 
 /// Parses `args` (without the program name) and runs the command: the exit
 /// code, with errors printed as one line on stderr.

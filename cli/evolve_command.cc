@@ -21,6 +21,7 @@
 #include "softlab/evolve/gait_genome.h"
 #include "softlab/evolve/mpi_pool.h"
 #include "softlab/evolve/soft_gait.h"
+#include "softlab/validate/compare.h"
 
 #ifndef SOFTLAB_VERSION
 #define SOFTLAB_VERSION "unknown"
@@ -99,6 +100,39 @@ void StepCheck(const Individual& best, const Evaluator& halved, double step_s, c
   }
 }
 
+// A run on the reduced body: its hall of fame scored again on softlab-fem
+// (the same steps, controller and fitness), in rescored.csv, with the rank
+// correlation of the two scores and the best gaits' travel on each printed.
+void RescoreOnFem(const EvolutionSummary& summary, const Evaluator& full, int threads, const std::string& run_dir) {
+  const std::vector<int>& fame = summary.hall_of_fame;
+  std::vector<Evaluation> rescored(fame.size());
+  ParallelFor(static_cast<int>(fame.size()), threads,
+              [&](int i) { rescored[i] = full(summary.population[fame[i]].genes); });
+  CsvTable table;
+  table.header = {"rank", "fitness_reduced_m", "fitness_softlab_fem_m", "failure"};
+  std::vector<double> reduced, fem;
+  for (size_t i = 0; i < fame.size(); ++i) {
+    const Individual& one = summary.population[fame[i]];
+    table.rows.push_back({std::to_string(i + 1), FormatNumber(one.fitness),
+                          rescored[i].failed ? "" : FormatNumber(rescored[i].fitness), rescored[i].failure});
+    if (rescored[i].failed) continue;
+    reduced.push_back(one.fitness);
+    fem.push_back(rescored[i].fitness);
+  }
+  const std::string path = JoinPath(run_dir, "rescored.csv");
+  WriteFileAtomic(path, table.ToString());
+  const Individual& best = summary.population[fame[0]];
+  std::cout << "evolve: the hall of fame on softlab-fem: the best travels " << Millimetres(best.fitness)
+            << " mm on the reduced body, "
+            << (rescored[0].failed ? "fails on softlab-fem (" + rescored[0].failure + ")"
+                                   : Millimetres(rescored[0].fitness) + " mm on softlab-fem");
+  if (reduced.size() >= 3) {
+    std::cout << "; rank correlation (Spearman) of the " << reduced.size() << " gaits' scores "
+              << FormatNumber(std::round(RankCorrelation(reduced, fem) * 1000) / 1000);
+  }
+  std::cout << " -> " << path << "\n";
+}
+
 }  // namespace
 
 CommandRunner AddEvolveCommand(CLI::App* app) {
@@ -122,6 +156,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     bool neighbour_inputs{false};
     bool shared_networks{false};
     bool mpi{false};
+    bool no_rescore{false};
   };
   auto args = std::make_shared<Args>();
   args->robot.Register(command);
@@ -159,6 +194,9 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
   command->add_flag("--mpi", args->mpi,
                     "evaluate on MPI ranks (mpirun -np N): rank 0 runs the GA and writes the folder, the others "
                     "evaluate, each with --threads threads; on by itself under mpirun with more than one rank");
+  command->add_flag("--no-rescore", args->no_rescore,
+                    "soft robots on --model reduced: do not score the final hall of fame again on softlab-fem "
+                    "(rescored.csv)");
   command->add_flag("--evolve-thresholds", args->evolve_thresholds,
                     "soft robots: the genome also holds every spiking node's offset and limit");
   command->add_flag("--neighbour-inputs", args->neighbour_inputs,
@@ -188,8 +226,10 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
     if (args->mpi || LaunchedRanks() > 1) mpi = std::make_unique<MpiPool>();
     // `halved` scores a genome as `evaluate` does at half the simulation step (the controller's kept);
     // `step_s` is the step, `unit` the fitness's in mm.
+    // `finish`, when given, runs after a whole run's step check.
     auto run = [&](const std::string& robot, const std::vector<GeneSpec>& specs, const Evaluator& evaluate,
-                   const GenomeDescriber& describe, const Evaluator& halved, double step_s, const std::string& unit) {
+                   const GenomeDescriber& describe, const Evaluator& halved, double step_s, const std::string& unit,
+                   const std::function<void(const EvolutionSummary&)>& finish = nullptr) {
       const bool root = mpi == nullptr || mpi->rank() == 0;
       options.rescore = halved;
       if (mpi) {
@@ -225,6 +265,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       if (!summary.interrupted && step_check != StepCheckMode::kNone && !summary.hall_of_fame.empty()) {
         StepCheck(summary.population[summary.hall_of_fame[0]], halved, step_s, unit);
       }
+      if (!summary.interrupted && finish && !summary.hall_of_fame.empty()) finish(summary);
       if (summary.interrupted) {
         std::cout << "evolve: interrupted after generation " << summary.log.back().generation << " of "
                   << args->ga.generations << ", checkpointed; continue with the same command and --resume\n";
@@ -249,6 +290,7 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       SoftGaitOptions defaults;
       defaults.sim.body = SoftBodyKind::kSoftlabFem;  // the body converged in the step and in SI units
       SoftGaitOptions scoring = args->robot.ToSoftGaitOptions(defaults);
+      args->robot.AttachReducedBody(model, &scoring);
       // One world before the run: a missing pbd block fails here, not in every evaluation.
       SoftRobotWorld check(model, scoring.sim);
       // Stored resolved, so a replay on another body keeps the controller's timing.
@@ -266,8 +308,18 @@ CommandRunner AddEvolveCommand(CLI::App* app) {
       };
       SoftGaitOptions halved = scoring;
       halved.sim.dt_s = check.dt_s() / 2;
+      std::function<void(const EvolutionSummary&)> finish;
+      if (scoring.sim.body == SoftBodyKind::kReduced && !args->no_rescore) {
+        SoftGaitOptions full = scoring;
+        full.sim.body = SoftBodyKind::kSoftlabFem;
+        full.sim.reduced = nullptr;
+        full.sim.dt_s = check.dt_s();
+        finish = [&, full](const EvolutionSummary& summary) {
+          RescoreOnFem(summary, SoftGaitEvaluator(model, snn, full), args->threads, args->run_dir);
+        };
+      }
       return run(model.name, SnnGeneSpecs(model, snn), SoftGaitEvaluator(model, snn, scoring), describe,
-                 SoftGaitEvaluator(model, snn, halved), check.dt_s(), "mm");
+                 SoftGaitEvaluator(model, snn, halved), check.dt_s(), "mm", finish);
     }
     if (args->evolve_thresholds) throw InputError("--evolve-thresholds applies to the spiking controllers of soft robots");
     if (args->neighbour_inputs) throw InputError("--neighbour-inputs applies to the spiking controllers of soft robots");

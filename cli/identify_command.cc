@@ -250,6 +250,10 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
           throw InputError(line.genome + ": the gait runs on the position-based body, whose stiffness has no "
                            "units to identify; identify runs a soft robot's gaits on softlab-fem or fem");
         }
+        if (genome.evaluation.sim.body == SoftBodyKind::kReduced) {
+          throw InputError(line.genome + ": the gait runs on the reduced body, whose modes were trained for one "
+                           "material; identify runs a soft robot's gaits on softlab-fem or fem");
+        }
         trial.soft = {genome.controller, genome.genes, genome.evaluation};
         trials.push_back(trial);
       }

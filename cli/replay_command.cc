@@ -20,13 +20,6 @@
 namespace softlab {
 namespace {
 
-// A travel in millimetres, signed, to the micrometre ("+0.069").
-std::string Millimetres(double metres) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%+.3f", metres * 1e3);
-  return text;
-}
-
 // The genome, the model it runs on and the scoring options: those of the
 // genome file unless given on the command line.
 struct Loaded {
@@ -144,7 +137,8 @@ CommandRunner AddReplayCommand(CLI::App* app) {
       if (!genome.robot_sha256.empty() && genome.robot_sha256 != model.source_sha256) {
         std::cerr << "softlab: warning: " << args->genome << ": the robot file changed since this controller was evolved\n";
       }
-      const SoftGaitOptions options = args->robot.ToSoftGaitOptions(genome.evaluation);
+      SoftGaitOptions options = args->robot.ToSoftGaitOptions(genome.evaluation);
+      args->robot.AttachReducedBody(model, &options, args->genome);
       const SoftGaitTrace trace = TraceSoftGait(model, genome.controller, genome.genes, options, args->rate_hz);
       if (trace.result.failed) throw SimulationError(args->genome + ": the replay blew up: " + trace.result.failure);
       std::vector<std::string> names;

@@ -6,11 +6,15 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
 
+#include "commands.h"
 #include "softlab/calib/material_file.h"
 #include "softlab/core/error.h"
 #include "softlab/core/io.h"
+#include "softlab/core/sha256.h"
 #include "softlab/core/units.h"
+#include "softlab/sim/reduced_file.h"
 
 #ifndef SOFTLAB_DATA_DIR
 #define SOFTLAB_DATA_DIR "data"
@@ -50,7 +54,8 @@ void RobotFlags::Register(CLI::App* c) {
   c->add_option("--model", body_model,
                 "lumped robots: softlab-rigid (softlab's rigid bodies in reduced coordinates, the default) or "
                 "bullet (Bullet's rigid bodies); soft robots: softlab-fem (softlab's FEM body, the default), fem "
-                "(Bullet's FEM) or pbd (position-based, the material's pbd block); replay: the genome's unless given");
+                "(Bullet's FEM), pbd (position-based, the material's pbd block) or reduced (a reduced body trained by "
+                "softlab reduce, --reduced); replay: the genome's unless given");
   c->add_option("--steps", steps, "soft robots: scored steps (fitness = forward travel over them)")
       ->capture_default_str();
   fitness = SoftFitnessName(soft.fitness);
@@ -65,6 +70,9 @@ void RobotFlags::Register(CLI::App* c) {
                 "soft robots: softlab-fem's solver tolerance, relative to the displacement each step's forces make "
                 "(replay: the genome's)")
       ->capture_default_str();
+  c->add_option("--reduced", reduced,
+                "soft robots on --model reduced: the reduced body's file from softlab reduce (replay: the genome's "
+                "unless given)");
   c->add_option("--control-dt", control_dt,
                 "soft robots: controller step (s, ms), a whole number of simulation steps (default: evolve uses the "
                 "simulation step; replay the genome's)");
@@ -139,6 +147,32 @@ SoftGaitOptions RobotFlags::ToSoftGaitOptions(const SoftGaitOptions& defaults) c
   return o;
 }
 
+void RobotFlags::AttachReducedBody(const SoftRobotModel& model, SoftGaitOptions* o, const std::string& genome_path) const {
+  const bool given = command_ && command_->count("--reduced") > 0;
+  if (o->sim.body != SoftBodyKind::kReduced) {
+    if (given) throw InputError("--reduced applies to --model reduced");
+    return;
+  }
+  std::string path = reduced;
+  if (!given) {
+    if (o->reduced_file.empty()) throw InputError("--model reduced needs --reduced FILE (made by softlab reduce)");
+    path = o->reduced_file;
+    if (!FileExists(path) && !genome_path.empty()) {
+      const std::string beside = BesideTable(genome_path, path.substr(path.find_last_of('/') + 1));
+      if (FileExists(beside)) path = beside;
+    }
+  }
+  const ReducedFile file = ReadReducedFile(path, model);
+  const std::string sha = Sha256OfFile(path);
+  if (!given && !o->reduced_sha256.empty() && sha != o->reduced_sha256) {
+    std::cerr << "softlab: warning: " << path << ": the reduced body changed since " << genome_path << " was evolved\n";
+  }
+  o->sim.reduced = file.body;
+  if (o->sim.dt_s == 0) o->sim.dt_s = file.training.dt_s;  // stored resolved, as the genome's step
+  o->reduced_file = path;
+  o->reduced_sha256 = sha;
+}
+
 double StepChange(double scored_m, double halved_m) {
   return (halved_m - scored_m) / std::max(std::abs(scored_m), 1e-12);
 }
@@ -149,6 +183,12 @@ std::string StepCheckText(double scored_m, double halved_m, double step_s, const
                 unit.c_str(), FormatNumber(step_s * 1e3).c_str(), halved_m * 1e3,
                 FormatNumber(step_s * 0.5e3).c_str(), 100 * StepChange(scored_m, halved_m));
   return line;
+}
+
+std::string Millimetres(double metres) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%+.3f", metres * 1e3);
+  return text;
 }
 
 std::string ResolveRobotPath(const std::string& name_or_path) {

@@ -28,6 +28,7 @@ struct RobotFlags {
   int pbd_iterations{0};
   std::string control_dt;
   double softlab_fem_tolerance{0};  // SoftSimOptions' default, filled in by Register
+  std::string reduced;              // --reduced: the trained reduced body (softlab reduce)
 
   /// Registers the flags, each with its unit and default.
   void Register(CLI::App* command);
@@ -44,6 +45,12 @@ struct RobotFlags {
   /// The soft robot's simulation and scoring options; values not given on
   /// the command line come from `defaults`.
   SoftGaitOptions ToSoftGaitOptions(const SoftGaitOptions& defaults = SoftGaitOptions()) const;
+  /// For the body `reduced`: reads --reduced, or else the file the options
+  /// name (as given, or beside `genome_path`), for `model` (ReadReducedFile's
+  /// checks), into options->sim.reduced, with its path and SHA-256; warns
+  /// when the file differs from the one the options recorded. InputError for
+  /// --reduced with another body, or the body reduced without a file.
+  void AttachReducedBody(const SoftRobotModel& model, SoftGaitOptions* options, const std::string& genome_path = "") const;
 
  private:
   CLI::App* command_{nullptr};
@@ -58,6 +65,9 @@ constexpr double kStepTolerance = 0.03;
 double StepChange(double scored_m, double halved_m);
 /// "+1.176 mm per period at the 0.5 ms step, +1.167 at 0.25 ms (-0.8%)"; scores in m, printed in mm.
 std::string StepCheckText(double scored_m, double halved_m, double step_s, const std::string& unit);
+
+/// A travel in millimetres, signed, to the micrometre ("+0.069").
+std::string Millimetres(double metres);
 
 /// Path of a robot: an existing file, else data/robots/<name>.json; InputError
 /// listing the bundled robots otherwise.

@@ -143,7 +143,8 @@ std::pair<CLI::App*, std::function<void()>> AddMocap(CLI::App* parent) {
       std::string material;
       const SoftRobotModel model = args->robot.LoadSoftModel(&material);
       const SoftGenomeRecord genome = ReadSoftGenomeFile(args->genome, model, args->entry - 1);
-      const SoftGaitOptions options = args->robot.ToSoftGaitOptions(genome.evaluation);
+      SoftGaitOptions options = args->robot.ToSoftGaitOptions(genome.evaluation);
+      args->robot.AttachReducedBody(model, &options, args->genome);
       const SoftRobotModel stand_in = ScaledSoftRobot(model, args->perturbation.scales);
       const SoftGaitTrace trace = TraceSoftGait(stand_in, genome.controller, genome.genes, options, rate);
       if (trace.result.failed) throw SimulationError(args->genome + ": the stand-in robot blew up: " + trace.result.failure);

@@ -13,5 +13,6 @@ softlab_add_module(sim
   src/fem_body.cc
   src/reduced_body.cc
   src/soft_reduction.cc
+  src/reduced_file.cc
   src/held_factor.cc)
 target_link_libraries(softlab_sim PUBLIC softlab::core softlab::meshing Eigen3::Eigen PRIVATE softlab_bullet softlab_cholmod)

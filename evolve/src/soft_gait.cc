@@ -35,7 +35,7 @@ bool SoftGaitOptions::IsValid(std::string* error) const {
 }
 
 Json SoftGaitOptionsJson(const SoftGaitOptions& o) {
-  return {{"model", SoftBodyKindName(o.sim.body)},
+  Json json = {{"model", SoftBodyKindName(o.sim.body)},
           {"fitness", SoftFitnessName(o.fitness)},
           {"dt_s", o.sim.dt_s},
           {"pbd_iterations", o.sim.pbd_iterations},
@@ -46,6 +46,11 @@ Json SoftGaitOptionsJson(const SoftGaitOptions& o) {
           {"steps", o.steps},
           {"settle_s", o.settle_s},
           {"control_dt_s", o.control_dt_s}};
+  if (o.sim.body == SoftBodyKind::kReduced) {
+    json["reduced_file"] = o.reduced_file;
+    json["reduced_sha256"] = o.reduced_sha256;
+  }
+  return json;
 }
 
 SoftGaitOptions ParseSoftGaitOptions(const JsonField& field) {
@@ -71,6 +76,10 @@ SoftGaitOptions ParseSoftGaitOptions(const JsonField& field) {
   if (field.Has("steps")) o.steps = field["steps"].Integer();
   o.settle_s = field.NumberOr("settle_s", o.settle_s);
   o.control_dt_s = field.NumberOr("control_dt_s", o.control_dt_s);
+  if (o.sim.body == SoftBodyKind::kReduced) {
+    o.reduced_file = field["reduced_file"].String();
+    o.reduced_sha256 = field["reduced_sha256"].String();
+  }
   std::string error;
   if (!o.IsValid(&error)) field.Fail(error);
   return o;

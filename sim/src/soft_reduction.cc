@@ -1,5 +1,6 @@
 #include "softlab/sim/soft_reduction.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -96,6 +97,74 @@ std::shared_ptr<const ReducedBodyModel> ReduceSoftRobot(const SoftRobotModel& mo
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (report != nullptr) *report = r;
   return MakeReducedBodyModel(full, pod.modes, cubature, options.body);
+}
+
+std::vector<bool> HeldOutActivity(const SoftRobotModel& model, int which, double t_s) {
+  if (which == 1) return TrainingActivity(model, 3, t_s, 99);
+  std::vector<bool> on(model.muscles.size(), false);
+  const int groups = static_cast<int>(model.groups.size());
+  if (groups == 0) return on;
+  const int slot = static_cast<int>(std::floor(t_s / 0.35)) % (groups + 1);
+  if (slot < groups) {
+    for (int m : model.groups[slot]) on[m] = true;
+  }
+  return on;
+}
+
+ReducedComparison CompareWithFull(const SoftRobotModel& model, std::shared_ptr<const ReducedBodyModel> reduced,
+                                  const MuscleActivity& activity, double seconds) {
+  SoftSimOptions full_sim, reduced_sim;
+  reduced_sim.body = SoftBodyKind::kReduced;
+  reduced_sim.reduced = std::move(reduced);
+  full_sim.body = SoftBodyKind::kSoftlabFem;
+  SoftRobotWorld b(model, reduced_sim);
+  full_sim.dt_s = b.dt_s();
+  SoftRobotWorld a(model, full_sim);
+  const double dt = b.dt_s();
+  const long settle = std::lround(0.25 / dt), steps = std::lround(seconds / dt);
+  ReducedComparison c;
+  c.seconds = steps * dt;
+  double wall_a = 0, wall_b = 0, squares = 0, lead_a0 = 0, lead_b0 = 0, com_a0 = 0, com_b0 = 0;
+  long samples = 0;
+  using Clock = std::chrono::steady_clock;
+  for (long s = 0; s < settle + steps; ++s) {
+    if (s == settle) {
+      lead_a0 = a.LeadingEdgeX();
+      lead_b0 = b.LeadingEdgeX();
+      com_a0 = a.CenterOfMass().x();
+      com_b0 = b.CenterOfMass().x();
+    }
+    if (s >= settle) {
+      const std::vector<bool> on = activity((s - settle) * dt);
+      for (size_t m = 0; m < on.size(); ++m) {
+        a.SetMuscle(static_cast<int>(m), on[m]);
+        b.SetMuscle(static_cast<int>(m), on[m]);
+      }
+    }
+    auto t0 = Clock::now();
+    a.Step();
+    auto t1 = Clock::now();
+    b.Step();
+    auto t2 = Clock::now();
+    wall_a += std::chrono::duration<double>(t1 - t0).count();
+    wall_b += std::chrono::duration<double>(t2 - t1).count();
+    c.failure = b.CheckHealth();
+    if (!c.failure.empty()) break;
+    for (size_t k = 0; k < model.markers.size(); ++k) {
+      const double d = (a.MarkerPosition(static_cast<int>(k)) - b.MarkerPosition(static_cast<int>(k))).norm();
+      squares += d * d;
+      c.marker_max_m = std::max(c.marker_max_m, d);
+      ++samples;
+    }
+  }
+  c.marker_rms_m = std::sqrt(squares / std::max(samples, 1L));
+  c.lead_full_m = a.LeadingEdgeX() - lead_a0;
+  c.lead_reduced_m = b.LeadingEdgeX() - lead_b0;
+  c.com_full_m = a.CenterOfMass().x() - com_a0;
+  c.com_reduced_m = b.CenterOfMass().x() - com_b0;
+  c.full_steps_per_s = (settle + steps) / std::max(wall_a, 1e-12);
+  c.reduced_steps_per_s = (settle + steps) / std::max(wall_b, 1e-12);
+  return c;
 }
 
 }  // namespace softlab

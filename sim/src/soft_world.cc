@@ -1,6 +1,7 @@
 #include "softlab/sim/soft_world.h"
 
 #include <cmath>
+#include <numeric>
 #include <sstream>
 
 #include "bullet_world.h"
@@ -40,8 +41,6 @@ bool SoftSimOptions::IsValid(std::string* error) const {
     why << "softlab-fem tolerance must be in (0, 1) (got " << softlab_fem_tolerance << ")";
   } else if (!(max_speed_m_s > 0)) {
     why << "blow-up speed must be positive (got " << max_speed_m_s << " m/s)";
-  } else if (body == SoftBodyKind::kReduced && !reduced) {
-    why << "the reduced body needs its trained model (softlab reduce)";
   }
   if (error != nullptr) *error = why.str();
   return why.str().empty();
@@ -51,7 +50,7 @@ double SoftStep(const SoftRobotModel& model, const SoftSimOptions& options) {
   if (options.dt_s > 0) return options.dt_s;
   if (options.body == SoftBodyKind::kFem) return 1e-3;
   if (options.body == SoftBodyKind::kSoftlabFem) return 1e-2;
-  if (options.body == SoftBodyKind::kReduced && options.reduced) return options.reduced->full->options.dt_s;
+  if (options.body == SoftBodyKind::kReduced) return options.reduced ? options.reduced->full->options.dt_s : 1e-2;
   return model.material.has_pbd ? model.material.pbd_dt_s : 0.0;
 }
 
@@ -338,11 +337,29 @@ SoftRobotWorld::SoftRobotWorld(const SoftRobotModel& model, const SoftSimOptions
   if (options.body == SoftBodyKind::kSoftlabFem) {
     w.own = std::make_unique<FemBody>(SoftFemBodyModel(model, w.dt_s, options.softlab_fem_tolerance));
   } else if (options.body == SoftBodyKind::kReduced) {
+    if (!options.reduced) {
+      throw InputError("soft robot '" + model.name + "': the reduced body needs its trained model (softlab reduce, "
+                       "then --reduced FILE)");
+    }
     if (options.reduced->full->num_nodes != n) {
       throw InputError("soft robot '" + model.name + "': the reduced body was trained on a mesh of " +
                        std::to_string(options.reduced->full->num_nodes) + " nodes, not " + std::to_string(n));
     }
-    w.reduced = std::make_unique<ReducedBody>(options.reduced);
+    // The modes and cubature serve any step, friction and material on their
+    // mesh; the rest (the inertia's step, the ground, the stiffness) is this
+    // world's, so a trained model made for others is remade for it.
+    std::shared_ptr<const ReducedBodyModel> reduced = options.reduced;
+    const FemBodyModel& trained = *reduced->full;
+    const RobotMaterial& bulk = m.bulk;
+    if (trained.options.dt_s != w.dt_s || trained.options.friction != model.friction ||
+        trained.material.youngs_modulus_pa != bulk.youngs_modulus_pa ||
+        trained.material.poisson_ratio != bulk.poisson_ratio || trained.material.damping_s != bulk.damping_s ||
+        std::abs(trained.mass_kg.sum() - std::accumulate(model.node_mass_kg.begin(), model.node_mass_kg.end(), 0.0)) >
+            1e-12 * trained.mass_kg.sum()) {
+      reduced = MakeReducedBodyModel(SoftFemBodyModel(model, w.dt_s, options.softlab_fem_tolerance), reduced->modes,
+                                     reduced->cubature, reduced->options);
+    }
+    w.reduced = std::make_unique<ReducedBody>(std::move(reduced));
   } else if (options.body == SoftBodyKind::kPbd) {
     w.pbd = std::make_unique<PositionBasedWorld>(gravity);
     const int iterations = options.pbd_iterations > 0 ? options.pbd_iterations : m.pbd_iterations;

@@ -20,6 +20,7 @@
 #include "common/shared_data.h"
 #include "common/temp_folder.h"
 #include "meshing/procedural.h"
+#include "softlab/core/sha256.h"
 #include "softlab/validate/mocap.h"
 
 namespace {
@@ -525,6 +526,60 @@ TEST(CliSoftRobotTest, CaterpillarShapeMeshEvolveAndReplay) {
   EXPECT_NE(check.out.find("best.json: halving the step changes the score by "), std::string::npos) << check.out;
   const Outcome given = Softlab(fem + folder + "/fem2.csv --dt 0.5ms");
   EXPECT_NE(given.out.find("at a 0.5 ms step; in 2 controller steps of 10 ms"), std::string::npos) << given.out;
+  std::system(("rm -rf " + folder).c_str());
+}
+
+// The reduced body's chain at a tiny scale: reduce (its file, with the
+// mesh's and material's SHA-256), evolve on it (the hall of fame scored again
+// on softlab-fem), replay from the genome alone, and the refusals.
+TEST(CliSoftRobotTest, ReduceEvolveAndReplayOnTheReducedBody) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
+  const std::string folder = TempFolder();
+  const Outcome reduce = Softlab("reduce --robot caterpillar --runs 3 --seconds 0.5s --modes 6 --check 0.2s -o " +
+                                 folder + "/cat.reduced");
+  ASSERT_EQ(reduce.exit_code, 0) << reduce.out;
+  EXPECT_NE(reduce.out.find("6 modes capture"), std::string::npos) << reduce.out;
+  EXPECT_NE(reduce.out.find("reduce: check, 0.2 s of a held-out wave: markers "), std::string::npos) << reduce.out;
+  const nlohmann::json file = nlohmann::json::parse(ReadText(folder + "/cat.reduced"));
+  EXPECT_EQ(file["format"], "softlab.reduced/1");
+  EXPECT_EQ(file["mesh_sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(file["modes"].size(), 3u * file["nodes"].get<size_t>() * 6u);
+  const Outcome evolve = Softlab("evolve --robot caterpillar --model reduced --reduced " + folder +
+                                 "/cat.reduced --population 4 --generations 1 --elites 3 --steps 30 --quiet -o " +
+                                 folder + "/run");
+  ASSERT_EQ(evolve.exit_code, 0) << evolve.out;
+  EXPECT_NE(evolve.out.find("evolve: the hall of fame on softlab-fem: the best travels "), std::string::npos)
+      << evolve.out;
+  EXPECT_NE(evolve.out.find("rank correlation (Spearman) of the 3 gaits' scores"), std::string::npos) << evolve.out;
+  EXPECT_EQ(CountLines(ReadText(folder + "/run/rescored.csv")), 4);
+  const nlohmann::json best = nlohmann::json::parse(ReadText(folder + "/run/best.json"));
+  EXPECT_EQ(best["evaluation"]["model"], "reduced");
+  EXPECT_EQ(best["evaluation"]["dt_s"], 0.01);
+  EXPECT_EQ(best["evaluation"]["reduced_sha256"], softlab::Sha256OfFile(folder + "/cat.reduced"));
+  const Outcome replay = Softlab("replay " + folder + "/run/best.json --robot caterpillar -o " + folder + "/trace.csv");
+  ASSERT_EQ(replay.exit_code, 0) << replay.out;
+  EXPECT_NE(replay.out.find("at a 10 ms step; in 30 controller steps"), std::string::npos) << replay.out;
+  EXPECT_EQ(replay.out.find("warning"), std::string::npos) << replay.out;
+  // Refused, in one line: another material, no file, a file for another body, a malformed file.
+  const std::string ecoflex = std::string(SOFTLAB_SOURCE_DIR) + "/data/materials/ecoflex_00-30.json";
+  std::ofstream(folder + "/material.json") << ReadText(ecoflex);
+  const Outcome other = Softlab("replay " + folder + "/run/best.json --robot caterpillar --material " + folder +
+                                "/material.json -o " + folder + "/x.csv");
+  EXPECT_EQ(other.exit_code, 1);
+  EXPECT_NE(other.out.find("cat.reduced: /material_sha256: made for another material"), std::string::npos) << other.out;
+  EXPECT_EQ(CountLines(other.out), 1) << other.out;
+  const Outcome none = Softlab("evolve --robot caterpillar --model reduced -o " + folder + "/x");
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.out.find("--model reduced needs --reduced FILE"), std::string::npos) << none.out;
+  const Outcome misplaced = Softlab("evolve --robot caterpillar --reduced " + folder + "/cat.reduced -o " + folder + "/x");
+  EXPECT_EQ(misplaced.exit_code, 1);
+  EXPECT_NE(misplaced.out.find("--reduced applies to --model reduced"), std::string::npos) << misplaced.out;
+  std::ofstream(folder + "/bad.reduced") << "{\"format\": \"softlab.reduced/1\",\n \"robot\": 3}";
+  const Outcome bad = Softlab("replay " + folder + "/run/best.json --robot caterpillar --reduced " + folder +
+                              "/bad.reduced -o " + folder + "/x.csv");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.out.find("bad.reduced: /robot: "), std::string::npos) << bad.out;
+  EXPECT_FALSE(Exists(folder + "/x.csv"));
   std::system(("rm -rf " + folder).c_str());
 }
 

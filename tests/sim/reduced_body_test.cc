@@ -8,10 +8,16 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 
 #include "common/sanitized.h"
 #include "softlab/meshing/tet_mesh.h"
+#include "common/temp_folder.h"
+#include "softlab/core/error.h"
+#include "softlab/sim/reduced_file.h"
 #include "softlab/sim/soft_reduction.h"
 #include "softlab/sim/soft_world.h"
 
@@ -251,32 +257,65 @@ TEST(ReducedBodyTest, TheReducedCaterpillarFollowsTheFullOneThroughAnUnseenWave)
   EXPECT_GT(report.energy_captured, 0.999);
   EXPECT_LE(report.cubature_error, options.cubature_tolerance);
   EXPECT_TRUE(report.failures.empty());
-  SoftSimOptions full_sim, reduced_sim;
-  full_sim.body = SoftBodyKind::kSoftlabFem;
-  reduced_sim.body = SoftBodyKind::kReduced;
-  reduced_sim.reduced = reduced;
-  SoftRobotWorld a(model, full_sim), b(model, reduced_sim);
-  EXPECT_EQ(b.dt_s(), a.dt_s());
-  double squares = 0;
-  long samples = 0;
-  const int groups = static_cast<int>(model.groups.size());
-  for (int s = 0; s < 200; ++s) {
-    const int slot = (s / 35) % (groups + 1);  // 0.35 s phases
-    for (int g = 0; g < groups; ++g) {
-      for (int m : model.groups[g]) {
-        a.SetMuscle(m, g == slot);
-        b.SetMuscle(m, g == slot);
-      }
+  const ReducedComparison c =
+      CompareWithFull(model, reduced, [&](double t) { return HeldOutActivity(model, 0, t); }, 2.0);
+  ASSERT_EQ(c.failure, "");
+  EXPECT_LT(c.marker_rms_m, kCaterpillarRms);
+}
+
+// The reduced file reads back to the same body (the same positions after a
+// second of a wave, bit for bit), and is refused for another mesh or
+// material; with another step or friction the world remakes the rest.
+TEST(ReducedBodyTest, TheReducedFileReadsBackAndIsRefusedForAnotherMeshOrMaterial) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
+  const SoftRobotModel model = ReadSoftRobotFile(SOFTLAB_SOURCE_DIR "/data/robots/caterpillar.json");
+  ReductionOptions options;
+  options.modes = 8;
+  options.seconds = 0.3;
+  ReducedFile file;
+  file.body = ReduceSoftRobot(model, options, 2, &file.report);
+  file.robot = model.name;
+  file.mesh_sha256 = model.mesh_sha256;
+  file.material_sha256 = SoftMaterialSha256(model);
+  file.training = options;
+  file.runs = 2;
+  const std::string folder = testing::MakeTempFolder("reduced_file");
+  const std::string path = folder + "/cat.reduced";
+  WriteReducedFile(path, file);
+  const ReducedFile back = ReadReducedFile(path, model);
+  EXPECT_EQ(back.body->modes, file.body->modes);
+  EXPECT_EQ(back.body->cubature.elements, file.body->cubature.elements);
+  EXPECT_EQ(back.body->cubature.weights, file.body->cubature.weights);
+  EXPECT_EQ(back.report.snapshots, file.report.snapshots);
+  auto run = [&](std::shared_ptr<const ReducedBodyModel> body, double friction_scale) {
+    SoftSimOptions sim;
+    sim.body = SoftBodyKind::kReduced;
+    sim.reduced = std::move(body);
+    SoftRobotModel robot = model;
+    robot.friction *= friction_scale;
+    SoftRobotWorld world(robot, sim);
+    for (int s = 0; s < 100; ++s) {
+      const std::vector<bool> on = HeldOutActivity(model, 0, s * 0.01);
+      for (size_t m = 0; m < on.size(); ++m) world.SetMuscle(static_cast<int>(m), on[m]);
+      world.Step();
     }
-    a.Step();
-    b.Step();
-    ASSERT_EQ(b.CheckHealth(), "");
-    for (size_t k = 0; k < model.markers.size(); ++k) {
-      squares += (a.MarkerPosition(static_cast<int>(k)) - b.MarkerPosition(static_cast<int>(k))).squaredNorm();
-      ++samples;
-    }
+    return world.NodePositions();
+  };
+  EXPECT_EQ(run(back.body, 1.0), run(file.body, 1.0));
+  EXPECT_GT((run(file.body, 0.5) - run(file.body, 1.0)).norm(), 1e-6);  // the world's friction, not training's
+  SoftRobotModel softer = model;
+  softer.material.bulk.youngs_modulus_pa *= 0.9;
+  EXPECT_THROW(ReadReducedFile(path, softer), InputError);
+  SoftRobotModel other = model;
+  other.mesh_sha256 = std::string(64, '0');
+  try {
+    ReadReducedFile(path, other);
+    ADD_FAILURE() << "another mesh was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/mesh_sha256: made from the mesh "), std::string::npos) << e.what();
   }
-  EXPECT_LT(std::sqrt(squares / samples), kCaterpillarRms);
+  std::remove(path.c_str());
+  rmdir(folder.c_str());
 }
 
 }  // namespace

@@ -38,6 +38,8 @@ struct SoftGaitOptions {
                             // 0 = the simulation step. Lets a gait evolved on the
                             // position-based body (5 ms) replay on the FEM body (1 ms)
                             // with the same controller timing.
+  std::string reduced_file;   // the reduced body (sim.body reduced): its file, as given, and
+  std::string reduced_sha256; // its SHA-256; the model itself is sim.reduced, loaded by the caller
 
   bool IsValid(std::string* error) const;
 };

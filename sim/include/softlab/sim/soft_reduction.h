@@ -7,6 +7,7 @@
 // snapshots' shapes. Deterministic on any thread count (each training run
 // is one world; the runs are joined in order).
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,5 +51,24 @@ struct ReductionReport {
 /// Trains; InputError on invalid options or a robot without muscles.
 std::shared_ptr<const ReducedBodyModel> ReduceSoftRobot(const SoftRobotModel& model, const ReductionOptions& options,
                                                         int runs, ReductionReport* report);
+
+/// Activity not used in training, for checks against softlab-fem: 0 a
+/// tail-to-head wave of 0.35 s phases (the training waves' are 0.5 s), 1
+/// random switching of seed 99 (the law of runs 3 and up).
+std::vector<bool> HeldOutActivity(const SoftRobotModel& model, int which, double t_s);
+
+/// The reduced body against softlab-fem under the same activity, both at the
+/// reduced body's step, after 0.25 s settling with the wires cold.
+struct ReducedComparison {
+  double seconds{0};                         // compared, after settling
+  double marker_rms_m{0}, marker_max_m{0};   // reduced minus softlab-fem, over every marker and step
+  double lead_full_m{0}, lead_reduced_m{0};  // leading-edge travel in x
+  double com_full_m{0}, com_reduced_m{0};    // centre-of-mass travel in x
+  double full_steps_per_s{0}, reduced_steps_per_s{0};
+  std::string failure;  // the reduced body's health check when it failed ("" otherwise)
+};
+using MuscleActivity = std::function<std::vector<bool>(double t_s)>;
+ReducedComparison CompareWithFull(const SoftRobotModel& model, std::shared_ptr<const ReducedBodyModel> reduced,
+                                  const MuscleActivity& activity, double seconds);
 
 }  // namespace softlab

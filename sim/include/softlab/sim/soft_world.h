@@ -37,7 +37,8 @@ struct SoftSimOptions {
   int fem_iterations{300};     // FEM: conjugate-gradient iterations per step (at most); fewer
                                // leave a residual that moves a free body's centre of mass
   double softlab_fem_tolerance{1e-2};  // softlab-fem: FemBodyOptions::tolerance
-  std::shared_ptr<const ReducedBodyModel> reduced;  // reduced: the trained body (its step is the world's)
+  std::shared_ptr<const ReducedBodyModel> reduced;  // reduced: the trained body (softlab reduce); its step
+                                                     // (dt_s 0) or any other, the robot's friction and material
   double max_speed_m_s{5.0};   // a node faster than this is a blow-up
 
   bool IsValid(std::string* error) const;
