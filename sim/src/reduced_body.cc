@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -127,6 +128,7 @@ void Frame(const FemBodyModel& model, const Eigen::MatrixX3d& rest, const Eigen:
 }
 
 using RowMatrix3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using RowMatrixX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // The body-frame positions y_flat = X + Phi q (node-major, one product with
 // the modes) and the world positions x = c + R y of every node.
@@ -337,11 +339,35 @@ std::shared_ptr<const ReducedBodyModel> MakeReducedBodyModel(std::shared_ptr<con
   model->cubature = cubature;
   model->options = options;
   model->body_rest = AboutCentre(*full, full->rest, &model->rest_centre);
+  model->modes_by_node = modes;
   model->body_rest_flat.resize(3 * full->num_nodes);
   Eigen::Map<RowMatrix3>(model->body_rest_flat.data(), full->num_nodes, 3) = model->body_rest;
   for (int e : cubature.elements) model->cubature_jacobians.push_back(ShapeJacobian(*full, modes, e));
   model->mass_kg = full->mass_kg.sum();
   const int k = static_cast<int>(modes.cols());
+  // W_uv = sum m Psi_i(u, :)^T Psi_i(v, :), Psi_i = [X_i, Phi_i] (3 by K + 1).
+  Eigen::MatrixXd psi(3 * full->num_nodes, k + 1);
+  psi.col(0) = model->body_rest_flat;
+  psi.rightCols(k) = modes;
+  for (int u = 0; u < 3; ++u) {
+    for (int v = 0; v < 3; ++v) {
+      Eigen::MatrixXd w = Eigen::MatrixXd::Zero(k + 1, k + 1);
+      for (int i = 0; i < full->num_nodes; ++i) {
+        w.noalias() += full->mass_kg[i] * psi.row(3 * i + u).transpose() * psi.row(3 * i + v);
+      }
+      model->moments[3 * u + v] = w;
+    }
+  }
+  // The step's inertia takes the modes mass-orthonormal and free of translation.
+  Eigen::MatrixXd gram = (model->moments[0] + model->moments[4] + model->moments[8]).bottomRightCorner(k, k);
+  Eigen::MatrixXd shift = Eigen::MatrixXd::Zero(3, k);
+  for (int i = 0; i < full->num_nodes; ++i) shift += full->mass_kg[i] * modes.middleRows<3>(3 * i);
+  const double scale = std::sqrt(model->mass_kg);
+  if (!((gram - Eigen::MatrixXd::Identity(k, k)).cwiseAbs().maxCoeff() < 1e-6) ||
+      !(shift.cwiseAbs().maxCoeff() < 1e-6 * scale)) {
+    throw InputError("reduced body: the modes must be mass-orthonormal and move the centre of mass nowhere "
+                     "(as ComputePodModes makes them)");
+  }
   model->rest_stiffness = Eigen::MatrixXd::Zero(k, k);
   const Mat9 c0 = StableNeoHookeanStressDerivative(full->mu_pa, full->lambda_pa, Mat3::Identity());
   for (int e = 0; e < full->T.rows(); ++e) {
@@ -377,12 +403,24 @@ void ReducedBody::SetState(const Eigen::Matrix3d& rotation, const Eigen::Vector3
   positions_.resize(n, 3);
   Place(*model_, rotation_, centre_, shape_, &y_flat, &positions_);
   velocities_ = Eigen::MatrixX3d::Zero(n, 3);
+  previous_rotation_ = rotation_;
+  previous_centre_ = centre_;
+  previous_shape_ = shape_;
   normal_force_ = Eigen::VectorXd::Zero(static_cast<int>(model_->surface_nodes.size()));
 }
 
 void ReducedBody::SetVelocities(const Eigen::MatrixX3d& velocities) {
   if (velocities.rows() != positions_.rows()) throw InputError("reduced body: velocities of the wrong size");
-  velocities_ = velocities;
+  // The step before, x - h v, as the body's nearest state: exact for the
+  // velocities the body can have (rigid motion and the modes).
+  const FemBodyModel& full = *model_->full;
+  const Eigen::MatrixX3d before = positions_ - full.options.dt_s * velocities;
+  Frame(full, model_->body_rest, before, &previous_rotation_, &previous_centre_);
+  previous_shape_ = ModalCoordinates(full, model_->modes, LocalDisplacement(full, before));
+  Eigen::VectorXd y_flat(3 * full.num_nodes);
+  Eigen::MatrixX3d x(full.num_nodes, 3);
+  Place(*model_, previous_rotation_, previous_centre_, previous_shape_, &y_flat, &x);
+  velocities_ = (positions_ - x) / full.options.dt_s;
 }
 
 Eigen::MatrixX3d ReducedBody::Positions() const { return positions_; }
@@ -429,20 +467,37 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
   const int n = full.num_nodes;
   const int k = rm.num_modes();
   const int dim = 6 + k;
-  const double h = fo.dt_s;
+  const double h = fo.dt_s, inv = 1 / (h * h);
   const Eigen::MatrixXd& phi = rm.modes;
-  const Eigen::MatrixX3d x_n = positions_;
-  Eigen::MatrixX3d target = x_n + h * velocities_;
-  target.rowwise() += (h * h * fo.gravity_m_s2).transpose();
   const Eigen::VectorXd q_n = shape_;
+  const Mat3 r_n = rotation_, r_p = previous_rotation_;
+  const Vec3 c_n = centre_;
   const double eps = rm.options.friction_velocity_m_s * h;
   const double kappa = rm.contact_stiffness_n_m;
   const double mu = fo.friction;
   const double damping = full.material.damping_s / h;
+  // The inertia |x - x_n - h v_n - h^2 g|_M^2 / (2 h^2), v_n = (x_n - x_p) / h,
+  // from the mass moments: with y = Psi a (a = [1; q]) in the body's frame and
+  // sum m y = 0 for every shape, it is (M |c - t0|^2 + sum m |y|^2
+  // - 2 (2 <R^T R_n, G(a, a_n)> - <R^T R_p, G(a, a_p)>)) / (2 h^2) up to a
+  // constant, t0 = 2 c_n - c_p + h^2 g and G(a, b)_uv = a^T W_uv b =
+  // sum m y_u y'_v.
+  Eigen::VectorXd a_n(k + 1), a_p(k + 1);
+  a_n << 1, q_n;
+  a_p << 1, previous_shape_;
+  std::array<Eigen::VectorXd, 9> w_n, w_p;
+  for (int uv = 0; uv < 9; ++uv) {
+    w_n[uv].noalias() = rm.moments[uv] * a_n;
+    w_p[uv].noalias() = rm.moments[uv] * a_p;
+  }
+  const double y_n2 = a_n.dot(w_n[0] + w_n[4] + w_n[8]);  // sum m |y_n|^2
+  const Vec3 t0 = 2 * c_n - previous_centre_ + h * h * fo.gravity_m_s2;
+  const double mass = rm.mass_kg;
+
   // The surface nodes the ground is checked against: those near it at the
   // step's start (within 1 mm and twice the fastest node's step), or pushed
   // by it; one found below it after a solve joins them, and the step is
-  // solved again.
+  // solved again. Their rest positions and modes, gathered.
   std::vector<int> candidates;
   std::vector<char> candidate(rm.surface_nodes.size(), 0);
   if (fo.ground) {
@@ -450,111 +505,196 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
     for (int i : rm.surface_nodes) fastest = std::max(fastest, velocities_.row(i).norm());
     const double band = 1e-3 + 2 * h * fastest;
     for (size_t s = 0; s < rm.surface_nodes.size(); ++s) {
-      if (x_n(rm.surface_nodes[s], 2) < band || normal_force_[static_cast<int>(s)] > 0) {
+      if (positions_(rm.surface_nodes[s], 2) < band || normal_force_[static_cast<int>(s)] > 0) {
         candidates.push_back(static_cast<int>(s));
         candidate[s] = 1;
       }
     }
   }
-
-  // The wires' anchors in the body frame.
-  const auto& jac = rm.cubature_jacobians;
-  struct Anchor {
-    Vec3 rest;
-    Eigen::Matrix<double, 3, Eigen::Dynamic> modes;
+  RowMatrixX contact_modes;  // the candidates' modes, node-major rows
+  Eigen::VectorXd contact_rest;
+  Eigen::MatrixX3d contact_start;  // x_n of each candidate
+  auto gather = [&]() {
+    const int count = static_cast<int>(candidates.size());
+    contact_modes.resize(3 * count, k);
+    contact_rest.resize(3 * count);
+    contact_start.resize(count, 3);
+    for (int j = 0; j < count; ++j) {
+      const int i = rm.surface_nodes[candidates[j]];
+      contact_modes.middleRows<3>(3 * j) = rm.modes_by_node.middleRows<3>(3 * i);
+      contact_rest.segment<3>(3 * j) = rm.body_rest_flat.segment<3>(3 * i);
+      contact_start.row(j) = positions_.row(i);
+    }
   };
-  auto anchor = [&](const std::vector<int>& nodes, const std::vector<double>& weights) {
-    Anchor a{Vec3::Zero(), Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, k)};
+  gather();
+
+  // The wires' anchors in the body frame, kept while the wires are the same.
+  const auto& jac = rm.cubature_jacobians;
+  const size_t ends = tendons != nullptr ? 2 * tendons->size() : 0;
+  anchors_.resize(ends);
+  for (size_t e = 0; e < ends; ++e) {
+    const FemTendon& t = (*tendons)[e / 2];
+    const std::vector<int>& nodes = e % 2 == 0 ? t.nodes_a : t.nodes_b;
+    const std::vector<double>& weights = e % 2 == 0 ? t.weights_a : t.weights_b;
+    Anchor& a = anchors_[e];
+    if (a.nodes == nodes && a.weights == weights && a.modes.cols() == k) continue;
+    a.nodes = nodes;
+    a.weights = weights;
+    a.rest.setZero();
+    a.modes = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, k);
     for (size_t j = 0; j < nodes.size(); ++j) {
       a.rest += weights[j] * rm.body_rest.row(nodes[j]).transpose();
-      a.modes += weights[j] * phi.middleRows<3>(3 * nodes[j]);
+      a.modes += weights[j] * rm.modes_by_node.middleRows<3>(3 * nodes[j]);
     }
-    return a;
-  };
-  std::vector<std::pair<Anchor, Anchor>> wires;
-  if (tendons != nullptr) {
-    for (const FemTendon& t : *tendons) wires.push_back({anchor(t.nodes_a, t.weights_a), anchor(t.nodes_b, t.weights_b)});
   }
 
-  // The body-frame positions of every node, node-major, and the world positions.
-  Eigen::VectorXd y_flat(3 * n), local_flat(3 * n);
-  const Eigen::Map<const RowMatrix3> y(y_flat.data(), n, 3);
-  Eigen::MatrixX3d x(n, 3);
-  auto place = [&](const Mat3& r, const Vec3& c, const Eigen::VectorXd& q) { Place(rm, r, c, q, &y_flat, &x); };
-  // The potential at (r, c, q), with `y` and `x` placed; gradient and
-  // Hessian in (dc, dtheta, dq) when asked.
+  // What an evaluation leaves for the convergence test: the inertia's mass
+  // moments at the point, S = G(a, a) and the mixed moments sum m y x Phi_k.
+  Mat3 second = Mat3::Zero();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> mixed(3, k);
+  double moved2 = 0;  // sum m |x - x_n|^2
+  Eigen::VectorXd y_all(3 * n);
+  Eigen::MatrixX3d x_all(n, 3);
+  RowMatrixX stacked;  // the ground's Hessian rows
+  // The potential at (r, c, q); gradient and Hessian in (dc, dtheta, dq) when asked.
   auto potential = [&](const Mat3& r, const Vec3& c, const Eigen::VectorXd& q, Eigen::VectorXd* grad,
                        Eigen::MatrixXd* hess) {
-    place(r, c, q);
-    double energy = 0;
-    RowMatrix3 p(n, 3);  // dE/dx_i of the node-wise terms
-    for (int i = 0; i < n; ++i) {
-      const Vec3 d = x.row(i) - target.row(i);
-      const double m = full.mass_kg[i] / (h * h);
-      energy += 0.5 * m * d.squaredNorm();
-      p.row(i) = m * d.transpose();
-      if (force != nullptr) {
-        energy -= force->row(i).dot(x.row(i));
-        p.row(i) -= force->row(i);
-      }
+    Eigen::VectorXd a(k + 1);
+    a << 1, q;
+    std::array<Eigen::VectorXd, 9> v;
+    Mat3 g_n, g_p;
+    for (int uv = 0; uv < 9; ++uv) {
+      v[uv].noalias() = rm.moments[uv] * a;
+      second(uv / 3, uv % 3) = a.dot(v[uv]);
+      g_n(uv / 3, uv % 3) = a.dot(w_n[uv]);
+      g_p(uv / 3, uv % 3) = a.dot(w_p[uv]);
     }
-    std::vector<std::pair<int, Mat3>> node_hessians;
-    if (fo.ground) {
-      for (const int s : candidates) {
-        const int i = rm.surface_nodes[s];
-        Mat3 hi = Mat3::Zero();
-        const double z = x(i, 2);
-        if (z < 0) {
+    const Mat3 m_n = r.transpose() * r_n, m_p = r.transpose() * r_p;
+    const Vec3 d = c - t0;
+    const double y2 = second.trace();
+    double energy = 0.5 * inv * (mass * d.squaredNorm() + y2 - 2 * (2 * m_n.cwiseProduct(g_n).sum() -
+                                                                     m_p.cwiseProduct(g_p).sum()));
+    moved2 = mass * (c - c_n).squaredNorm() + y2 + y_n2 - 2 * m_n.cwiseProduct(g_n).sum();
+    for (int j = 0; j < k; ++j) {
+      mixed(0, j) = v[7][j + 1] - v[5][j + 1];  // sum m (y_1 Phi_2 - y_2 Phi_1), v[uv][j+1] = sum m Phi_j,u y_v
+      mixed(1, j) = v[2][j + 1] - v[6][j + 1];
+      mixed(2, j) = v[3][j + 1] - v[1][j + 1];
+    }
+    Vec3 g_c = Vec3::Zero(), g_theta = Vec3::Zero();
+    Eigen::VectorXd g_q = Eigen::VectorXd::Zero(k);
+    if (grad != nullptr) {
+      g_c = mass * inv * d;
+      auto axial = [](const Mat3& m) { return Vec3(m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1)); };
+      g_theta = inv * (2 * axial(g_n * m_n.transpose()) - axial(g_p * m_p.transpose()));
+      Eigen::VectorXd ga = v[0] + v[4] + v[8];
+      for (int uv = 0; uv < 9; ++uv) ga -= 2 * m_n(uv / 3, uv % 3) * w_n[uv] - m_p(uv / 3, uv % 3) * w_p[uv];
+      g_q = inv * ga.tail(k);
+    }
+    // Node-wise forces: every node for an applied force, else the ground's candidates.
+    auto node_terms = [&](const Eigen::VectorXd& ys, const auto& modes, const RowMatrix3& p) {
+      // p's row j is dE/dx of node j (world); into (c, theta, q).
+      const Eigen::Map<const RowMatrix3> y(ys.data(), p.rows(), 3);
+      RowMatrix3 local = p * r;  // row j: (R^T p_j)^T
+      g_c += p.colwise().sum().transpose();
+      for (int j = 0; j < p.rows(); ++j) g_theta += y.row(j).transpose().cross(local.row(j).transpose());
+      const Eigen::Map<const Eigen::VectorXd> flat(local.data(), local.size());
+      g_q.noalias() += modes.transpose() * flat;
+    };
+    if (force != nullptr) {
+      y_all.noalias() = rm.body_rest_flat + phi * q;
+      const Eigen::Map<const RowMatrix3> y(y_all.data(), n, 3);
+      x_all.noalias() = y * r.transpose();
+      x_all.rowwise() += c.transpose();
+      energy -= x_all.cwiseProduct(*force).sum();
+      if (grad != nullptr) node_terms(y_all, phi, RowMatrix3(-*force));
+    }
+    // The ground: a penalty below z = 0 and friction on the slide, as rows
+    // L^T J_i of the stacked Gauss-Newton term sum J_i^T H_i J_i.
+    const int count = static_cast<int>(candidates.size());
+    int rows = 0;
+    if (hess != nullptr) stacked.resize(3 * count, dim);
+    if (count > 0) {
+      Eigen::VectorXd yc = contact_rest;
+      yc.noalias() += contact_modes * q;
+      const Eigen::Map<const RowMatrix3> y(yc.data(), count, 3);
+      Eigen::MatrixX3d xc = y * r.transpose();
+      xc.rowwise() += c.transpose();
+      RowMatrix3 p = RowMatrix3::Zero(count, 3);
+      for (int j = 0; j < count; ++j) {
+        const int s = candidates[j];
+        const double z = xc(j, 2);
+        const bool pushed = z < 0;
+        if (pushed) {
           energy += 0.5 * kappa * z * z;
-          p(i, 2) += kappa * z;
-          hi(2, 2) += kappa;
+          p(j, 2) += kappa * z;
         }
         const double normal = normal_force_[s];
-        if (normal > 0 && mu > 0) {
-          const Eigen::Vector2d u(x(i, 0) - x_n(i, 0), x(i, 1) - x_n(i, 1));
+        const bool rubs = normal > 0 && mu > 0;
+        // The friction's Hessian in the plane: scale f1'(y) along the slide,
+        // scale f1(y) / y across it (both >= 0), as two weighted directions.
+        Eigen::Vector2d along(1, 0);
+        double w_along = 0, w_across = 0;
+        if (rubs) {
+          const Eigen::Vector2d u(xc(j, 0) - contact_start(j, 0), xc(j, 1) - contact_start(j, 1));
           const double slide = u.norm();
           const double scale = mu * normal;
           energy += scale * F0(slide, eps);
           const double f1y = F1OverY(slide, eps);
-          p(i, 0) += scale * f1y * u.x();
-          p(i, 1) += scale * f1y * u.y();
-          Eigen::Matrix2d ht = scale * f1y * Eigen::Matrix2d::Identity();
-          if (slide > 1e-300) {
-            const Eigen::Vector2d dir = u / slide;
-            ht += scale * (F1Prime(slide, eps) - f1y) * dir * dir.transpose();
-          }
-          hi.topLeftCorner<2, 2>() += ht;
+          p(j, 0) += scale * f1y * u.x();
+          p(j, 1) += scale * f1y * u.y();
+          w_across = scale * f1y;
+          w_along = slide > 1e-300 ? scale * F1Prime(slide, eps) : w_across;
+          if (slide > 1e-300) along = u / slide;
         }
-        if (hess != nullptr && hi.squaredNorm() > 0) node_hessians.push_back({i, hi});
+        if (hess != nullptr && (pushed || rubs)) {
+          // sqrt(w) n^T J_j for a world direction n: [n, y_j x R^T n, (R^T n)^T Phi_j].
+          const Vec3 yj = y.row(j).transpose();
+          auto row = [&](const Vec3& dir, double weight) {
+            const Vec3 body = r.transpose() * dir;
+            auto out = stacked.row(rows++);
+            out.head<3>() = weight * dir.transpose();
+            out.segment<3>(3) = weight * yj.cross(body).transpose();
+            out.tail(k) = weight * (body.x() * contact_modes.row(3 * j) + body.y() * contact_modes.row(3 * j + 1) +
+                                    body.z() * contact_modes.row(3 * j + 2));
+          };
+          if (pushed) row(Vec3::UnitZ(), std::sqrt(kappa));
+          if (rubs) {
+            if (w_along > 0) row(Vec3(along.x(), along.y(), 0), std::sqrt(w_along));
+            if (w_across > 0) row(Vec3(-along.y(), along.x(), 0), std::sqrt(w_across));
+          }
+        }
       }
+      if (grad != nullptr) node_terms(yc, contact_modes, p);
     }
     // Elastic, on the cubature; damping on the rest stiffness.
-    Eigen::VectorXd gq = Eigen::VectorXd::Zero(k);
     for (size_t j = 0; j < jac.size(); ++j) {
       const int e = rm.cubature.elements[j];
       const double scale = rm.cubature.weights[j] * full.volume_m3[e];
       Mat3 stress;
       energy += scale * StableNeoHookeanEnergy(full.mu_pa, full.lambda_pa, Deformation(jac[j], q), &stress);
-      gq += scale * jac[j].transpose() * Eigen::Map<const Vec9>(stress.data());
+      if (grad != nullptr) g_q.noalias() += scale * jac[j].transpose() * Eigen::Map<const Vec9>(stress.data());
     }
     const Eigen::VectorXd dq = q - q_n;
-    energy += 0.5 * damping * dq.dot(rm.rest_stiffness * dq);
-    gq += damping * (rm.rest_stiffness * dq);
+    const Eigen::VectorXd kdq = rm.rest_stiffness * dq;
+    energy += 0.5 * damping * dq.dot(kdq);
+    if (grad != nullptr) g_q += damping * kdq;
     // Wires: d = R (b - a), both anchors in the body frame.
     Eigen::VectorXd g_wire = Eigen::VectorXd::Zero(dim);
     Eigen::MatrixXd h_wire = Eigen::MatrixXd::Zero(dim, dim);
-    for (size_t w = 0; w < wires.size(); ++w) {
+    for (size_t w = 0; w < ends / 2; ++w) {
       const FemTendon& t = (*tendons)[w];
-      const Vec3 local = wires[w].second.rest - wires[w].first.rest + (wires[w].second.modes - wires[w].first.modes) * q;
-      const Vec3 d = r * local;
-      const double length = d.norm();
+      const Anchor& from = anchors_[2 * w];
+      const Anchor& to = anchors_[2 * w + 1];
+      const Vec3 local = to.rest - from.rest + (to.modes - from.modes) * q;
+      const Vec3 dw = r * local;
+      const double length = dw.norm();
       energy += TendonEnergy(t, length);
       const double tension = t.Tension(length);
       if (tension <= 0 || length <= 0) continue;
-      const Vec3 u = d / length;
+      const Vec3 u = dw / length;
       Eigen::Matrix<double, 3, Eigen::Dynamic> jd = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, dim);
       jd.middleCols<3>(3) = -r * Cross(local);
-      jd.rightCols(k) = r * (wires[w].second.modes - wires[w].first.modes);
+      jd.rightCols(k) = r * (to.modes - from.modes);
       g_wire += jd.transpose() * (tension * u);
       if (hess != nullptr) {
         const double slope = length - t.rest_length_m < t.max_tension_n / t.stiffness_n_m ? t.stiffness_n_m : 0.0;
@@ -563,61 +703,41 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
       }
     }
     if (grad != nullptr) {
-      grad->setZero(dim);
-      Eigen::Map<RowMatrix3> local(local_flat.data(), n, 3);
-      local.noalias() = p * r;  // row i: (R^T p_i)^T
-      grad->head<3>() = p.colwise().sum().transpose();
-      for (int i = 0; i < n; ++i) grad->segment<3>(3) += y.row(i).transpose().cross(local.row(i).transpose());
-      grad->tail(k).noalias() = phi.transpose() * local_flat;
-      grad->tail(k) += gq;
+      grad->resize(dim);
+      grad->head<3>() = g_c;
+      grad->segment<3>(3) = g_theta;
+      grad->tail(k) = g_q;
       *grad += g_wire;
     }
     if (hess != nullptr) {
+      // The inertia's Gauss-Newton part sum m J_i^T J_i / h^2, J_i = [I, -R [y_i]x, R Phi_i]:
+      // translation decouples (sum m y = 0), the modes are mass-orthonormal.
       hess->setZero(dim, dim);
-      // Inertia, from the deformed body's mass moments (the modes are
-      // mass-orthonormal and mass-orthogonal to translation): sum m y,
-      // sum m y y^T, and sum m [y]x Phi_i = W^T Phi, W's rows 3i + b
-      // holding m [y_i]x(:, b).
-      Vec3 first = Vec3::Zero();
-      Mat3 second = Mat3::Zero();
-      Eigen::MatrixX3d weights(3 * n, 3);
-      for (int i = 0; i < n; ++i) {
-        const double m = full.mass_kg[i];
-        const Vec3 yi = y.row(i).transpose();
-        first += m * yi;
-        second += m * yi * yi.transpose();
-        weights.middleRows<3>(3 * i) = m * Cross(yi).transpose();
-      }
-      const Eigen::Matrix<double, 3, Eigen::Dynamic> mixed = weights.transpose() * phi;
-      const double inv = 1 / (h * h);
-      hess->topLeftCorner<3, 3>() = rm.mass_kg * inv * Mat3::Identity();
-      const Mat3 ct = -r * Cross(first) * inv;
-      hess->block<3, 3>(0, 3) = ct;
-      hess->block<3, 3>(3, 0) = ct.transpose();
+      hess->topLeftCorner<3, 3>() = mass * inv * Mat3::Identity();
       hess->block<3, 3>(3, 3) = (second.trace() * Mat3::Identity() - second) * inv;
       hess->block(3, 6, 3, k) = mixed * inv;
       hess->block(6, 3, k, 3) = mixed.transpose() * inv;
       hess->bottomRightCorner(k, k) = Eigen::MatrixXd::Identity(k, k) * inv + (1 + damping) * rm.rest_stiffness;
-      // The ground's nodes: sum J_i^T H_i J_i as one product of the stacked
-      // Jacobians J_i = [I, -R [y_i]x, R Phi_i].
-      const int contacts = static_cast<int>(node_hessians.size());
-      if (contacts > 0) {
-        Eigen::MatrixXd stacked(3 * contacts, dim), weighted(3 * contacts, dim);
-        for (int j = 0; j < contacts; ++j) {
-          const int i = node_hessians[j].first;
-          stacked.block<3, 3>(3 * j, 0) = Mat3::Identity();
-          stacked.block<3, 3>(3 * j, 3) = -r * Cross(y.row(i).transpose());
-          stacked.block(3 * j, 6, 3, k).noalias() = r * phi.middleRows<3>(3 * i);
-          weighted.middleRows<3>(3 * j).noalias() = node_hessians[j].second * stacked.middleRows<3>(3 * j);
-        }
-        hess->noalias() += stacked.transpose() * weighted;
+      if (rows > 0) {
+        Eigen::MatrixXd contact = Eigen::MatrixXd::Zero(dim, dim);
+        contact.selfadjointView<Eigen::Lower>().rankUpdate(stacked.topRows(rows).transpose());
+        *hess += contact.selfadjointView<Eigen::Lower>();
       }
       *hess += h_wire;
     }
     return energy;
   };
 
-  const double floor = 1e-7 * full.mean_edge_m;
+  // The solve starts from the last step's motion continued (5.8 Newton
+  // iterations a step on the caterpillar's held-out wave, against 11.8 from
+  // the step's start; the same answers).
+  centre_ = 2 * c_n - previous_centre_;
+  shape_ = 2 * q_n - previous_shape_;
+  rotation_ = r_n * (r_p.transpose() * r_n);
+  const double floor2 = mass * std::pow(1e-7 * full.mean_edge_m, 2);
+  const double tolerance2 = rm.options.tolerance * rm.options.tolerance;
+  Eigen::VectorXd y_flat(3 * n);
+  Eigen::MatrixX3d x(n, 3);
   int iterations = 0, extra_passes = 0;
   for (int pass = 0; pass < rm.options.friction_passes; ++pass) {
     for (int it = 0; it < rm.options.max_iterations; ++it) {
@@ -627,19 +747,16 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
       ++iterations;
       const Eigen::VectorXd delta = -hess.ldlt().solve(grad);
       if (!delta.allFinite()) break;
-      // How far the correction moves the farthest node, against how far the step moved it.
-      double move = 0, moved = 0;
-      const Eigen::VectorXd shape_move = phi * delta.tail(k);
-      for (int i = 0; i < n; ++i) {
-        const Vec3 yi = y.row(i).transpose();
-        const Vec3 dx = delta.head<3>() + rotation_ * (shape_move.segment<3>(3 * i) - yi.cross(delta.segment<3>(3)));
-        move = std::max(move, dx.norm());
-        moved = std::max(moved, (x.row(i) - x_n.row(i)).norm());
-      }
+      // The correction's and the step's mass-weighted motion, sum m |dx|^2.
+      const Vec3 dtheta = delta.segment<3>(3);
+      const double move2 = mass * delta.head<3>().squaredNorm() +
+                           dtheta.dot((second.trace() * Mat3::Identity() - second) * dtheta) +
+                           2 * dtheta.dot(mixed * delta.tail(k)) + delta.tail(k).squaredNorm();
+      const double moved = moved2;
       const double slope = grad.dot(delta);
       double alpha = 1;
       for (int halving = 0; halving < 30; ++halving, alpha *= 0.5) {
-        const Mat3 r = rotation_ * Exp(alpha * delta.segment<3>(3));
+        const Mat3 r = rotation_ * Exp(alpha * dtheta);
         const Vec3 c = centre_ + alpha * delta.head<3>();
         const Eigen::VectorXd q = shape_ + alpha * delta.tail(k);
         if (potential(r, c, q, nullptr, nullptr) <= e0 + 1e-4 * alpha * slope) {
@@ -649,10 +766,10 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
           break;
         }
       }
-      if (move <= std::max(rm.options.tolerance * moved, floor)) break;
+      if (move2 <= std::max(tolerance2 * moved, floor2)) break;
     }
     // The normal forces of this solve, for the friction of the next.
-    place(rotation_, centre_, shape_);
+    Place(rm, rotation_, centre_, shape_, &y_flat, &x);
     bool changed = false, missed = false;
     for (size_t s = 0; s < rm.surface_nodes.size(); ++s) {
       const double normal = fo.ground ? kappa * std::max(-x(rm.surface_nodes[s], 2), 0.0) : 0.0;
@@ -664,6 +781,7 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
       changed = changed || (normal > 0) != (normal_force_[static_cast<int>(s)] > 0);
       normal_force_[static_cast<int>(s)] = normal;
     }
+    if (missed) gather();
     if (missed && pass + 1 == rm.options.friction_passes && extra_passes < 4) {
       ++extra_passes;
       --pass;  // the ground missed a node: solve again with it
@@ -674,8 +792,11 @@ void ReducedBody::Step(const Eigen::MatrixX3d* force, const std::vector<FemTendo
   // Re-orthonormalise the rotation against drift.
   const Eigen::JacobiSVD<Mat3> svd(rotation_, Eigen::ComputeFullU | Eigen::ComputeFullV);
   rotation_ = svd.matrixU() * svd.matrixV().transpose();
-  place(rotation_, centre_, shape_);
-  velocities_ = (x - x_n) / h;
+  previous_rotation_ = r_n;
+  previous_centre_ = c_n;
+  previous_shape_ = q_n;
+  Place(rm, rotation_, centre_, shape_, &y_flat, &x);
+  velocities_ = (x - positions_) / h;
   positions_ = x;
   last_iterations_ = iterations;
   total_iterations_ += iterations;

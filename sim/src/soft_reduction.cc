@@ -164,6 +164,7 @@ ReducedComparison CompareWithFull(const SoftRobotModel& model, std::shared_ptr<c
   c.com_reduced_m = b.CenterOfMass().x() - com_b0;
   c.full_steps_per_s = (settle + steps) / std::max(wall_a, 1e-12);
   c.reduced_steps_per_s = (settle + steps) / std::max(wall_b, 1e-12);
+  c.reduced_iterations = static_cast<double>(b.Reduced()->total_iterations()) / std::max(b.Reduced()->steps(), 1L);
   return c;
 }
 

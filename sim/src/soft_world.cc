@@ -486,6 +486,7 @@ std::string SoftRobotWorld::CheckHealth() const {
 }
 
 const FemTotals* SoftRobotWorld::SolverTotals() const { return impl_->own ? &impl_->own->totals() : nullptr; }
+const ReducedBody* SoftRobotWorld::Reduced() const { return impl_->reduced.get(); }
 
 void SoftSamples::Add(const SoftRobotModel& model, const SoftRobotWorld& world) {
   time_s.push_back(world.time_s());

@@ -29,6 +29,7 @@ constexpr double kCubatureTolerance = 1e-3;  // ECSW's training tolerance here
 constexpr double kSagTolerance = 0.03;      // reduced against full settled shape, of the sag
 constexpr double kSlideTolerance = 0.05;    // the slide against v0^2 / (2 mu g), at 1 ms (backward Euler: O(h))
 constexpr double kCaterpillarRms = 2e-4;    // markers, reduced (30 modes) against softlab-fem over 2 s (m)
+constexpr double kRoundingEnergy = 1e-12;   // J: what the inertia's mass moments leave of an exact zero
 constexpr double kEnergySlack = 1e-9;       // of the initial energy: velocities are differences of positions
 
 // A 2 cm cube resting on z = 0, its centre at (0, 0, 1 cm).
@@ -143,6 +144,8 @@ TEST(ReducedBodyTest, RigidMotionAndFreeFallAreExact) {
   ReducedBody body(MakeReducedBodyModel(full, pod.modes, all, ReducedBodyOptions()));
   const Eigen::Matrix3d turned = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   body.SetState(turned, Eigen::Vector3d(1, 2, 3), Eigen::VectorXd::Zero(3));
+  // Modes the step's inertia cannot take are refused.
+  EXPECT_THROW(MakeReducedBodyModel(full, 2 * pod.modes, all, ReducedBodyOptions()), InputError);
   const int steps = 40;
   for (int n = 0; n < steps; ++n) body.Step();
   const double h = full->options.dt_s, g = full->options.gravity_m_s2.z();
@@ -150,7 +153,7 @@ TEST(ReducedBodyTest, RigidMotionAndFreeFallAreExact) {
   EXPECT_NEAR(body.centre().x(), 1, kExact);
   EXPECT_LT((body.rotation() - turned).norm(), 1e-9);
   EXPECT_LT(body.shape().norm(), 1e-9);
-  EXPECT_EQ(body.ElasticEnergy(), 0.0);
+  EXPECT_LT(body.ElasticEnergy(), kRoundingEnergy);
 }
 
 // Without gravity, ground or damping, a body let go from a deformed shape

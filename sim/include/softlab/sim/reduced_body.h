@@ -16,19 +16,25 @@
 // the incremental potential, over (c, R, q):
 //   |x - x_n - h v_n - h^2 g|_M^2 / (2 h^2) + sum_e w_e V_e Psi(F_e(q))
 //   + damping_s / (2 h) |q - q_n|_K0^2 + ground + friction + wires - f . x,
-// with the inertia over every node (its Hessian from the mass moments of the
-// deformed body), the elastic energy on the cubature elements, the damping
+// with the inertia from mass moments precomputed over every node (with
+// y = X + Phi q and the body's state a step before, it is a quadratic form
+// in [1; q] of 9 matrices of size K + 1, so a step costs no work per node
+// but on the ground's nodes), the elastic energy on the cubature elements,
+// the damping
 // on the rest small-strain stiffness in the modes (K0 = Phi^T K Phi), the
 // ground z = 0 as a stiff penalty on the surface nodes, Coulomb friction as a
 // smoothed potential of each surface node's slide in the step with the
 // normal force of the step before (after Li et al., IPC, 2020), and the
 // wires (FemTendon) as in the full body. Newton's method in (dc, dtheta, dq)
-// with R updated by the exponential map; the Hessian uses K0 for the elastic
-// part (exact at rest, positive definite) and a backtracking line search on
-// the potential.
+// from the last step's motion continued, with R updated by the exponential
+// map; the Hessian uses K0 for the elastic part (exact at rest, positive
+// definite) and the Gauss-Newton part of the inertia and the ground, and a
+// backtracking line search on the potential. It stops when the correction's
+// mass-weighted motion is below `tolerance` of the step's.
 // A ReducedBodyModel is immutable and shared; a ReducedBody is one world's state.
 
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -78,8 +84,8 @@ struct ReducedBodyOptions {
   double contact_stiffness_n_m{0.0};  // the ground's penalty per node; 0 = the body's weight on a tenth of
                                       // its surface nodes sinks 10 micrometres
   double friction_velocity_m_s{1e-4}; // slides slower than this are static friction's (smoothed)
-  double tolerance{1e-3};             // Newton: converged when no node's correction exceeds tolerance x the
-                                      // step's largest node displacement (or 1e-7 of the mean edge)
+  double tolerance{1e-3};             // Newton: converged when the correction's mass-weighted RMS motion is
+                                      // below tolerance x the step's (or 1e-7 of the mean edge)
   int max_iterations{20};
   int friction_passes{2};             // solves per step, the normal forces lagged from the pass before
 };
@@ -89,6 +95,7 @@ struct ReducedBodyOptions {
 struct ReducedBodyModel {
   std::shared_ptr<const FemBodyModel> full;
   Eigen::MatrixXd modes;               // 3V by K
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> modes_by_node;  // the same, row-major
   Cubature cubature;
   ReducedBodyOptions options;
   Eigen::MatrixX3d body_rest;          // #V by 3: rest positions about the rest centre of mass
@@ -97,6 +104,8 @@ struct ReducedBodyModel {
   std::vector<Eigen::Matrix<double, 9, Eigen::Dynamic>> cubature_jacobians;  // dF/dq of each cubature element
   double mass_kg{0.0};
   Eigen::MatrixXd rest_stiffness;      // K by K: Phi^T K Phi at rest (small strain)
+  std::array<Eigen::MatrixXd, 9> moments;  // W_uv (index 3u + v), K + 1 square: sum m Psi_i(u,:)^T Psi_i(v,:),
+                                           // Psi_i = [X_i, Phi_i]; the inertia's mass moments of any shape
   std::vector<int> surface_nodes;      // checked against the ground
   double contact_stiffness_n_m{0.0};
   int num_modes() const { return static_cast<int>(modes.cols()); }
@@ -143,7 +152,17 @@ class ReducedBody {
   Eigen::Matrix3d rotation_;
   Eigen::Vector3d centre_;
   Eigen::VectorXd shape_;
+  Eigen::Matrix3d previous_rotation_;  // the state a step before: the velocities are (x - x_p) / h
+  Eigen::Vector3d previous_centre_;
+  Eigen::VectorXd previous_shape_;
   Eigen::MatrixX3d positions_, velocities_;
+  struct Anchor {  // one end of a wire in the body frame: rest + modes q
+    std::vector<int> nodes;
+    std::vector<double> weights;
+    Eigen::Vector3d rest;
+    Eigen::Matrix<double, 3, Eigen::Dynamic> modes;
+  };
+  std::vector<Anchor> anchors_;  // two a wire, kept while the wires are the same
   Eigen::VectorXd normal_force_;  // per surface node, the ground's push at the end of the last step (N)
   int last_iterations_{0};
   long total_iterations_{0};

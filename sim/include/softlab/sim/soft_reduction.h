@@ -65,6 +65,7 @@ struct ReducedComparison {
   double lead_full_m{0}, lead_reduced_m{0};  // leading-edge travel in x
   double com_full_m{0}, com_reduced_m{0};    // centre-of-mass travel in x
   double full_steps_per_s{0}, reduced_steps_per_s{0};
+  double reduced_iterations{0};  // Newton iterations a step
   std::string failure;  // the reduced body's health check when it failed ("" otherwise)
 };
 using MuscleActivity = std::function<std::vector<bool>(double t_s)>;

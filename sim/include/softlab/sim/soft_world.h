@@ -87,6 +87,8 @@ class SoftRobotWorld {
 
   /// softlab-fem: the solver's running totals (iterations, fallbacks); else nullptr.
   const FemTotals* SolverTotals() const;
+  /// reduced: the body itself (its Newton iterations); else nullptr.
+  const ReducedBody* Reduced() const;
 
  private:
   struct Impl;
