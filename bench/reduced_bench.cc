@@ -4,21 +4,75 @@
 // training (a tail-to-head wave of 0.35 s phases, and random switching of
 // another seed) and prints the markers' RMS difference, the leading edge's
 // and the centre of mass's travel on each, and each body's steps per second.
+// Or: build/bench/reduced_bench sweep [SECONDS] [PNG]: 12 to 60 modes, a table and a plot.
 // Run: build/bench/reduced_bench [MODES | FILE.reduced] [CUBATURE_TOLERANCE] [SECONDS] [FRICTION_VELOCITY] [FRICTION_PASSES]
 //                               [NEWTON_TOLERANCE] [all: every element, no cubature | ecsw]
-//                               [GROUND_STIFFNESS: a multiple of the default]
+//                               [GROUND_STIFFNESS: a multiple of the default] [DT (s)]
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
+#include "softlab/reports/plot.h"
 #include "softlab/sim/reduced_file.h"
 #include "softlab/sim/soft_reduction.h"
+#include "softlab/sim/soft_world.h"
 
 using namespace softlab;
 
+namespace {
+
+// How accuracy and speed change with the modes: reduced bodies of 12 to 60
+// modes (ECSW at 1%) against softlab-fem on both held-out activities over
+// `seconds`; a table on stdout, and a plot of each one's travel error and
+// markers' RMS against its speed-up.
+int Sweep(const SoftRobotModel& model, double seconds, const std::string& png) {
+  std::printf("| modes | cubature elements | training (s) | wave: markers RMS (max) | wave: centre-of-mass travel, "
+              "softlab-fem / reduced | random: markers RMS | steps/s, softlab-fem / reduced (wave; random) | "
+              "Newton iterations a step |\n|---|---|---|---|---|---|---|---|\n");
+  PlotSeries rms{"markers' RMS difference (micrometres)", {}, {}, true};
+  PlotSeries travel{"centre-of-mass travel, reduced over softlab-fem (% more)", {}, {}, true};
+  for (int modes : {12, 24, 40, 60}) {
+    ReductionOptions options;
+    options.modes = modes;
+    ReductionReport report;
+    const auto reduced = ReduceSoftRobot(model, options, 5, &report);
+    ReducedComparison c[2];
+    for (int which = 0; which < 2; ++which) {
+      c[which] = CompareWithFull(model, reduced, [&](double t) { return HeldOutActivity(model, which, t); }, seconds);
+    }
+    std::printf("| %d | %d | %.1f | %.3f (%.3f) mm | %+.3f / %+.3f mm | %.3f mm | %.0f / %.0f (%.1fx); %.0f / %.0f "
+                "(%.1fx) | %.2f; %.2f |\n",
+                modes, report.elements, report.seconds, c[0].marker_rms_m * 1e3, c[0].marker_max_m * 1e3,
+                c[0].com_full_m * 1e3, c[0].com_reduced_m * 1e3, c[1].marker_rms_m * 1e3, c[0].full_steps_per_s,
+                c[0].reduced_steps_per_s, c[0].reduced_steps_per_s / c[0].full_steps_per_s, c[1].full_steps_per_s,
+                c[1].reduced_steps_per_s, c[1].reduced_steps_per_s / c[1].full_steps_per_s, c[0].reduced_iterations,
+                c[1].reduced_iterations);
+    std::fflush(stdout);
+    const double speedup = c[0].reduced_steps_per_s / c[0].full_steps_per_s;
+    rms.x.push_back(speedup);
+    rms.y.push_back(c[0].marker_rms_m * 1e6);
+    travel.x.push_back(speedup);
+    travel.y.push_back(100 * (c[0].com_reduced_m - c[0].com_full_m) / std::abs(c[0].com_full_m));
+  }
+  Plot plot;
+  plot.title = "Reduced caterpillar, 12 to 60 modes (right to left), held-out wave";
+  plot.x_label = "speed-up over softlab-fem (x)";
+  plot.y_label = "difference from softlab-fem (um; %)";
+  plot.series = {rms, travel};
+  WritePlotPng(plot, png);
+  std::printf("-> %s\n", png.c_str());
+  return 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   const SoftRobotModel model = ReadSoftRobotFile(SOFTLAB_SOURCE_DIR "/data/robots/caterpillar.json");
+  if (argc > 1 && std::string(argv[1]) == "sweep") {
+    return Sweep(model, argc > 2 ? std::atof(argv[2]) : 5.0, argc > 3 ? argv[3] : "reduced_modes.png");
+  }
   ReductionOptions options;
   if (argc > 1) options.modes = std::atoi(argv[1]);
   if (argc > 2) options.cubature_tolerance = std::atof(argv[2]);
@@ -41,7 +95,12 @@ int main(int argc, char** argv) {
     if (argc > 6) body.tolerance = std::atof(argv[6]);
     reduced = MakeReducedBodyModel(reduced->full, reduced->modes, reduced->cubature, body);
   }
-  if (argc > 8) {  // the ground's stiffness, a multiple of the default
+  if (argc > 9) {  // another step: the same modes and cubature on the full model at that step
+    const double dt = std::atof(argv[9]);
+    reduced = MakeReducedBodyModel(SoftFemBodyModel(model, dt, SoftSimOptions().softlab_fem_tolerance),
+                                   reduced->modes, reduced->cubature, reduced->options);
+  }
+  if (argc > 8 && std::atof(argv[8]) != 1) {  // the ground's stiffness, a multiple of the default
     ReducedBodyOptions body = reduced->options;
     body.contact_stiffness_n_m = reduced->contact_stiffness_n_m * std::atof(argv[8]);
     reduced = MakeReducedBodyModel(reduced->full, reduced->modes, reduced->cubature, body);

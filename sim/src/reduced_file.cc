@@ -88,7 +88,11 @@ void WriteReducedFile(const std::string& path, const ReducedFile& file) {
 }
 
 ReducedFile ReadReducedFile(const std::string& path, const SoftRobotModel& model) {
-  const Json json = ParseJsonText(ReadFileBytes(path), path);
+  return ParseReducedJson(ReadFileBytes(path), path, model);
+}
+
+ReducedFile ParseReducedJson(const std::string& text, const std::string& path, const SoftRobotModel& model) {
+  const Json json = ParseJsonText(text, path);
   const JsonField root(json, path);
   RequireFormat(root, kFormat, "reduced body");
   ReducedFile f;

@@ -1,7 +1,8 @@
 // Fuzz target of the JSON files softlab reads: SOFTLAB_FUZZ_VARIANT is
 // "material", "robot", "soft_robot" (its mesh is the bundled caterpillar's,
 // found beside the origin), "genome" (of the bundled pneumatic robot),
-// "soft_genome" (of the caterpillar) or "checkpoint" (of the run described by
+// "soft_genome" (of the caterpillar), "reduced" (a reduced body of the
+// caterpillar) or "checkpoint" (of the run described by
 // CheckpointRun below). Genome files are read as best.json and as entry 2 of a
 // hall of fame.
 
@@ -13,6 +14,7 @@
 #include "softlab/evolve/evolution.h"
 #include "softlab/evolve/gait_genome.h"
 #include "softlab/evolve/soft_gait.h"
+#include "softlab/sim/reduced_file.h"
 #include "softlab/sim/robot.h"
 #include "softlab/sim/soft_robot.h"
 
@@ -76,6 +78,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const bool best = fuzz::Run("input.json", [&] { ParseSoftGenomeJson(text, "input.json", robot, 0); });
     const bool entry = fuzz::Run("input.json", [&] { ParseSoftGenomeJson(text, "input.json", robot, 1); });
     fuzz::last_input_read = best || entry;
+  } else if (Is("reduced")) {
+    static const SoftRobotModel robot = ReadSoftRobotFile(kRobots + "caterpillar.json");
+    fuzz::Run("input.json", [&] {
+      const ReducedFile file = ParseReducedJson(text, "input.json", robot);
+      fuzz::Check(file.body && file.body->num_modes() >= 1 && file.body->full->num_nodes == robot.num_nodes(),
+                  "a reduced body without modes read");
+    });
   } else if (Is("checkpoint")) {
     static const EvolutionOptions options = CheckpointRun();
     fuzz::Run("input.json", [&] {

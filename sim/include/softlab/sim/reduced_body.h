@@ -83,11 +83,15 @@ Cubature EcswCubature(const FemBodyModel& model, const Eigen::MatrixXd& modes, c
 struct ReducedBodyOptions {
   double contact_stiffness_n_m{0.0};  // the ground's penalty per node; 0 = the body's weight on a tenth of
                                       // its surface nodes sinks 10 micrometres
-  double friction_velocity_m_s{1e-4}; // slides slower than this are static friction's (smoothed)
+  double friction_velocity_m_s{1e-6}; // slides slower than this are static friction's (smoothed): a sticking
+                                      // node creeps up to this fast (1e-4 let an evolved caterpillar gait
+                                      // creep 19% farther over 15 s; 1e-7 moves it by 0.05%)
   double tolerance{1e-3};             // Newton: converged when the correction's mass-weighted RMS motion is
                                       // below tolerance x the step's (or 1e-7 of the mean edge)
   int max_iterations{20};
-  int friction_passes{2};             // solves per step, the normal forces lagged from the pass before
+  int friction_passes{1};             // solves per step, the normal forces lagged from the pass before (1: from
+                                      // the step before; on the caterpillar's wave its travel at 10 ms is
+                                      // within 0.4% of 2.5 ms's, and 2 passes' within 0.6%, at 1.7x the cost)
 };
 
 /// The immutable part: the full model it was made from, the modes and the

@@ -43,5 +43,7 @@ void WriteReducedFile(const std::string& path, const ReducedFile& file);
 /// SHA-256 differ) or for another number of nodes. The body is made at the
 /// training step with `model`'s friction.
 ReducedFile ReadReducedFile(const std::string& path, const SoftRobotModel& model);
+/// The same from the file's text; errors name `origin`.
+ReducedFile ParseReducedJson(const std::string& text, const std::string& origin, const SoftRobotModel& model);
 
 }  // namespace softlab
