@@ -266,6 +266,22 @@ TEST(ReducedBodyTest, TheReducedCaterpillarFollowsTheFullOneThroughAnUnseenWave)
   EXPECT_LT(c.marker_rms_m, kCaterpillarRms);
 }
 
+// Training is the same on any thread count: each run is one world, joined in order.
+TEST(ReducedBodyTest, TrainingIsTheSameOnOneAndTwoThreads) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
+  const SoftRobotModel model = ReadSoftRobotFile(SOFTLAB_SOURCE_DIR "/data/robots/caterpillar.json");
+  ReductionOptions options;
+  options.modes = 6;
+  options.seconds = 0.3;
+  options.threads = 1;
+  const auto one = ReduceSoftRobot(model, options, 3, nullptr);
+  options.threads = 2;
+  const auto two = ReduceSoftRobot(model, options, 3, nullptr);
+  EXPECT_EQ(one->modes, two->modes);
+  EXPECT_EQ(one->cubature.elements, two->cubature.elements);
+  EXPECT_EQ(one->cubature.weights, two->cubature.weights);
+}
+
 // The reduced file reads back to the same body (the same positions after a
 // second of a wave, bit for bit), and is refused for another mesh or
 // material; with another step or friction the world remakes the rest.
