@@ -4,7 +4,8 @@
 // training (a tail-to-head wave of 0.35 s phases, and random switching of
 // another seed) and prints the markers' RMS difference, the leading edge's
 // and the centre of mass's travel on each, and each body's steps per second.
-// Or: build/bench/reduced_bench sweep [SECONDS] [PNG]: 12 to 60 modes, a table and a plot.
+// Or: build/bench/reduced_bench sweep [SECONDS] [PNG]: 12 to 60 components, with the underside's modes and
+// without, a table and a plot. SOFTLAB_GROUND_MODES=N sets the underside's modes of a training run.
 // Run: build/bench/reduced_bench [MODES | FILE.reduced] [CUBATURE_TOLERANCE] [SECONDS] [FRICTION_VELOCITY] [FRICTION_PASSES]
 //                               [NEWTON_TOLERANCE] [all: every element, no cubature | ecsw]
 //                               [GROUND_STIFFNESS: a multiple of the default] [DT (s)]
@@ -13,6 +14,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "softlab/reports/plot.h"
 #include "softlab/sim/reduced_file.h"
@@ -24,43 +27,50 @@ using namespace softlab;
 namespace {
 
 // How accuracy and speed change with the modes: reduced bodies of 12 to 60
-// modes (ECSW at 1%) against softlab-fem on both held-out activities over
-// `seconds`; a table on stdout, and a plot of each one's travel error and
-// markers' RMS against its speed-up.
+// principal components, with the underside's 8 modes and without (ECSW at
+// 1%), against softlab-fem on both held-out activities over `seconds`; a
+// table on stdout, and a plot of each one's travel error and markers' RMS
+// against its speed-up.
 int Sweep(const SoftRobotModel& model, double seconds, const std::string& png) {
-  std::printf("| modes | cubature elements | training (s) | wave: markers RMS (max) | wave: centre-of-mass travel, "
-              "softlab-fem / reduced | random: markers RMS | steps/s, softlab-fem / reduced (wave; random) | "
-              "Newton iterations a step |\n|---|---|---|---|---|---|---|---|\n");
-  PlotSeries rms{"markers' RMS difference (micrometres)", {}, {}, true};
-  PlotSeries travel{"centre-of-mass travel, reduced over softlab-fem (% more)", {}, {}, true};
-  for (int modes : {12, 24, 40, 60}) {
+  std::printf("| modes: components + underside | cubature elements | training (s) | wave: markers RMS (max) | wave: "
+              "centre-of-mass travel, softlab-fem / reduced | random: markers RMS | steps/s, softlab-fem / reduced "
+              "(wave; random) | Newton iterations a step |\n|---|---|---|---|---|---|---|---|\n");
+  PlotSeries rms[2] = {{"markers' RMS difference (micrometres), components only", {}, {}, true},
+                       {"the same with the underside's 8 modes", {}, {}, true}};
+  PlotSeries travel[2] = {{"centre-of-mass travel over softlab-fem's (% more), components only", {}, {}, true},
+                          {"the same with the underside's 8 modes", {}, {}, true}};
+  for (const auto& [modes, ground] : std::vector<std::pair<int, int>>{
+           {12, 0}, {24, 0}, {40, 0}, {60, 0}, {12, 8}, {24, 8}, {40, 8}}) {
     ReductionOptions options;
     options.modes = modes;
+    options.ground_modes = ground;
     ReductionReport report;
     const auto reduced = ReduceSoftRobot(model, options, 5, &report);
     ReducedComparison c[2];
     for (int which = 0; which < 2; ++which) {
       c[which] = CompareWithFull(model, reduced, [&](double t) { return HeldOutActivity(model, which, t); }, seconds);
     }
-    std::printf("| %d | %d | %.1f | %.3f (%.3f) mm | %+.3f / %+.3f mm | %.3f mm | %.0f / %.0f (%.1fx); %.0f / %.0f "
-                "(%.1fx) | %.2f; %.2f |\n",
-                modes, report.elements, report.seconds, c[0].marker_rms_m * 1e3, c[0].marker_max_m * 1e3,
+    std::printf("| %d + %d | %d | %.1f | %.3f (%.3f) mm | %+.3f / %+.3f mm | %.3f mm | %.0f / %.0f (%.1fx); %.0f / "
+                "%.0f (%.1fx) | %.2f; %.2f |\n",
+                modes, report.ground_modes, report.elements, report.seconds, c[0].marker_rms_m * 1e3, c[0].marker_max_m * 1e3,
                 c[0].com_full_m * 1e3, c[0].com_reduced_m * 1e3, c[1].marker_rms_m * 1e3, c[0].full_steps_per_s,
                 c[0].reduced_steps_per_s, c[0].reduced_steps_per_s / c[0].full_steps_per_s, c[1].full_steps_per_s,
                 c[1].reduced_steps_per_s, c[1].reduced_steps_per_s / c[1].full_steps_per_s, c[0].reduced_iterations,
                 c[1].reduced_iterations);
     std::fflush(stdout);
     const double speedup = c[0].reduced_steps_per_s / c[0].full_steps_per_s;
-    rms.x.push_back(speedup);
-    rms.y.push_back(c[0].marker_rms_m * 1e6);
-    travel.x.push_back(speedup);
-    travel.y.push_back(100 * (c[0].com_reduced_m - c[0].com_full_m) / std::abs(c[0].com_full_m));
+    const int with = ground > 0 ? 1 : 0;
+    rms[with].x.push_back(speedup);
+    rms[with].y.push_back(c[0].marker_rms_m * 1e6);
+    travel[with].x.push_back(speedup);
+    travel[with].y.push_back(100 * (c[0].com_reduced_m - c[0].com_full_m) / std::abs(c[0].com_full_m));
   }
+  travel[0].dashed = travel[1].dashed = true;
   Plot plot;
-  plot.title = "Reduced caterpillar, 12 to 60 modes (right to left), held-out wave";
+  plot.title = "Reduced caterpillar, 12 to 60 components (right to left), held-out wave";
   plot.x_label = "speed-up over softlab-fem (x)";
   plot.y_label = "difference from softlab-fem (um; %)";
-  plot.series = {rms, travel};
+  plot.series = {rms[0], rms[1], travel[0], travel[1]};
   WritePlotPng(plot, png);
   std::printf("-> %s\n", png.c_str());
   return 0;
@@ -76,6 +86,8 @@ int main(int argc, char** argv) {
   ReductionOptions options;
   if (argc > 1) options.modes = std::atoi(argv[1]);
   if (argc > 2) options.cubature_tolerance = std::atof(argv[2]);
+  // The underside's modes besides (default: ReductionOptions'); SOFTLAB_GROUND_MODES=0 for none.
+  if (std::getenv("SOFTLAB_GROUND_MODES") != nullptr) options.ground_modes = std::atoi(std::getenv("SOFTLAB_GROUND_MODES"));
   const double seconds = argc > 3 ? std::atof(argv[3]) : 10.0;
   ReductionReport report;
   std::shared_ptr<const ReducedBodyModel> reduced;
@@ -114,10 +126,12 @@ int main(int argc, char** argv) {
     reduced = MakeReducedBodyModel(reduced->full, reduced->modes, every, reduced->options);
     report.elements = static_cast<int>(every.elements.size());
   }
-  std::printf("caterpillar, %d nodes: %d training runs of %.1f s, %d snapshots, %d modes (%.6f of the energy), "
-              "%d cubature elements of %d (training error %.2e), %.1f s\n",
-              model.num_nodes(), report.runs, options.seconds, report.snapshots, report.modes, report.energy_captured,
-              report.elements, static_cast<int>(reduced->full->T.rows()), report.cubature_error, report.seconds);
+  std::printf("caterpillar, %d nodes: %d training runs of %.1f s, %d snapshots, %d modes (%d principal components "
+              "with %.6f of the energy, %d of the underside), %d cubature elements of %d (training error %.2e), "
+              "%.1f s\n",
+              model.num_nodes(), report.runs, options.seconds, report.snapshots, report.modes,
+              report.modes - report.ground_modes, report.energy_captured, report.ground_modes, report.elements,
+              static_cast<int>(reduced->full->T.rows()), report.cubature_error, report.seconds);
   for (const std::string& f : report.failures) std::printf("  training run failed: %s\n", f.c_str());
   for (int which = 0; which < 2; ++which) {
     const ReducedComparison c =

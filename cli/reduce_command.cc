@@ -43,6 +43,10 @@ CommandRunner AddReduceCommand(CLI::App* app) {
   command->add_option("-o,--output", args->output, "the reduced body (softlab.reduced/1, JSON)")->required();
   command->add_option("--modes", args->reduction.modes, "deformation modes kept (principal components)")
       ->capture_default_str();
+  command->add_option("--ground-modes", args->reduction.ground_modes,
+                      "and modes of the step's response to forces on the body's underside (what the snapshots' "
+                      "components resolve last: the ground's small local deformation)")
+      ->capture_default_str();
   command->add_option("--runs", args->runs,
                       "training runs: waves tail to head and head to tail, each wire alone, then random switching")
       ->capture_default_str();
@@ -94,9 +98,11 @@ CommandRunner AddReduceCommand(CLI::App* app) {
     for (const std::string& failure : r.failures) std::cerr << "softlab: warning: training " << failure << "\n";
     char line[512];
     std::snprintf(line, sizeof(line),
-                  "reduce: %d snapshots; %d modes capture %.6f of their energy; ECSW cubature of %d of %d elements, "
-                  "training error %.2f%% (tolerance %.2f%%); %.1f s\n",
-                  r.snapshots, r.modes, r.energy_captured, r.elements, static_cast<int>(model.mesh.T.rows()),
+                  "reduce: %d snapshots; %d modes capture %.6f of their energy, and %d modes of the underside's "
+                  "response to the ground; ECSW cubature of %d of %d elements, training error %.2f%% (tolerance "
+                  "%.2f%%); %.1f s\n",
+                  r.snapshots, r.modes - r.ground_modes, r.energy_captured, r.ground_modes, r.elements,
+                  static_cast<int>(model.mesh.T.rows()),
                   100 * r.cubature_error, 100 * options.cubature_tolerance, r.seconds);
     std::cout << line;
     if (check > 0) {

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -218,6 +219,60 @@ PodModes ComputePodModes(const FemBodyModel& model, const std::vector<Eigen::Vec
   out.modes = MassOrthonormal(raw, rigid, m);
   out.energy_captured = total > 0 ? captured / total : 1.0;
   return out;
+}
+
+Eigen::MatrixXd GroundResponseModes(const FemBodyModel& model, const Eigen::MatrixXd& modes, const std::vector<int>& nodes,
+                                    int count) {
+  const int rows = 3 * model.num_nodes;
+  const double h = model.options.dt_s;
+  // The step's operator at rest, M / h^2 + K0 (K0 the small-strain stiffness).
+  const Mat9 c0 = StableNeoHookeanStressDerivative(model.mu_pa, model.lambda_pa, Mat3::Identity());
+  std::vector<Eigen::Triplet<double>> entries;
+  for (int i = 0; i < rows; ++i) entries.emplace_back(i, i, model.mass_kg[i / 3] / (h * h));
+  for (int e = 0; e < model.T.rows(); ++e) {
+    const Eigen::Matrix<double, 4, 3> g = Gradients(model, e);
+    Eigen::Matrix<double, 9, 12> jacobian = Eigen::Matrix<double, 9, 12>::Zero();  // dF/dx, vec column-major
+    for (int a = 0; a < 4; ++a) {
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) jacobian(i + 3 * j, 3 * a + i) = g(a, j);
+      }
+    }
+    const Eigen::Matrix<double, 12, 12> k = model.volume_m3[e] * jacobian.transpose() * c0 * jacobian;
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b < 4; ++b) {
+        for (int i = 0; i < 3; ++i) {
+          for (int j = 0; j < 3; ++j) entries.emplace_back(3 * model.T(e, a) + i, 3 * model.T(e, b) + j, k(3 * a + i, 3 * b + j));
+        }
+      }
+    }
+  }
+  Eigen::SparseMatrix<double> a(rows, rows);
+  a.setFromTriplets(entries.begin(), entries.end());
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
+  if (solver.info() != Eigen::Success) throw InputError("reduce: the step's operator could not be factored");
+  const Eigen::VectorXd m = NodeMasses3(model);
+  const Eigen::MatrixXd rigid = MassOrthonormal(RigidModes(model, BodyRest(model)), Eigen::MatrixXd(rows, 0), m);
+  Eigen::MatrixXd against(rows, rigid.cols() + modes.cols());
+  against << rigid, modes;
+  // The responses to a unit force in x, y and z at each node, without what
+  // the rigid motions and the given modes already span; their principal
+  // components, mass-weighted.
+  std::vector<Eigen::VectorXd> responses;
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(rows);
+  for (int node : nodes) {
+    for (int axis = 0; axis < 3; ++axis) {
+      f.setZero();
+      f[3 * node + axis] = 1;
+      Eigen::VectorXd r = solver.solve(f);
+      for (int pass = 0; pass < 2; ++pass) {
+        for (int j = 0; j < against.cols(); ++j) r -= against.col(j) * against.col(j).dot(m.cwiseProduct(r));
+      }
+      responses.push_back(r);
+    }
+  }
+  if (responses.empty() || count < 1) return Eigen::MatrixXd(rows, 0);
+  const PodModes pod = ComputePodModes(model, responses, count);
+  return MassOrthonormal(pod.modes, against, m);
 }
 
 Cubature EcswCubature(const FemBodyModel& model, const Eigen::MatrixXd& modes, const std::vector<Eigen::VectorXd>& shapes,

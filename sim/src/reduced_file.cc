@@ -42,12 +42,14 @@ Json ReducedFileJson(const ReducedFile& f) {
                  {"stride", t.stride},
                  {"seed", t.seed},
                  {"modes", t.modes},
+                 {"ground_modes", t.ground_modes},
                  {"cubature_tolerance", t.cubature_tolerance},
                  {"max_elements", t.max_elements},
                  {"max_cubature_shapes", t.max_cubature_shapes}}},
                {"report",
                 {{"snapshots", f.report.snapshots},
                  {"energy_captured", f.report.energy_captured},
+                 {"ground_modes", f.report.ground_modes},
                  {"cubature_elements", f.report.elements},
                  {"cubature_error", f.report.cubature_error},
                  {"seconds", f.report.seconds},
@@ -123,6 +125,7 @@ ReducedFile ParseReducedJson(const std::string& text, const std::string& path, c
   f.training.stride = t["stride"].Integer();
   f.training.seed = static_cast<uint64_t>(t["seed"].Count());
   f.training.modes = t["modes"].Integer();
+  f.training.ground_modes = t.Has("ground_modes") ? t["ground_modes"].Integer() : 0;
   f.training.cubature_tolerance = t["cubature_tolerance"].PositiveNumber();
   f.training.max_elements = t["max_elements"].Integer();
   f.training.max_cubature_shapes = t["max_cubature_shapes"].Integer();
@@ -130,6 +133,7 @@ ReducedFile ParseReducedJson(const std::string& text, const std::string& path, c
   f.report.runs = f.runs;
   f.report.snapshots = r["snapshots"].Integer();
   f.report.energy_captured = r["energy_captured"].Number();
+  f.report.ground_modes = r.Has("ground_modes") ? r["ground_modes"].Integer() : 0;
   f.report.elements = r["cubature_elements"].Integer();
   f.report.cubature_error = r["cubature_error"].Number();
   f.report.seconds = r["seconds"].Number();

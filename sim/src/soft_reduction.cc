@@ -16,6 +16,8 @@ bool ReductionOptions::IsValid(std::string* error) const {
   std::ostringstream why;
   if (modes < 1) {
     why << "at least one mode is needed (got " << modes << ")";
+  } else if (ground_modes < 0) {
+    why << "ground modes must be 0 or more (got " << ground_modes << ")";
   } else if (!(cubature_tolerance > 0 && cubature_tolerance < 1) || max_elements < 1 || max_cubature_shapes < 1) {
     why << "the cubature's tolerance must be in (0, 1) and its limits positive";
   } else if (!(seconds > 0) || !(dt_s > 0) || stride < 1) {
@@ -83,13 +85,28 @@ std::shared_ptr<const ReducedBodyModel> ReduceSoftRobot(const SoftRobotModel& mo
     all.insert(all.end(), snapshots[run].begin(), snapshots[run].end());
     if (!failures[run].empty()) r.failures.push_back(failures[run]);
   }
-  const PodModes pod = ComputePodModes(*full, all, options.modes);
+  PodModes pod = ComputePodModes(*full, all, options.modes);
+  int ground_modes = 0;
+  if (options.ground_modes > 0) {
+    // The nodes of the body's underside: the surface within 1 mm of its lowest point at rest.
+    std::vector<int> underside;
+    const double lowest = full->rest.col(2).minCoeff();
+    for (int i = 0; i < full->num_nodes; ++i) {
+      if (full->rest(i, 2) < lowest + 1e-3) underside.push_back(i);
+    }
+    const Eigen::MatrixXd extra = GroundResponseModes(*full, pod.modes, underside, options.ground_modes);
+    Eigen::MatrixXd both(pod.modes.rows(), pod.modes.cols() + extra.cols());
+    both << pod.modes, extra;
+    ground_modes = static_cast<int>(extra.cols());
+    pod.modes = both;
+  }
   // The snapshots' shapes in the modes (mass-weighted projection), evenly thinned for the cubature.
   std::vector<Eigen::VectorXd> shapes;
   const size_t every = std::max<size_t>(1, all.size() / static_cast<size_t>(options.max_cubature_shapes));
   for (size_t s = 0; s < all.size(); s += every) shapes.push_back(ModalCoordinates(*full, pod.modes, all[s]));
   const Cubature cubature = EcswCubature(*full, pod.modes, shapes, options.cubature_tolerance, options.max_elements);
   r.snapshots = static_cast<int>(all.size());
+  r.ground_modes = ground_modes;
   r.modes = static_cast<int>(pod.modes.cols());
   r.energy_captured = pod.energy_captured;
   r.elements = static_cast<int>(cubature.elements.size());

@@ -539,11 +539,13 @@ TEST(CliSoftRobotTest, ReduceEvolveAndReplayOnTheReducedBody) {
                                  folder + "/cat.reduced");
   ASSERT_EQ(reduce.exit_code, 0) << reduce.out;
   EXPECT_NE(reduce.out.find("6 modes capture"), std::string::npos) << reduce.out;
+  EXPECT_NE(reduce.out.find("and 8 modes of the underside's response to the ground"), std::string::npos) << reduce.out;
   EXPECT_NE(reduce.out.find("reduce: check, 0.2 s of a held-out wave: markers "), std::string::npos) << reduce.out;
   const nlohmann::json file = nlohmann::json::parse(ReadText(folder + "/cat.reduced"));
   EXPECT_EQ(file["format"], "softlab.reduced/1");
   EXPECT_EQ(file["mesh_sha256"].get<std::string>().size(), 64u);
-  EXPECT_EQ(file["modes"].size(), 3u * file["nodes"].get<size_t>() * 6u);
+  EXPECT_EQ(file["num_modes"], 14);
+  EXPECT_EQ(file["modes"].size(), 3u * file["nodes"].get<size_t>() * 14u);
   const Outcome evolve = Softlab("evolve --robot caterpillar --model reduced --reduced " + folder +
                                  "/cat.reduced --population 4 --generations 1 --elites 3 --steps 30 --quiet -o " +
                                  folder + "/run");

@@ -28,7 +28,7 @@ constexpr double kExact = 1e-10;            // relative, for what is exact in fl
 constexpr double kCubatureTolerance = 1e-3;  // ECSW's training tolerance here
 constexpr double kSagTolerance = 0.03;      // reduced against full settled shape, of the sag
 constexpr double kSlideTolerance = 0.05;    // the slide against v0^2 / (2 mu g), at 1 ms (backward Euler: O(h))
-constexpr double kCaterpillarRms = 2e-4;    // markers, reduced (30 modes) against softlab-fem over 2 s (m)
+constexpr double kCaterpillarRms = 1e-4;    // markers, reduced (24 + 8 modes) against softlab-fem over 2 s (m)
 constexpr double kRoundingEnergy = 1e-12;   // J: what the inertia's mass moments leave of an exact zero
 constexpr double kEnergySlack = 1e-9;       // of the initial energy: velocities are differences of positions
 
@@ -252,11 +252,11 @@ TEST(ReducedBodyTest, TheReducedCaterpillarFollowsTheFullOneThroughAnUnseenWave)
   SOFTLAB_SKIP_WHEN_SANITIZED();
   const SoftRobotModel model = ReadSoftRobotFile(SOFTLAB_SOURCE_DIR "/data/robots/caterpillar.json");
   ReductionOptions options;
-  options.modes = 30;
   options.seconds = 2.0;
   ReductionReport report;
   const auto reduced = ReduceSoftRobot(model, options, 5, &report);
-  EXPECT_EQ(report.modes, 30);
+  EXPECT_EQ(report.modes, options.modes + options.ground_modes);
+  EXPECT_EQ(report.ground_modes, options.ground_modes);
   EXPECT_GT(report.energy_captured, 0.999);
   EXPECT_LE(report.cubature_error, options.cubature_tolerance);
   EXPECT_TRUE(report.failures.empty());

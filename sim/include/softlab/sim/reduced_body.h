@@ -62,6 +62,14 @@ struct PodModes {
 /// out first; mass-orthonormal. InputError for no snapshots or count < 1.
 PodModes ComputePodModes(const FemBodyModel& model, const std::vector<Eigen::VectorXd>& displacements, int count);
 
+/// Modes for the ground's nodes: the responses of the step's operator at
+/// rest, M / h^2 + K0, to a unit force on each of `nodes` in x, y and z,
+/// without what the rigid motions and `modes` span, reduced to their first
+/// `count` principal components; mass-orthonormal and mass-orthogonal to
+/// both (fewer when the responses span fewer).
+Eigen::MatrixXd GroundResponseModes(const FemBodyModel& model, const Eigen::MatrixXd& modes, const std::vector<int>& nodes,
+                                    int count);
+
 /// The coordinates q of a local displacement (3V) in mass-orthonormal
 /// modes (3V by K): Phi^T M d, its mass-weighted projection.
 Eigen::VectorXd ModalCoordinates(const FemBodyModel& model, const Eigen::MatrixXd& modes,
@@ -86,8 +94,9 @@ struct ReducedBodyOptions {
   double friction_velocity_m_s{1e-6}; // slides slower than this are static friction's (smoothed): a sticking
                                       // node creeps up to this fast (1e-4 let an evolved caterpillar gait
                                       // creep 19% farther over 15 s; 1e-7 moves it by 0.05%)
-  double tolerance{1e-3};             // Newton: converged when the correction's mass-weighted RMS motion is
-                                      // below tolerance x the step's (or 1e-7 of the mean edge)
+  double tolerance{1e-2};             // Newton: converged when the correction's mass-weighted RMS motion is
+                                      // below tolerance x the step's (or 1e-7 of the mean edge); 1e-3 moves
+                                      // the caterpillar's travel by 0.04% at 1.3x the iterations
   int max_iterations{20};
   int friction_passes{1};             // solves per step, the normal forces lagged from the pass before (1: from
                                       // the step before; on the caterpillar's wave its travel at 10 ms is

@@ -3,8 +3,9 @@
 // softlab-fem body run under varied muscle activity (peristaltic waves in
 // both directions, each wire alone, random switching), its shapes in the
 // body's frame collected as snapshots, a basis of their principal
-// components, and the ECSW cubature of the Stable Neo-Hookean forces on the
-// snapshots' shapes. Deterministic on any thread count (each training run
+// components and of the step's response to forces on the body's underside
+// (GroundResponseModes), and the ECSW cubature of the Stable Neo-Hookean
+// forces on the snapshots' shapes. Deterministic on any thread count (each training run
 // is one world; the runs are joined in order).
 
 #include <functional>
@@ -19,6 +20,9 @@ namespace softlab {
 
 struct ReductionOptions {
   int modes{24};                    // POD modes kept
+  int ground_modes{8};              // and modes of the step's response to forces on the underside
+                                    // (GroundResponseModes; on the caterpillar's held-out wave, 24 + 8 modes
+                                    // travel 18% farther than softlab-fem, 24 alone 58%, 40 alone 28%)
   double cubature_tolerance{0.01};  // ECSW's relative training error
   int max_elements{400};            // cubature elements at most
   int max_cubature_shapes{150};     // training shapes ECSW fits (evenly taken from the snapshots)
@@ -40,8 +44,9 @@ std::vector<bool> TrainingActivity(const SoftRobotModel& model, int run, double 
 struct ReductionReport {
   int runs{0};
   int snapshots{0};
-  int modes{0};
-  double energy_captured{0};     // of the snapshots' shapes, by the kept modes
+  int modes{0};                  // in all
+  int ground_modes{0};           // of them, the underside's (the rest are the snapshots' principal components)
+  double energy_captured{0};     // of the snapshots' shapes, by their principal components
   int elements{0};               // cubature
   double cubature_error{0};      // ECSW's on its training shapes
   double seconds{0};             // wall time
