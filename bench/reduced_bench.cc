@@ -6,7 +6,8 @@
 // and the centre of mass's travel on each, and each body's steps per second.
 // Or: build/bench/reduced_bench sweep [SECONDS] [PNG]: 12 to 60 components, with the underside's modes and
 // without, a table and a plot. SOFTLAB_GROUND_MODES=N sets the underside's modes of a training run.
-// Run: build/bench/reduced_bench [MODES | FILE.reduced] [CUBATURE_TOLERANCE] [SECONDS] [FRICTION_VELOCITY] [FRICTION_PASSES]
+// Run: build/bench/reduced_bench [MODES | FILE.reduced] [CUBATURE_TOLERANCE] [SECONDS] [FRICTION_VELOCITY]
+//                               [FRICTION_PASSES]
 //                               [NEWTON_TOLERANCE] [all: every element, no cubature | ecsw]
 //                               [GROUND_STIFFNESS: a multiple of the default] [DT (s)]
 
@@ -52,7 +53,8 @@ int Sweep(const SoftRobotModel& model, double seconds, const std::string& png) {
     }
     std::printf("| %d + %d | %d | %.1f | %.3f (%.3f) mm | %+.3f / %+.3f mm | %.3f mm | %.0f / %.0f (%.1fx); %.0f / "
                 "%.0f (%.1fx) | %.2f; %.2f |\n",
-                modes, report.ground_modes, report.elements, report.seconds, c[0].marker_rms_m * 1e3, c[0].marker_max_m * 1e3,
+                modes, report.ground_modes, report.elements, report.seconds, c[0].marker_rms_m * 1e3,
+                c[0].marker_max_m * 1e3,
                 c[0].com_full_m * 1e3, c[0].com_reduced_m * 1e3, c[1].marker_rms_m * 1e3, c[0].full_steps_per_s,
                 c[0].reduced_steps_per_s, c[0].reduced_steps_per_s / c[0].full_steps_per_s, c[1].full_steps_per_s,
                 c[1].reduced_steps_per_s, c[1].reduced_steps_per_s / c[1].full_steps_per_s, c[0].reduced_iterations,
@@ -87,7 +89,7 @@ int main(int argc, char** argv) {
   if (argc > 1) options.modes = std::atoi(argv[1]);
   if (argc > 2) options.cubature_tolerance = std::atof(argv[2]);
   // The underside's modes besides (default: ReductionOptions'); SOFTLAB_GROUND_MODES=0 for none.
-  if (std::getenv("SOFTLAB_GROUND_MODES") != nullptr) options.ground_modes = std::atoi(std::getenv("SOFTLAB_GROUND_MODES"));
+  if (const char* ground = std::getenv("SOFTLAB_GROUND_MODES")) options.ground_modes = std::atoi(ground);
   const double seconds = argc > 3 ? std::atof(argv[3]) : 10.0;
   ReductionReport report;
   std::shared_ptr<const ReducedBodyModel> reduced;

@@ -113,8 +113,10 @@ void RescoreOnFem(const EvolutionSummary& summary, const Evaluator& full, int th
   std::vector<double> reduced, fem;
   for (size_t i = 0; i < fame.size(); ++i) {
     const Individual& one = summary.population[fame[i]];
+    std::string failure = rescored[i].failure;
+    std::replace(failure.begin(), failure.end(), ',', ';');  // one cell
     table.rows.push_back({std::to_string(i + 1), FormatNumber(one.fitness),
-                          rescored[i].failed ? "" : FormatNumber(rescored[i].fitness), rescored[i].failure});
+                          rescored[i].failed ? "" : FormatNumber(rescored[i].fitness), failure});
     if (rescored[i].failed) continue;
     reduced.push_back(one.fitness);
     fem.push_back(rescored[i].fitness);

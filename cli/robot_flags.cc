@@ -147,7 +147,8 @@ SoftGaitOptions RobotFlags::ToSoftGaitOptions(const SoftGaitOptions& defaults) c
   return o;
 }
 
-void RobotFlags::AttachReducedBody(const SoftRobotModel& model, SoftGaitOptions* o, const std::string& genome_path) const {
+void RobotFlags::AttachReducedBody(const SoftRobotModel& model, SoftGaitOptions* o,
+                                   const std::string& genome_path) const {
   const bool given = command_ && command_->count("--reduced") > 0;
   if (o->sim.body != SoftBodyKind::kReduced) {
     if (given) throw InputError("--reduced applies to --model reduced");

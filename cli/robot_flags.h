@@ -50,7 +50,8 @@ struct RobotFlags {
   /// checks), into options->sim.reduced, with its path and SHA-256; warns
   /// when the file differs from the one the options recorded. InputError for
   /// --reduced with another body, or the body reduced without a file.
-  void AttachReducedBody(const SoftRobotModel& model, SoftGaitOptions* options, const std::string& genome_path = "") const;
+  void AttachReducedBody(const SoftRobotModel& model, SoftGaitOptions* options,
+                         const std::string& genome_path = "") const;
 
  private:
   CLI::App* command_{nullptr};

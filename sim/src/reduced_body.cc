@@ -221,8 +221,8 @@ PodModes ComputePodModes(const FemBodyModel& model, const std::vector<Eigen::Vec
   return out;
 }
 
-Eigen::MatrixXd GroundResponseModes(const FemBodyModel& model, const Eigen::MatrixXd& modes, const std::vector<int>& nodes,
-                                    int count) {
+Eigen::MatrixXd GroundResponseModes(const FemBodyModel& model, const Eigen::MatrixXd& modes,
+                                    const std::vector<int>& nodes, int count) {
   const int rows = 3 * model.num_nodes;
   const double h = model.options.dt_s;
   // The step's operator at rest, M / h^2 + K0 (K0 the small-strain stiffness).
@@ -241,7 +241,9 @@ Eigen::MatrixXd GroundResponseModes(const FemBodyModel& model, const Eigen::Matr
     for (int a = 0; a < 4; ++a) {
       for (int b = 0; b < 4; ++b) {
         for (int i = 0; i < 3; ++i) {
-          for (int j = 0; j < 3; ++j) entries.emplace_back(3 * model.T(e, a) + i, 3 * model.T(e, b) + j, k(3 * a + i, 3 * b + j));
+          for (int j = 0; j < 3; ++j) {
+            entries.emplace_back(3 * model.T(e, a) + i, 3 * model.T(e, b) + j, k(3 * a + i, 3 * b + j));
+          }
         }
       }
     }

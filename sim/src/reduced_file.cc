@@ -105,13 +105,14 @@ ReducedFile ParseReducedJson(const std::string& text, const std::string& path, c
   f.material_sha256 = root["material_sha256"].String();
   if (f.mesh_sha256 != model.mesh_sha256) {
     root["mesh_sha256"].Fail("made from the mesh " + Short(f.mesh_sha256) + "..., not robot '" + model.name +
-                             "''s mesh " + Short(model.mesh_sha256) + "... (" + model.mesh_path +
+                             "'s mesh " + Short(model.mesh_sha256) + "... (" + model.mesh_path +
                              "): make it again with softlab reduce");
   }
   const std::string material = SoftMaterialSha256(model);
   if (f.material_sha256 != material) {
-    root["material_sha256"].Fail("made for another material than robot '" + model.name + "''s '" +
-                                 model.material.bulk.name + "' (E " + FormatNumber(model.material.bulk.youngs_modulus_pa) +
+    root["material_sha256"].Fail("made for another material than robot '" + model.name + "'s '" +
+                                 model.material.bulk.name + "' (E " +
+                                 FormatNumber(model.material.bulk.youngs_modulus_pa) +
                                  " Pa): make it again with softlab reduce and the same --material");
   }
   const int nodes = root["nodes"].Integer();

@@ -573,7 +573,8 @@ TEST(CliSoftRobotTest, ReduceEvolveAndReplayOnTheReducedBody) {
   const Outcome none = Softlab("evolve --robot caterpillar --model reduced -o " + folder + "/x");
   EXPECT_EQ(none.exit_code, 1);
   EXPECT_NE(none.out.find("--model reduced needs --reduced FILE"), std::string::npos) << none.out;
-  const Outcome misplaced = Softlab("evolve --robot caterpillar --reduced " + folder + "/cat.reduced -o " + folder + "/x");
+  const Outcome misplaced =
+      Softlab("evolve --robot caterpillar --reduced " + folder + "/cat.reduced -o " + folder + "/x");
   EXPECT_EQ(misplaced.exit_code, 1);
   EXPECT_NE(misplaced.out.find("--reduced applies to --model reduced"), std::string::npos) << misplaced.out;
   std::ofstream(folder + "/bad.reduced") << "{\"format\": \"softlab.reduced/1\",\n \"robot\": 3}";

@@ -85,6 +85,27 @@ TEST(ReducedBodyTest, BodyFrameRecoversARigidMotion) {
   EXPECT_LT(LocalDisplacement(*model, moved).norm(), kExact);
 }
 
+// The underside's response modes are mass-orthonormal, orthogonal to the
+// rigid motions and to the modes they add to, and as many as asked.
+TEST(ReducedBodyTest, GroundResponseModesAddWhatTheModesLack) {
+  const auto model = Cube(3, 1e5, false);
+  const PodModes pod = ComputePodModes(*model, Fields(*model), 3);
+  std::vector<int> bottom;
+  for (int i = 0; i < model->num_nodes; ++i) {
+    if (model->rest(i, 2) < model->rest.col(2).minCoeff() + 1e-9) bottom.push_back(i);
+  }
+  const Eigen::MatrixXd extra = GroundResponseModes(*model, pod.modes, bottom, 4);
+  ASSERT_EQ(extra.cols(), 4);
+  Eigen::VectorXd m(3 * model->num_nodes);
+  for (int i = 0; i < model->num_nodes; ++i) m.segment<3>(3 * i).setConstant(model->mass_kg[i]);
+  EXPECT_LT((extra.transpose() * m.asDiagonal() * extra - Eigen::MatrixXd::Identity(4, 4)).norm(), 1e-9);
+  EXPECT_LT((extra.transpose() * m.asDiagonal() * pod.modes).norm(), 1e-9);
+  Eigen::MatrixXd both(extra.rows(), 7);
+  both << pod.modes, extra;
+  // The combined basis is one the reduced body takes (mass-orthonormal, the centre of mass unmoved).
+  EXPECT_NO_THROW(MakeReducedBodyModel(model, both, EveryElement(*model), ReducedBodyOptions()));
+}
+
 // Snapshots that mix three fields (and the rigid motions, which are projected
 // out) give back three mass-orthonormal modes spanning them, with all the energy.
 TEST(ReducedBodyTest, PodModesSpanTheSnapshots) {

@@ -67,8 +67,8 @@ PodModes ComputePodModes(const FemBodyModel& model, const std::vector<Eigen::Vec
 /// without what the rigid motions and `modes` span, reduced to their first
 /// `count` principal components; mass-orthonormal and mass-orthogonal to
 /// both (fewer when the responses span fewer).
-Eigen::MatrixXd GroundResponseModes(const FemBodyModel& model, const Eigen::MatrixXd& modes, const std::vector<int>& nodes,
-                                    int count);
+Eigen::MatrixXd GroundResponseModes(const FemBodyModel& model, const Eigen::MatrixXd& modes,
+                                    const std::vector<int>& nodes, int count);
 
 /// The coordinates q of a local displacement (3V) in mass-orthonormal
 /// modes (3V by K): Phi^T M d, its mass-weighted projection.
