@@ -163,8 +163,9 @@ void RobotFlags::AttachReducedBody(const SoftRobotModel& model, SoftGaitOptions*
       if (FileExists(beside)) path = beside;
     }
   }
-  const ReducedFile file = ReadReducedFile(path, model);
-  const std::string sha = Sha256OfFile(path);
+  const std::string bytes = ReadFileBytes(path);  // read once: parsed and hashed
+  const ReducedFile file = ParseReducedJson(bytes, path, model);
+  const std::string sha = Sha256Hex(bytes);
   if (!given && !o->reduced_sha256.empty() && sha != o->reduced_sha256) {
     std::cerr << "softlab: warning: " << path << ": the reduced body changed since " << genome_path << " was evolved\n";
   }

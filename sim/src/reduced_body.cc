@@ -163,16 +163,25 @@ void BodyFrame(const FemBodyModel& model, const Eigen::MatrixX3d& x, Eigen::Matr
   Frame(model, BodyRest(model), x, rotation, centre);
 }
 
-Eigen::VectorXd LocalDisplacement(const FemBodyModel& model, const Eigen::MatrixX3d& x) {
-  const Eigen::MatrixX3d rest = BodyRest(model);
-  Mat3 r;
-  Vec3 c;
-  Frame(model, rest, x, &r, &c);
+namespace {
+
+// The shape of x in its best-fit frame (r, c) about `rest`: R^T (x_i - c) - X_i, node-major.
+Eigen::VectorXd LocalIn(const FemBodyModel& model, const Eigen::MatrixX3d& rest, const Eigen::MatrixX3d& x, Mat3* r,
+                        Vec3* c) {
+  Frame(model, rest, x, r, c);
   Eigen::VectorXd d(3 * model.num_nodes);
   for (int i = 0; i < model.num_nodes; ++i) {
-    d.segment<3>(3 * i) = r.transpose() * (x.row(i).transpose() - c) - rest.row(i).transpose();
+    d.segment<3>(3 * i) = r->transpose() * (x.row(i).transpose() - *c) - rest.row(i).transpose();
   }
   return d;
+}
+
+}  // namespace
+
+Eigen::VectorXd LocalDisplacement(const FemBodyModel& model, const Eigen::MatrixX3d& x) {
+  Mat3 r;
+  Vec3 c;
+  return LocalIn(model, BodyRest(model), x, &r, &c);
 }
 
 Eigen::VectorXd ModalCoordinates(const FemBodyModel& model, const Eigen::MatrixXd& modes,
@@ -472,8 +481,8 @@ void ReducedBody::SetVelocities(const Eigen::MatrixX3d& velocities) {
   // velocities the body can have (rigid motion and the modes).
   const FemBodyModel& full = *model_->full;
   const Eigen::MatrixX3d before = positions_ - full.options.dt_s * velocities;
-  Frame(full, model_->body_rest, before, &previous_rotation_, &previous_centre_);
-  previous_shape_ = ModalCoordinates(full, model_->modes, LocalDisplacement(full, before));
+  previous_shape_ = ModalCoordinates(
+      full, model_->modes, LocalIn(full, model_->body_rest, before, &previous_rotation_, &previous_centre_));
   Eigen::VectorXd y_flat(3 * full.num_nodes);
   Eigen::MatrixX3d x(full.num_nodes, 3);
   Place(*model_, previous_rotation_, previous_centre_, previous_shape_, &y_flat, &x);
