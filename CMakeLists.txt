@@ -86,6 +86,16 @@ function(softlab_add_module name)
   target_include_directories(softlab_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 endfunction()
 
+# softlab_add_plugin(<name> <sources...>): the plug-in libsoftlab_<name>.so
+# (target softlab_plugin_<name>), opened at run time by core/plugin.h, with
+# only its entry point exported.
+function(softlab_add_plugin name)
+  add_library(softlab_plugin_${name} MODULE ${ARGN})
+  set_target_properties(softlab_plugin_${name} PROPERTIES OUTPUT_NAME softlab_${name}
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/softlab CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
+endfunction()
+
 add_subdirectory(core)
 add_subdirectory(meshing)
 add_subdirectory(sim)

@@ -8,7 +8,10 @@ softlab_add_module(evolve
   src/run_comparison.cc)
 target_link_libraries(softlab_evolve PUBLIC softlab::core softlab::sim)
 if(SOFTLAB_WITH_MPI)
-  target_link_libraries(softlab_evolve PRIVATE MPI::MPI_CXX)
+  # Open MPI is loaded from its plug-in (src/mpi_transport.h) by a run with --mpi only.
+  softlab_add_plugin(mpi src/mpi_plugin.cc)
+  target_link_libraries(softlab_plugin_mpi PRIVATE MPI::MPI_CXX)
+  add_dependencies(softlab_evolve softlab_plugin_mpi)
   target_compile_definitions(softlab_evolve PUBLIC SOFTLAB_WITH_MPI=1)
 else()
   target_compile_definitions(softlab_evolve PUBLIC SOFTLAB_WITH_MPI=0)

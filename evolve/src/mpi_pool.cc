@@ -6,12 +6,11 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "mpi_transport.h"
 #include "softlab/core/error.h"
 #include "softlab/core/parallel.h"
+#include "softlab/core/plugin.h"
 
-#if SOFTLAB_WITH_MPI
-#include <mpi.h>
-#endif
 #if SOFTLAB_SANITIZE
 #include <dlfcn.h>
 #include <link.h>
@@ -53,26 +52,10 @@ T Take(const std::string& buffer, size_t* at) {
   return value;
 }
 
-// Receives one message from `source` (or any) with any tag.
-std::string Receive(int source, int* tag, int* from) {
-  MPI_Status status;
-  MPI_Probe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
-  int count = 0;
-  MPI_Get_count(&status, MPI_BYTE, &count);
-  std::string buffer(static_cast<size_t>(count), '\0');
-  MPI_Recv(buffer.data(), count, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-  *tag = status.MPI_TAG;
-  *from = status.MPI_SOURCE;
-  return buffer;
-}
-
-void Send(const std::string& buffer, int destination, int tag) {
-  MPI_Send(buffer.data(), static_cast<int>(buffer.size()), MPI_BYTE, destination, tag, MPI_COMM_WORLD);
-}
-
 }  // namespace
 
 struct MpiPool::Impl {
+  MpiTransport* mpi{nullptr};  // the plug-in's
   int rank{0};
   int size{1};
   std::vector<int> threads;  // per rank, from the handshake
@@ -114,21 +97,17 @@ MpiPool::MpiPool() : impl_(std::make_unique<Impl>()) {
     throw UsageError("--mpi: this process was not started by mpirun (or srun); run "
                      "'mpirun -np N softlab evolve ... --mpi', or leave --mpi out to use threads");
   }
-  int initialized = 0;
-  MPI_Initialized(&initialized);
+  using Entry = MpiTransport* (*)();
+  impl_->mpi = reinterpret_cast<Entry>(PluginEntry("mpi", "softlab_mpi_transport", "evolve --mpi"))();
   LeakChecks(false);
-  if (!initialized) MPI_Init(nullptr, nullptr);
-  MPI_Comm_rank(MPI_COMM_WORLD, &impl_->rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &impl_->size);
+  impl_->mpi->Init();
+  impl_->rank = impl_->mpi->Rank();
+  impl_->size = impl_->mpi->Size();
 }
 
 MpiPool::~MpiPool() {
-  int finalized = 0;
-  MPI_Finalized(&finalized);
-  if (!finalized) {
-    KeepPluginsLoaded();
-    MPI_Finalize();
-  }
+  KeepPluginsLoaded();
+  impl_->mpi->Finalize();
   LeakChecks(true);
 }
 
@@ -138,21 +117,14 @@ const MpiStats& MpiPool::stats() const { return impl_->stats; }
 
 void MpiPool::Handshake(const std::string& identity, int threads) {
   // Rank 0's identity to every rank, then who differs (the lowest rank).
-  int length = static_cast<int>(identity.size());
-  MPI_Bcast(&length, 1, MPI_INT, 0, MPI_COMM_WORLD);
-  std::string reference(static_cast<size_t>(length), '\0');
-  if (impl_->rank == 0) reference = identity;
-  MPI_Bcast(reference.data(), length, MPI_CHAR, 0, MPI_COMM_WORLD);
-  const int mine = reference == identity ? impl_->size : impl_->rank;
-  int first = impl_->size;
-  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  const std::string reference = impl_->mpi->Broadcast(identity);
+  const int first = impl_->mpi->MinimumOverRanks(reference == identity ? impl_->size : impl_->rank);
   if (first < impl_->size) {
     throw InputError("--mpi: rank " + std::to_string(first) +
                      " runs a different softlab version or problem than rank 0 (same binary, robot, material and "
                      "options on every rank, please)");
   }
-  impl_->threads.assign(impl_->size, 1);
-  MPI_Allgather(&threads, 1, MPI_INT, impl_->threads.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  impl_->threads = impl_->mpi->Gather(threads);
 }
 
 std::vector<Evaluation> MpiPool::Evaluate(const std::vector<std::vector<double>>& genomes) {
@@ -170,7 +142,7 @@ std::vector<Evaluation> MpiPool::Evaluate(const std::vector<std::vector<double>>
       Put<int32_t>(&buffer, static_cast<int32_t>(genomes[next].size()));
       for (double gene : genomes[next]) Put<double>(&buffer, gene);
     }
-    Send(buffer, worker, kWork);
+    impl_->mpi->Send(buffer, worker, kWork);
     ++impl_->stats.messages;
     ++impl_->stats.batches;
     impl_->stats.bytes += static_cast<long>(buffer.size());
@@ -179,7 +151,7 @@ std::vector<Evaluation> MpiPool::Evaluate(const std::vector<std::vector<double>>
   for (int worker = 1; worker < impl_->size; ++worker) send_batch(worker);
   while (done < genomes.size()) {
     int tag = 0, from = 0;
-    const std::string buffer = Receive(MPI_ANY_SOURCE, &tag, &from);
+    const std::string buffer = impl_->mpi->Receive(-1, &tag, &from);
     ++impl_->stats.messages;
     impl_->stats.bytes += static_cast<long>(buffer.size());
     if (tag != kResult) throw InputError("MPI: rank " + std::to_string(from) + " sent an unexpected message");
@@ -207,7 +179,7 @@ std::vector<Evaluation> MpiPool::Evaluate(const std::vector<std::vector<double>>
 void MpiPool::Serve(const Evaluator& evaluate, int threads) {
   for (;;) {
     int tag = 0, from = 0;
-    const std::string buffer = Receive(0, &tag, &from);
+    const std::string buffer = impl_->mpi->Receive(0, &tag, &from);
     if (tag == kStop) return;
     if (tag == kError) throw InputError("rank 0 stopped the run: " + buffer);
     size_t at = 0;
@@ -239,16 +211,16 @@ void MpiPool::Serve(const Evaluator& evaluate, int threads) {
       Put<uint32_t>(&reply, static_cast<uint32_t>(results[k].failure.size()));
       reply += results[k].failure;
     }
-    Send(reply, 0, kResult);
+    impl_->mpi->Send(reply, 0, kResult);
   }
 }
 
 void MpiPool::Stop() {
-  for (int worker = 1; worker < impl_->size; ++worker) Send("", worker, kStop);
+  for (int worker = 1; worker < impl_->size; ++worker) impl_->mpi->Send("", worker, kStop);
 }
 
 void MpiPool::Fail(const std::string& message) {
-  for (int worker = 1; worker < impl_->size; ++worker) Send(message, worker, kError);
+  for (int worker = 1; worker < impl_->size; ++worker) impl_->mpi->Send(message, worker, kError);
 }
 
 #else  // built without MPI
