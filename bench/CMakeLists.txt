@@ -60,3 +60,10 @@ target_compile_definitions(identify_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_
 add_executable(reduced_bench reduced_bench.cc)
 target_link_libraries(reduced_bench PRIVATE softlab::sim softlab::reports)
 target_compile_definitions(reduced_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(process_compare process_compare.cc)
+target_link_libraries(process_compare PRIVATE softlab::validate)
+target_include_directories(process_compare PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(process_compare PRIVATE
+  SOFTLAB_BIN="$<TARGET_FILE:softlab>" SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(process_compare softlab)

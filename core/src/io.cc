@@ -1,11 +1,16 @@
 #include "softlab/core/io.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -30,12 +35,45 @@ std::string CannotWrite(const std::string& path, const std::string& reason) {
 
 }  // namespace
 
+void PreferHugePages(const void* data, size_t bytes) {
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  const uintptr_t start = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > start) madvise(reinterpret_cast<void*>(start), end - start, MADV_HUGEPAGE);
+}
+
 std::string ReadFileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
-  std::stringstream content;
-  content << in.rdbuf();
-  return content.str();
+  // Read in place: one allocation of the file's size (more as it grows, for
+  // a pipe or a file being written), no stream buffers between.
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
+  struct stat info;
+  const bool known = fstat(fd, &info) == 0;
+  if (known && S_ISDIR(info.st_mode)) {
+    close(fd);
+    throw InputError("cannot read '" + path + "': " + std::strerror(EISDIR));
+  }
+  std::string content;
+  const size_t expected = known && S_ISREG(info.st_mode) ? static_cast<size_t>(info.st_size) + 1 : 65536;
+  content.reserve(expected);
+  PreferHugePages(content.data(), content.capacity());
+  content.resize(expected);
+  size_t size = 0;
+  for (;;) {
+    if (size == content.size()) content.resize(2 * content.size());
+    const ssize_t n = read(fd, &content[size], content.size() - size);
+    if (n == 0) break;
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      close(fd);
+      throw InputError("cannot read '" + path + "': " + std::strerror(error));
+    }
+    size += static_cast<size_t>(n);
+  }
+  close(fd);
+  content.resize(size);
+  return content;
 }
 
 void CheckWritable(const std::string& path) {
@@ -115,15 +153,75 @@ std::string AsciiLower(std::string text) {
   return text;
 }
 
-std::string FormatNumber(double value) {
-  if (std::isnan(value)) return "nan";
-  // Fewest digits that read back exactly.
-  char buffer[32];
-  for (int precision = 6; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
+void AppendNumber(double value, std::string* out) {
+  if (std::isnan(value)) {
+    *out += "nan";
+    return;
   }
-  return buffer;
+  if (std::isinf(value)) {
+    *out += value > 0 ? "inf" : "-inf";
+    return;
+  }
+  // "%.Pg" with P the fewest significant digits, at least 6, that read back
+  // exactly. std::to_chars's shortest form (d.ddde+XX) has the fewest digits
+  // that read back, P*, and they are the closest P*-digit decimal to the
+  // value: %.P*g's own digits, but beside a power of two, where the gap
+  // below is half the gap above and %.P*g's rounding can leave the value's
+  // interval, and for subnormal numbers. There P is found by trying; elsewhere the shortest digits are
+  // laid out as %.Pg would (fixed when -4 <= exponent < P, its trailing zeros
+  // dropped; they have none) with P = max(P*, 6).
+  char buffer[40];
+  const char* end = std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::scientific).ptr;
+  uint64_t bits;
+  std::memcpy(&bits, &value, sizeof(bits));
+  const bool power_of_two = (bits & ((uint64_t{1} << 52) - 1)) == 0;
+  const bool subnormal = (bits & (uint64_t{0x7ff} << 52)) == 0;  // wide intervals: fewer digits than %.6g's
+  if ((power_of_two || subnormal) && value != 0) {
+    int digits = 0;
+    for (const char* c = buffer; c < end && *c != 'e'; ++c) digits += *c >= '0' && *c <= '9';
+    for (int precision = std::max(digits, 6); precision <= 17; ++precision) {
+      end = std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, precision).ptr;
+      double back = 0;
+      std::from_chars(buffer, end, back);
+      if (back == value) break;
+    }
+    out->append(buffer, static_cast<size_t>(end - buffer));
+    return;
+  }
+  const char* c = buffer;
+  const bool negative = *c == '-';
+  c += negative;
+  char digits[20];
+  int count = 0;
+  for (; *c != 'e'; ++c) {
+    if (*c != '.') digits[count++] = *c;
+  }
+  int exponent = 0;  // to_chars writes no terminator: read to `end`
+  std::from_chars(c + 1 + (c[1] == '+'), end, exponent);
+  if (exponent < -4 || exponent >= std::max(count, 6)) {  // as %e writes it
+    out->append(buffer, static_cast<size_t>(end - buffer));
+    return;
+  }
+  if (negative) *out += '-';
+  if (exponent < 0) {
+    *out += "0.";
+    out->append(static_cast<size_t>(-exponent - 1), '0');
+    out->append(digits, static_cast<size_t>(count));
+    return;
+  }
+  const int whole = exponent + 1;
+  out->append(digits, static_cast<size_t>(std::min(count, whole)));
+  if (count < whole) out->append(static_cast<size_t>(whole - count), '0');
+  if (count > whole) {
+    *out += '.';
+    out->append(digits + whole, static_cast<size_t>(count - whole));
+  }
+}
+
+std::string FormatNumber(double value) {
+  std::string text;
+  AppendNumber(value, &text);
+  return text;
 }
 
 std::string CsvTable::ToString() const {

@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "common/temp_folder.h"
 #include "softlab/core/error.h"
@@ -55,6 +59,35 @@ TEST(IoTest, FormatNumberRoundTripsAndIsShort) {
   for (double value : {0.1 + 0.2, 1.0 / 3.0, 2.0e-300, -123.456789012345678}) {
     EXPECT_EQ(std::strtod(FormatNumber(value).c_str(), nullptr), value);
   }
+}
+
+// FormatNumber is "%.Pg" with P the fewest digits, at least 6, that read
+// back exactly: checked against that definition, written out, on numbers of
+// every kind (integers, float32 values, random bits, powers of ten, limits).
+TEST(IoTest, FormatNumberIsTheFewestDigitsFromSixThatReadBack) {
+  auto definition = [](double value) {
+    char buffer[32];
+    for (int precision = 6; precision <= 17; ++precision) {
+      std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
+      if (std::strtod(buffer, nullptr) == value) break;
+    }
+    return std::string(buffer);
+  };
+  std::vector<double> values = {0.0, -0.0, 1.0, 100000.0, 1e5, 2e4, 123456.0, 1234567.0, 1e15, 1e16, 1e17, 1e21, 1e-5,
+                                1e-4, 0.0001234, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+                                INFINITY, -INFINITY, 0.1, 0.2, 0.3, 1.0 / 3.0, 69000.0, 0.005, 1e300};
+  uint64_t state = 88172645463325252ull;
+  for (int i = 0; i < 30000; ++i) {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    double bits;
+    std::memcpy(&bits, &state, sizeof(bits));
+    if (std::isfinite(bits)) values.push_back(bits);
+    values.push_back(static_cast<double>(static_cast<float>((state >> 11) * 0x1.0p-40)) * 1e-3);  // float32 mm to m
+    values.push_back(static_cast<double>(static_cast<int64_t>(state >> 40) - (1ll << 23)));
+    values.push_back(std::ldexp(1.0, static_cast<int>(state % 2000) - 1000));
+  }
+  for (int e = -320; e <= 308; ++e) values.push_back(std::pow(10.0, e));
+  for (double value : values) ASSERT_EQ(FormatNumber(value), definition(value)) << value;
 }
 
 TEST(IoTest, CsvTableJoinsHeaderAndRows) {

@@ -106,6 +106,37 @@ TEST(C3dTest, WrittenFilesReadBackInEveryProcessorAndDataFormat) {
   }
 }
 
+// A long trial: 70,000 frames pass the header's 16-bit frame numbers; the
+// count is carried by TRIAL:ACTUAL_END_FIELD (two 16-bit words) and a float
+// POINT:FRAMES and LONG_FRAMES, in every processor and data format.
+TEST(C3dTest, TrialsLongerThan65535FramesReadBack) {
+  MocapData original;
+  original.rate_hz = 200;
+  original.labels = {"a", "b"};
+  const int frames = 70000;
+  for (int f = 0; f < frames; ++f) {
+    original.positions.push_back(Eigen::Vector3d(1e-6 * f, 0.01, f % 1000 == 0 ? NAN : 0.02));
+    original.positions.push_back(Eigen::Vector3d(0.03, 0.02 * std::sin(1e-3 * f), 0.01));
+  }
+  for (C3dProcessor processor : {C3dProcessor::kIntel, C3dProcessor::kDec, C3dProcessor::kMips}) {
+    for (bool floating : {true, false}) {
+      const std::string bytes = C3dBytes(original, {processor, floating, "mm"});
+      const MocapData read = ParseC3d(bytes, "long.c3d");
+      ASSERT_EQ(read.num_frames(), frames);
+      EXPECT_EQ(read.promised_frames, -1);
+      EXPECT_TRUE(read.warnings.empty());
+      EXPECT_TRUE(read.gap(69000, 0));
+      EXPECT_FALSE(read.gap(69001, 0));
+      const double tolerance = floating ? 1e-7 : std::fabs(read.point_scale) * 1e-3;
+      EXPECT_NEAR(read.at(frames - 1, 0).x(), original.at(frames - 1, 0).x(), tolerance);
+      EXPECT_NEAR(read.at(frames - 1, 1).y(), original.at(frames - 1, 1).y(), tolerance);
+      EXPECT_EQ(C3dBytes(read, {processor, floating, "mm"}), bytes);
+    }
+  }
+  // A short trial is written as before: no TRIAL group.
+  EXPECT_EQ(C3dBytes(Fixture(), {}).find("ACTUAL_END_FIELD"), std::string::npos);
+}
+
 TEST(C3dTest, NonFiniteFloatCoordinatesAreGaps) {
   std::string bytes = C3dBytes(Fixture(), C3dWriteOptions{C3dProcessor::kIntel, true, "mm"});
   // Header word 9: the data's first 512-byte block; a frame is 3 markers x 4 float32.
@@ -219,7 +250,9 @@ TEST(C3dTest, AHeaderDataStartOfZeroIsTakenFromTheParameter) {
       EXPECT_EQ(read.positions.size(), reference.positions.size());
       for (size_t i = 0; i < read.positions.size(); ++i) {
         EXPECT_EQ(read.positions[i].allFinite(), reference.positions[i].allFinite());
-        if (read.positions[i].allFinite()) EXPECT_EQ(read.positions[i], reference.positions[i]);
+        if (read.positions[i].allFinite()) {
+          EXPECT_EQ(read.positions[i], reference.positions[i]);
+        }
       }
       EXPECT_TRUE(read.warnings.empty());
       // And the other way: the parameter 0, the header right.
@@ -252,7 +285,9 @@ TEST(C3dTest, FramesPromisedBeyondTheFileAreReadAsFarAsTheyGo) {
       ASSERT_EQ(partial.num_frames(), 30);
       EXPECT_EQ(partial.promised_frames, 1149);
       for (int m = 0; m < 3; ++m) {
-        if (!partial.gap(29, m)) EXPECT_EQ(partial.at(29, m), read.at(29, m));
+        if (!partial.gap(29, m)) {
+          EXPECT_EQ(partial.at(29, m), read.at(29, m));
+        }
       }
       EXPECT_EQ(ParseC3d(C3dBytes(original, {processor, floating, "mm"}), "whole.c3d").promised_frames, -1);
     }

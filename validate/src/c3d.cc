@@ -175,6 +175,25 @@ class C3dReader {
         frames = static_cast<uint16_t>(Integer(d, "POINT", "FRAMES"));
       }
     }
+    // A long trial: more than 65535 frames fit neither the header's 16-bit
+    // frame numbers nor an int16 POINT:FRAMES. TRIAL:ACTUAL_START_FIELD and
+    // ACTUAL_END_FIELD hold 32-bit frame numbers as two 16-bit words, low
+    // first; POINT:LONG_FRAMES a float count. Read only when the 16-bit
+    // counts are full, so that short files read as their header says.
+    if (frames >= 65535 || last == 65535) {
+      auto words = [&](const char* name) -> long {
+        const auto found = params_.find(std::string("TRIAL:") + name);
+        if (found == params_.end() || found->second.type != 2 || found->second.count() != 2) return -1;
+        return static_cast<long>(d.U16(found->second.data)) + 65536L * d.U16(found->second.data + 2);
+      };
+      const long start = words("ACTUAL_START_FIELD"), end = words("ACTUAL_END_FIELD");
+      long long_frames = start >= 0 && end >= start ? end - start + 1 : -1;
+      if (long_frames < 0 && Has("POINT", "LONG_FRAMES")) {
+        const double stored = Real(d, "POINT", "LONG_FRAMES");
+        if (stored >= 0 && stored <= 1e9) long_frames = std::lround(stored);
+      }
+      if (long_frames > frames) frames = long_frames;
+    }
     if (const std::string problem = FrameRateProblem(rate); !problem.empty()) Fail(20, "POINT:RATE: " + problem);
     // The data's first block: POINT:DATA_START when it points into the file
     // (or to its end, for a file without frame data), else the header's (some
@@ -251,8 +270,12 @@ class C3dReader {
 
     const double magnitude = std::fabs(scale);
     if (points == 0) data.frames_without_points = static_cast<int>(frames);
-    data.positions.assign(static_cast<size_t>(frames) * points, Eigen::Vector3d::Constant(NAN));
-    data.residuals_m.assign(static_cast<size_t>(frames) * points, NAN);
+    // Filled in order, a gap as NaN, each buffer's pages asked large first.
+    const size_t count = static_cast<size_t>(frames) * points;
+    data.positions.reserve(count);
+    data.residuals_m.reserve(count);
+    PreferHugePages(data.positions.data(), count * sizeof(Eigen::Vector3d));
+    PreferHugePages(data.residuals_m.data(), count * sizeof(double));
     for (long f = 0; f < frames; ++f) {
       const uint8_t* frame = bytes_ + data_start + f * per_frame;
       for (int i = 0; i < points; ++i) {
@@ -269,13 +292,15 @@ class C3dReader {
           residual_word = d.I16(p + 6);
         }
         // A negative residual word marks a gap; its low byte is the residual in units of the scale.
-        if (residual_word < 0) continue;
         // A NaN or infinite coordinate is no measurement either: a gap too.
         const Eigen::Vector3d position = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) * factor[i];
-        if (!position.allFinite()) continue;
-        const size_t index = static_cast<size_t>(f) * points + i;
-        data.positions[index] = position;
-        data.residuals_m[index] = (residual_word & 0xff) * magnitude * factor[i];
+        if (residual_word < 0 || !position.allFinite()) {
+          data.positions.push_back(Eigen::Vector3d::Constant(NAN));
+          data.residuals_m.push_back(NAN);
+        } else {
+          data.positions.push_back(position);
+          data.residuals_m.push_back((residual_word & 0xff) * magnitude * factor[i]);
+        }
       }
     }
     return data;
@@ -466,7 +491,7 @@ std::string C3dBytes(const MocapData& data, const C3dWriteOptions& options) {
   const int points = data.num_markers();
   const int frames = data.num_frames();
   if (points > 255) throw InputError("C3D writer: at most 255 markers, not " + std::to_string(points));
-  if (frames > 65535) throw InputError("C3D writer: at most 65535 frames, not " + std::to_string(frames));
+  if (frames > 1000000000) throw InputError("C3D writer: at most 1e9 frames, not " + std::to_string(frames));
   if (options.units != "mm" && options.units != "m") throw InputError("C3D writer: units must be mm or m");
   const double per_metre = options.units == "mm" ? 1e3 : 1.0;
   const Encoder e(options.processor);
@@ -500,7 +525,15 @@ std::string C3dBytes(const MocapData& data, const C3dWriteOptions& options) {
   records.push_back(ParameterRecord(e, 1, "USED", 2, {}, i16(points), false));
   records.push_back(ParameterRecord(e, 1, "SCALE", 4, {}, f32(scale), false));
   records.push_back(ParameterRecord(e, 1, "RATE", 4, {}, f32(data.rate_hz), false));
-  records.push_back(ParameterRecord(e, 1, "FRAMES", 2, {}, i16(static_cast<int16_t>(static_cast<uint16_t>(frames))), false));
+  // A long trial (over 65535 frames) stores its count as a float, in
+  // POINT:FRAMES and POINT:LONG_FRAMES, and its frame numbers in TRIAL.
+  const bool long_trial = frames > 65535;
+  if (long_trial) {
+    records.push_back(ParameterRecord(e, 1, "FRAMES", 4, {}, f32(frames), false));
+    records.push_back(ParameterRecord(e, 1, "LONG_FRAMES", 4, {}, f32(frames), false));
+  } else {
+    records.push_back(ParameterRecord(e, 1, "FRAMES", 2, {}, i16(static_cast<int16_t>(static_cast<uint16_t>(frames))), false));
+  }
   records.push_back(ParameterRecord(e, 1, "UNITS", -1, {static_cast<int>(options.units.size())}, options.units, false));
   records.push_back(ParameterRecord(e, 1, "LABELS", -1, {static_cast<int>(label_length), points},
                                     PaddedStrings(data.labels, label_length), false));
@@ -511,7 +544,13 @@ std::string C3dBytes(const MocapData& data, const C3dWriteOptions& options) {
   records.push_back("");
   records.push_back(GroupRecord(e, 2, "ANALOG"));
   records.push_back(ParameterRecord(e, 2, "USED", 2, {}, i16(0), false));
-  records.push_back(ParameterRecord(e, 2, "RATE", 4, {}, f32(data.rate_hz), true));
+  records.push_back(ParameterRecord(e, 2, "RATE", 4, {}, f32(data.rate_hz), !long_trial));
+  if (long_trial) {
+    auto frame_words = [&](long frame) { return i16(static_cast<int>(frame & 0xffff)) + i16(static_cast<int>(frame >> 16)); };
+    records.push_back(GroupRecord(e, 3, "TRIAL"));
+    records.push_back(ParameterRecord(e, 3, "ACTUAL_START_FIELD", 2, {2}, frame_words(1), false));
+    records.push_back(ParameterRecord(e, 3, "ACTUAL_END_FIELD", 2, {2}, frame_words(frames), true));
+  }
   size_t parameter_bytes = 4;
   for (const std::string& r : records) parameter_bytes += r.size();
   parameter_bytes += ParameterRecord(e, 1, "DATA_START", 2, {}, i16(0), false).size();
@@ -526,11 +565,11 @@ std::string C3dBytes(const MocapData& data, const C3dWriteOptions& options) {
   e.U16(static_cast<uint16_t>(points), &header);
   e.U16(0, &header);                                   // analog samples per frame
   e.U16(1, &header);                                   // first frame
-  e.U16(static_cast<uint16_t>(std::max(frames, 1)), &header);  // last frame
+  e.U16(static_cast<uint16_t>(std::min(std::max(frames, 1), 65535)), &header);  // last frame
   e.U16(0, &header);                                   // max interpolation gap
   e.F32(scale, &header);
   e.U16(static_cast<uint16_t>(data_block), &header);
-  e.U16(0, &header);                                   // analog samples per channel per frame
+  e.U16(1, &header);                                   // analog samples per channel per frame: ANALOG:RATE's
   e.F32(static_cast<float>(data.rate_hz), &header);
   header.resize(kBlock, '\0');
 

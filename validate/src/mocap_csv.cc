@@ -270,12 +270,20 @@ std::string MocapCsv(const MocapData& data) {
     for (const char* axis : {"_x", "_y", "_z"}) out += "," + Quoted(label + axis);
   }
   out += "\n";
+  out.reserve(out.size() + static_cast<size_t>(data.num_frames()) * (24 + 60 * data.num_markers()));
+  PreferHugePages(out.data() + out.size(), out.capacity() - out.size());
   for (int f = 0; f < data.num_frames(); ++f) {
-    out += std::to_string(data.first_frame + f) + "," + FormatNumber(data.time_s(f));
+    out += std::to_string(data.first_frame + f);
+    out += ',';
+    AppendNumber(data.time_s(f), &out);
     for (int m = 0; m < data.num_markers(); ++m) {
-      for (int k = 0; k < 3; ++k) out += "," + (data.gap(f, m) ? std::string() : FormatNumber(data.at(f, m)[k]));
+      const bool gap = data.gap(f, m);
+      for (int k = 0; k < 3; ++k) {
+        out += ',';
+        if (!gap) AppendNumber(data.at(f, m)[k], &out);
+      }
     }
-    out += "\n";
+    out += '\n';
   }
   return out;
 }
