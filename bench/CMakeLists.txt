@@ -1,6 +1,9 @@
 # Benchmarks: speed is measured here, never asserted in a test.
 add_executable(stretch_compare stretch_compare.cc)
-target_link_libraries(stretch_compare PRIVATE softlab::sim softlab_bullet)
+target_link_libraries(stretch_compare PRIVATE softlab::sim softlab_bullet nlohmann_json::nlohmann_json)
+target_include_directories(stretch_compare PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(stretch_compare PRIVATE SOFTLAB_BIN="$<TARGET_FILE:softlab>")
+add_dependencies(stretch_compare softlab)
 
 add_executable(pbd_throughput_bench pbd_throughput_bench.cc)
 target_link_libraries(pbd_throughput_bench PRIVATE softlab::sim benchmark::benchmark)

@@ -14,8 +14,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
+#include "common/temp_folder.h"
+#include "softlab/core/io.h"
 #include "softlab/sim/elasticity.h"
 #include "softlab/sim/stretch.h"
 #include "softlab/sim/stretch_batch.h"
@@ -87,7 +92,7 @@ PlainResult RunPlainBullet(const StretchOptions& o, double dt_s) {
 }
 
 void Row(const char* name, double wall_s, double elongation_m, double theory_m, double baseline_s) {
-  std::printf("%-38s %9.2f %13.4f %+10.2f%% %9.1fx\n", name, wall_s, elongation_m * 1e3,
+  std::printf("%-42s %9.2f %13.4f %+10.2f%% %9.1fx\n", name, wall_s, elongation_m * 1e3,
               100.0 * (elongation_m / theory_m - 1.0), baseline_s / wall_s);
 }
 
@@ -100,7 +105,7 @@ int main() {
               softlab::SpecimenLabel(o.specimen).c_str(), o.load_kg * 1e3,
               o.youngs_modulus_pa / 1e3, o.poisson_ratio, o.duration_s, o.resolution);
   std::printf("linear-elastic theory: %.4f mm\n\n", theory * 1e3);
-  std::printf("%-38s %9s %13s %11s %10s\n", "run", "wall (s)", "elong. (mm)", "vs theory",
+  std::printf("%-42s %9s %13s %11s %10s\n", "run", "wall (s)", "elong. (mm)", "vs theory",
               "speed-up");
 
   const PlainResult plain = RunPlainBullet(o, 0.002);
@@ -108,20 +113,20 @@ int main() {
       theory, plain.wall_s);
 
   const softlab::StretchResult full = softlab::RunStretch(o);
-  Row("softlab, dt 5 ms, full 3 s", full.summary.wall_seconds, full.summary.elongation_m, theory,
+  Row("Bullet fem in softlab, dt 5 ms, full 3 s", full.summary.wall_seconds, full.summary.elongation_m, theory,
       plain.wall_s);
 
   StretchOptions coarse = o;
   coarse.dt_s = 0.01;
   coarse.solver_max_iterations = 30;
   const softlab::StretchResult fast = softlab::RunStretch(coarse);
-  Row("softlab, dt 10 ms, 30 CG its, full 3 s", fast.summary.wall_seconds,
+  Row("Bullet fem in softlab, dt 10 ms, 30 CG its", fast.summary.wall_seconds,
       fast.summary.elongation_m, theory, plain.wall_s);
 
   StretchOptions settled = o;
   settled.stop_when_settled = true;
   const softlab::StretchResult early = softlab::RunStretch(settled);
-  Row("softlab, dt 5 ms, --until-settled", early.summary.wall_seconds, early.summary.elongation_m,
+  Row("Bullet fem in softlab, --until-settled", early.summary.wall_seconds, early.summary.elongation_m,
       theory, plain.wall_s);
 
   // softlab's own FEM body on the same mesh, masses and material.
@@ -136,6 +141,21 @@ int main() {
       theory, plain.wall_s);
   std::printf("softlab-fem: %.2f quasi-Newton iterations per step, %ld Newton fallbacks\n",
               own_full.summary.iterations_per_step, own_full.summary.fallbacks);
+
+  // The command as a user runs it, at its defaults (softlab-fem, dt 5 ms,
+  // 3 s), timed as a whole process: start-up, run and files.
+  const std::string folder = softlab::testing::MakeTempFolder("stretch_compare");
+  const double start = Now();
+  const int status = std::system((std::string(SOFTLAB_BIN) + " stretch -o " + folder + "/curve.csv --summary " +
+                                  folder + "/summary.json > /dev/null").c_str());
+  const double process_s = Now() - start;
+  if (status == 0) {
+    const nlohmann::json summary = nlohmann::json::parse(softlab::ReadFileBytes(folder + "/summary.json"));
+    Row("softlab stretch, defaults, whole process", process_s, summary["elongation_m"].get<double>(), theory,
+        plain.wall_s);
+  } else {
+    std::printf("softlab stretch failed (exit status %d)\n", status);
+  }
 
   // Sweep speed-up: Figure 7 points (pbd, three sheets) on 1 and 2 threads.
   std::vector<StretchOptions> runs;

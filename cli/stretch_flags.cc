@@ -12,7 +12,8 @@ void StretchFlags::Register(CLI::App* c) {
   c->add_option("--material", material,
                 "material.json from softlab calibrate: density, E, nu, damping and the pbd block; "
                 "flags given explicitly override it");
-  c->add_option("--model", model, "fem (Bullet FEM, SI units), softlab-fem (softlab's FEM body, SI units) or pbd (position-based links)")
+  c->add_option("--model", model, "softlab-fem (softlab's FEM body, SI units), fem (Bullet's FEM, SI units: 14x slower at the same answer) or "
+                "pbd (Bullet's position-based links)")
       ->capture_default_str();
   c->add_option("--specimen", specimen,
                 "sheet thickness x width x length, one unit for all (m, cm, mm)")
@@ -20,18 +21,18 @@ void StretchFlags::Register(CLI::App* c) {
   c->add_option("--load", load, "mass hanging from the bottom edge (kg, g, mg)")
       ->capture_default_str();
   c->add_option("--density", density, "sheet density (kg/m3, g/cm3)")->capture_default_str();
-  c->add_option("--youngs", youngs, "fem: small-strain Young's modulus (Pa, kPa, MPa)")
+  c->add_option("--youngs", youngs, "fem and softlab-fem: small-strain Young's modulus (Pa, kPa, MPa)")
       ->capture_default_str();
-  c->add_option("--poisson", poisson, "fem: Poisson ratio, in (-1, 0.5)")->capture_default_str();
+  c->add_option("--poisson", poisson, "fem and softlab-fem: Poisson ratio, in (-1, 0.5)")->capture_default_str();
   c->add_option("--damping", damping,
-                "fem: stiffness-proportional damping time (s, ms): viscous stress = damping x "
+                "fem and softlab-fem: stiffness-proportional damping time (s, ms): viscous stress = damping x "
                 "elastic stress rate")
       ->capture_default_str();
   c->add_option("--solver-tolerance", solver_tolerance,
-                "fem: relative residual of each step's linear solve (dimensionless)")
+                "fem and softlab-fem: relative residual of each step's linear solve (dimensionless)")
       ->capture_default_str();
   c->add_option("--solver-iterations", solver_iterations,
-                "fem: conjugate-gradient iterations per step at most")
+                "fem (Bullet's): conjugate-gradient iterations per step at most")
       ->capture_default_str();
   c->add_option("--stiffness", stiffness, "pbd: link stiffness, dimensionless, in (0, 1]")
       ->capture_default_str();

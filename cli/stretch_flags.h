@@ -11,7 +11,7 @@
 namespace softlab {
 
 struct StretchFlags {
-  std::string model{"fem"};
+  std::string model{"softlab-fem"};
   std::string specimen{"0.5x5x20cm"};
   std::string load{"10g"};
   std::string density{"1070"};

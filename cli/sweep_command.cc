@@ -55,7 +55,7 @@ CommandRunner AddSweepCommand(CLI::App* app) {
   return [args, command]() {
     StretchOptions base = args->flags.ToOptions();
     const Dimension dimension =
-        base.model == StretchModel::kFem ? Dimension::kPressure : Dimension::kDimensionless;
+        IsFiniteElement(base.model) ? Dimension::kPressure : Dimension::kDimensionless;
     MakeDirectories(args->output_dir);
     FigureOutput output;
     if (args->figure == 6) {

@@ -283,7 +283,7 @@ TEST(CliCalibrateTest, TensileFitWritesMaterialThatStretchUses) {
 TEST(CliCalibrateTest, CreepFitOnBothFemBodiesAndPbdBridgeFromACurveOfKnownMaterial) {
   const std::string folder = TempFolder();
   // A hanging-weight curve of a 69 kPa, 0.02 s sheet, made by the simulator itself.
-  ASSERT_EQ(Softlab("stretch --resolution 4 --dt 10ms --duration 1s -o " + folder + "/creep.csv").exit_code, 0);
+  ASSERT_EQ(Softlab("stretch --model fem --resolution 4 --dt 10ms --duration 1s -o " + folder + "/creep.csv").exit_code, 0);
   // 64 position iterations: 16 cannot make links as stiff as 69 kPa at dt 10 ms.
   const Outcome run = Softlab("calibrate " + folder + "/creep.csv --kind creep --resolution 4 --dt 10ms --sim pbd "
                               "--iterations 64 -o " + folder + "/material.json");
