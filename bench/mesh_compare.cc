@@ -1,7 +1,8 @@
 // softlab mesh against TetGen and Gmsh (Debian's tetgen and gmsh packages) on
 // the same clean inputs at matched tet counts (within 20%): wall time of each
 // command (read, mesh, write), minimum dihedral angle, maximum radius-edge
-// ratio and volume error, all measured by the same code (softlab's quality).
+// ratio, the share of tets under 10 and under 15 degrees and volume error, all
+// measured by the same code (softlab's quality).
 // Run: build/bench/mesh_compare   (needs: apt-get install tetgen gmsh)
 
 #include <chrono>
@@ -92,9 +93,11 @@ void Print(const char* input, const char* tool, const Result& r, int target = 0)
     return;
   }
   const bool matched = target <= 0 || std::abs(static_cast<double>(r.quality.tets) / target - 1.0) <= 0.2;
-  std::printf("%-14s %-8s %8d %9.2f %10.2f %10.2f %+9.2f%%%s\n", input, tool, r.quality.tets, r.seconds,
-              r.quality.min_dihedral_deg, r.quality.max_radius_edge_ratio, r.quality.volume_error_percent,
-              matched ? "" : "  (count not matched)");
+  const double tets = std::max(1, r.quality.tets);
+  std::printf("%-14s %-8s %8d %9.2f %10.2f %8.3f%% %8.3f%% %10.2f %+9.2f%%%s\n", input, tool, r.quality.tets,
+              r.seconds, r.quality.min_dihedral_deg, 100.0 * r.quality.slivers_below_10deg / tets,
+              100.0 * r.quality.tets_below_15deg / tets, r.quality.max_radius_edge_ratio,
+              r.quality.volume_error_percent, matched ? "" : "  (count not matched)");
 }
 
 }  // namespace
@@ -120,8 +123,8 @@ int main() {
     inputs.push_back({"finger", softlab::ReadSurface(shared + "/finger.stl", softlab::SurfaceFormat::kAuto, 1e-3)});
   }
 
-  std::printf("%-14s %-8s %8s %9s %10s %10s %10s\n", "input", "tool", "tets", "wall (s)", "min dih.",
-              "max r/e", "volume");
+  std::printf("%-14s %-8s %8s %9s %10s %9s %9s %10s %10s\n", "input", "tool", "tets", "wall (s)", "min dih.",
+              "< 10 deg", "< 15 deg", "max r/e", "volume");
   for (const Input& input : inputs) {
     const std::string stem = dir + "/" + input.name;
     WriteOff(input.surface, stem + ".off");

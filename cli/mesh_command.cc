@@ -55,6 +55,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     std::string repair;
     std::string wrap_alpha{"0"}, wrap_offset{"0"};
     std::string report;
+    std::string min_feature_length{"0"};
     MeshingOptions meshing;
     bool no_features{false}, no_perturb{false}, no_exude{false}, no_embed{false}, no_peel{false};
   };
@@ -91,6 +92,9 @@ CommandRunner AddMeshCommand(CLI::App* app) {
                       "edges sharper than this are protected (degrees)")
       ->capture_default_str();
   command->add_flag("--no-features", args->no_features, "do not protect sharp edges");
+  command->add_option("--min-feature-length", args->min_feature_length,
+                      "creases shorter than this in all are not protected (m, cm, mm); 0 = max(size, bounding diagonal / 10)")
+      ->capture_default_str();
   command->add_option("--facet-angle", args->meshing.facet_angle_deg,
                       "lower bound on surface triangle angles (degrees)")
       ->capture_default_str();
@@ -119,6 +123,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     meshing.size_m = ParseQuantity(args->size, Dimension::kLength, "--size");
     meshing.facet_distance_m = ParseQuantity(args->facet_distance, Dimension::kLength, "--facet-distance");
     meshing.protect_features = !args->no_features;
+    meshing.min_feature_length_m = ParseQuantity(args->min_feature_length, Dimension::kLength, "--min-feature-length");
     meshing.perturb = !args->no_perturb;
     meshing.exude = !args->no_exude;
     meshing.peel = !args->no_peel;
@@ -147,10 +152,18 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     if (format == TetFormat::kTet && !args->no_embed) write.render = &input;
     WriteTetMesh(mesh, args->output, format, write);
     if (!args->report.empty()) WriteFileAtomic(args->report, quality.Json());
-    std::cout << args->output << ": size " << FormatNumber(summary.size_m) << " m, "
-              << summary.feature_edges << " feature edges protected, " << summary.peeled_slivers
-              << " boundary slivers peeled\n"
+    std::cout << args->output << ": size " << FormatNumber(summary.size_m) << " m, " << summary.feature_edges
+              << " feature edges protected (" << summary.feature_creases - summary.dropped_creases << " of "
+              << summary.feature_creases << " creases; the rest shorter than "
+              << FormatNumber(summary.min_feature_length_m)
+              << " m), features within " << FormatNumber(summary.feature_distance_m) << " m, "
+              << summary.peeled_slivers << " boundary slivers peeled\n"
               << quality.Table();
+    if (quality.slivers_below_10deg > 0) {
+      std::cerr << "softlab: warning: " << quality.slivers_below_10deg << " of " << quality.tets
+                << " tets have a dihedral angle under 10 degrees (the smallest " << FormatNumber(quality.min_dihedral_deg)
+                << "); they stiffen an FEM body and slow its solver (try --sliver-bound, --size or --min-feature-length)\n";
+    }
     return 0;
   };
 }

@@ -7,6 +7,7 @@ softlab_add_module(meshing
   src/surface_check.cc
   src/tet_mesh.cc
   src/quality.cc
+  src/features.cc
   src/tet_io.cc
   src/cgal_repair.cc
   src/cgal_mesher.cc)

@@ -50,6 +50,7 @@ target_compile_definitions(cli_mpi_test PRIVATE SOFTLAB_WITH_MPI=$<BOOL:${SOFTLA
 softlab_test(evolve_run_comparison_test evolve/run_comparison_test.cc softlab::evolve)
 softlab_test(meshing_surface_io_test meshing/surface_io_test.cc softlab::meshing)
 softlab_test(meshing_mesher_test meshing/mesher_test.cc softlab::meshing)
+softlab_test(meshing_features_test meshing/features_test.cc softlab::meshing)
 softlab_test(meshing_tet_io_test meshing/tet_io_test.cc softlab::meshing softlab_bullet)
 softlab_test(calib_test_data_test calib/test_data_test.cc softlab::calib)
 softlab_test(calib_tensile_fit_test calib/tensile_fit_test.cc softlab::calib)

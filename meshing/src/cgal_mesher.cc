@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "softlab/core/error.h"
+#include "softlab/meshing/features.h"
 #include "softlab/meshing/quality.h"
 #include "softlab/meshing/surface_check.h"
 #include "softlab/meshing/tet_mesher.h"
@@ -53,10 +54,17 @@ double DefaultMeshSize(const SurfaceMesh& surface) {
   return std::min(diagonal / 20.0, 0.5 * thickness);
 }
 
+double DefaultMinFeatureLength(const SurfaceMesh& surface, double size_m) {
+  const double diagonal = (surface.V.colwise().maxCoeff() - surface.V.colwise().minCoeff()).norm();
+  return std::max(size_m, diagonal / 10.0);
+}
+
 bool MeshingOptions::IsValid(std::string* error) const {
   std::ostringstream why;
   if (!(size_m >= 0) || !std::isfinite(size_m)) {
     why << "size must be positive (got " << size_m << " m)";
+  } else if (!(min_feature_length_m >= 0) || !std::isfinite(min_feature_length_m)) {
+    why << "the minimum feature length must be zero or positive (got " << min_feature_length_m << " m)";
   } else if (!(facet_distance_m >= 0) || !std::isfinite(facet_distance_m)) {
     why << "facet distance must be positive (got " << facet_distance_m << " m)";
   } else if (!(feature_angle_deg > 0 && feature_angle_deg < 180)) {
@@ -91,17 +99,41 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
   }
   Polyhedron polyhedron;
   CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(points, faces, polyhedron);
+  if (polyhedron.number_of_faces() != static_cast<size_t>(surface.F.rows()) ||
+      polyhedron.number_of_vertices() != static_cast<size_t>(surface.V.rows())) {
+    throw InputError("mesh: the surface did not convert face for face (is it manifold?)");
+  }
 
   s.size_m = options.size_m > 0 ? options.size_m : DefaultMeshSize(surface);
   s.facet_distance_m = options.facet_distance_m > 0 ? options.facet_distance_m : s.size_m / kDefaultDistanceDivisor;
+
+  // The features to protect, and the surface's patches between them (each
+  // face's, from 1) set before the domain copies the surface, as CGAL's own
+  // detection would set them, with each curve's incident patches.
+  FeatureCurves curves;
+  std::vector<Domain::Polyline_with_context> polylines;
+  if (options.protect_features) {
+    s.min_feature_length_m = options.min_feature_length_m > 0 ? options.min_feature_length_m
+                                                              : DefaultMinFeatureLength(surface, s.size_m);
+    curves = SharpFeatureCurves(surface, options.feature_angle_deg, s.min_feature_length_m);
+    s.feature_creases = curves.creases;
+    s.dropped_creases = curves.dropped_creases;
+    auto patch = polyhedron.add_property_map<Polyhedron::Face_index, int>("f:patch_id", 1).first;
+    for (int f = 0; f < surface.F.rows(); ++f) patch[Polyhedron::Face_index(f)] = curves.face_patch[f];
+    for (size_t k = 0; k < curves.polylines.size(); ++k) {
+      Domain::Polyline_with_context curve;
+      curve.context.id = static_cast<int>(k + 1);
+      curve.context.adjacent_patches_ids.insert(curves.incident_patches[k].begin(), curves.incident_patches[k].end());
+      for (const Eigen::Vector3d& p : curves.polylines[k]) curve.polyline_content.emplace_back(p.x(), p.y(), p.z());
+      polylines.push_back(std::move(curve));
+    }
+  }
 
   // Deterministic: CGAL's perturbation draws from its (thread-local) default generator.
   CGAL::Random random(options.seed);
   CGAL::get_default_random() = CGAL::Random(options.seed);
   Domain domain(polyhedron, &random);
-  if (options.protect_features) {
-    domain.detect_features(options.feature_angle_deg);
-  }
+  if (!polylines.empty()) domain.add_features_with_context(polylines.begin(), polylines.end());
 
   using namespace CGAL::parameters;
   const Criteria criteria(edge_size = s.size_m, facet_angle = options.facet_angle_deg,
@@ -145,6 +177,7 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
   if (options.peel) s.peeled_slivers = PeelBoundarySlivers(&mesh, options.sliver_bound_deg);
   s.removed_vertices = CompactTetMesh(&mesh, &s.flipped_tets);
   s.flipped_tets = flipped;
+  s.feature_distance_m = FeatureDistance(curves.polylines, mesh);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return mesh;
 }

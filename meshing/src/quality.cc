@@ -54,6 +54,7 @@ TetQuality MeasureQuality(const TetMesh& mesh, double surface_volume_m3) {
   q.tets = static_cast<int>(mesh.T.rows());
   q.boundary_faces = static_cast<int>(BoundaryFaces(mesh.T).rows());
   q.min_dihedral_deg = q.tets > 0 ? 180.0 : 0.0;
+  q.min_dihedral_histogram.assign(18, 0);  // a tet's smallest dihedral angle is at most 70.5 degrees
   double ratio_sum = 0.0;
   for (int t = 0; t < mesh.T.rows(); ++t) {
     const double volume = TetVolume(mesh, t);
@@ -65,6 +66,8 @@ TetQuality MeasureQuality(const TetMesh& mesh, double surface_volume_m3) {
     q.min_dihedral_deg = std::min(q.min_dihedral_deg, smallest);
     q.max_dihedral_deg = std::max(q.max_dihedral_deg, *std::max_element(angles, angles + 6));
     if (smallest < 10.0) ++q.slivers_below_10deg;
+    if (smallest < 15.0) ++q.tets_below_15deg;
+    ++q.min_dihedral_histogram[std::clamp(static_cast<int>(smallest / 5.0), 0, 17)];
     q.max_radius_edge_ratio = std::max(q.max_radius_edge_ratio, ratio);
     ratio_sum += ratio;
   }
@@ -84,12 +87,14 @@ std::string TetQuality::Table() const {
                 "  boundary faces        %d\n"
                 "  dihedral angles       %.2f to %.2f deg\n"
                 "  radius-edge ratio     max %.3f, mean %.3f\n"
-                "  slivers (< 10 deg)    %d\n"
+                "  slivers (< 10 deg)    %d (%.3f%%; under 15 deg: %d, %.3f%%)\n"
                 "  inverted tets         %d\n"
                 "  volume                %.6g m^3 (surface %.6g m^3, %+.3f%%)\n"
                 "  time                  %.2f s\n",
                 vertices, tets, boundary_faces, min_dihedral_deg, max_dihedral_deg,
-                max_radius_edge_ratio, mean_radius_edge_ratio, slivers_below_10deg, inverted_tets,
+                max_radius_edge_ratio, mean_radius_edge_ratio, slivers_below_10deg,
+                tets > 0 ? 100.0 * slivers_below_10deg / tets : 0.0, tets_below_15deg,
+                tets > 0 ? 100.0 * tets_below_15deg / tets : 0.0, inverted_tets,
                 mesh_volume_m3, surface_volume_m3, volume_error_percent, seconds);
   return buffer;
 }
@@ -104,6 +109,8 @@ std::string TetQuality::Json() const {
                                        {"max_radius_edge_ratio", max_radius_edge_ratio},
                                        {"mean_radius_edge_ratio", mean_radius_edge_ratio},
                                        {"slivers_below_10deg", slivers_below_10deg},
+                                       {"tets_below_15deg", tets_below_15deg},
+                                       {"min_dihedral_histogram_5deg", min_dihedral_histogram},
                                        {"inverted_tets", inverted_tets},
                                        {"mesh_volume_m3", mesh_volume_m3},
                                        {"surface_volume_m3", surface_volume_m3},

@@ -172,10 +172,29 @@ TEST(CliMeshTest, MeshesAnObjWithReportAndUnits) {
   const nlohmann::json report = nlohmann::json::parse(ReadText(folder + "/q.json"));
   for (const char* key : {"vertices", "tets", "boundary_faces", "min_dihedral_deg", "max_dihedral_deg",
                           "max_radius_edge_ratio", "mean_radius_edge_ratio", "slivers_below_10deg",
-                          "inverted_tets", "mesh_volume_m3", "surface_volume_m3", "volume_error_percent",
-                          "seconds"}) {
+                          "tets_below_15deg", "min_dihedral_histogram_5deg", "inverted_tets", "mesh_volume_m3",
+                          "surface_volume_m3", "volume_error_percent", "seconds"}) {
     EXPECT_TRUE(report.contains(key)) << key;
   }
+  // The histogram counts every tet once, in the bin of its smallest dihedral angle.
+  int counted = 0, below_15 = 0;
+  const nlohmann::json& histogram = report["min_dihedral_histogram_5deg"];
+  ASSERT_EQ(histogram.size(), 18u);
+  for (size_t bin = 0; bin < histogram.size(); ++bin) {
+    counted += histogram[bin].get<int>();
+    if (bin < 3) below_15 += histogram[bin].get<int>();
+  }
+  EXPECT_EQ(counted, report["tets"].get<int>());
+  EXPECT_EQ(below_15, report["tets_below_15deg"].get<int>());
+  // The box's 12 edges are one crease, protected; no tet under 10 degrees, so no warning.
+  EXPECT_NE(run.out.find("(1 of 1 creases;"), std::string::npos) << run.out;
+  EXPECT_EQ(run.out.find("warning"), std::string::npos) << run.out;
+  // Without the sliver optimisers the same box keeps slivers, and says so in one line.
+  const Outcome slivers = Softlab("mesh " + folder + "/box.obj --units mm --no-perturb --no-exude --no-peel -o " +
+                                  folder + "/slivers.vtk");
+  EXPECT_EQ(slivers.exit_code, 0) << slivers.out;
+  EXPECT_NE(slivers.out.find("softlab: warning: "), std::string::npos) << slivers.out;
+  EXPECT_NE(slivers.out.find("have a dihedral angle under 10 degrees"), std::string::npos) << slivers.out;
   EXPECT_NEAR(report["mesh_volume_m3"].get<double>(), 1e-5, 1e-12);  // metres inside
   EXPECT_EQ(report["inverted_tets"].get<int>(), 0);
   // The same input gives the same bytes.

@@ -24,12 +24,11 @@ using testing::Torus;
 constexpr double kVolumeTolerancePercent = 1.0;
 // Real scans have more fine detail than the default size resolves.
 constexpr double kRealVolumeTolerancePercent = 2.0;
-// CGAL's sliver perturbation and exudation aim for 12 degrees without a
-// guarantee, and the result varies between runs with heap addresses (the
-// torus has given 9.3 to 12 degrees): a hard floor, and at most 0.1% of the
-// tets under 10 degrees.
-constexpr double kMinDihedralDeg = 5.0;
-constexpr double kMaxSliverFraction = 1e-3;
+// CGAL's sliver perturbation and exudation aim for 12 degrees (the default
+// --sliver-bound) without a guarantee; with the creases shorter than a tenth
+// of the body left unprotected (features.h) every clean input reaches it.
+// The goal: no dihedral angle under 10 degrees.
+constexpr double kMinDihedralDeg = 10.0;
 
 TetQuality MeshAndMeasure(const SurfaceMesh& surface, MeshingOptions options = {}) {
   const SurfaceDefects defects = CheckSurface(surface);
@@ -50,7 +49,7 @@ TEST(MesherTest, CleanProceduralInputsMeshAccuratelyWithGoodAngles) {
     EXPECT_EQ(q.inverted_tets, 0) << c.name;
     EXPECT_LT(std::abs(q.volume_error_percent), kVolumeTolerancePercent) << c.name << "\n" << q.Table();
     EXPECT_GE(q.min_dihedral_deg, kMinDihedralDeg) << c.name << "\n" << q.Table();
-    EXPECT_LE(q.slivers_below_10deg, kMaxSliverFraction * q.tets) << c.name << "\n" << q.Table();
+    EXPECT_EQ(q.slivers_below_10deg, 0) << c.name << "\n" << q.Table();
   }
 }
 
@@ -149,9 +148,12 @@ TEST(MesherTest, RealMeshesBehaveAsDocumented) {
     const TetQuality q = MeshAndMeasure(surface);
     EXPECT_EQ(q.inverted_tets, 0) << clean;
     EXPECT_LT(std::abs(q.volume_error_percent), kRealVolumeTolerancePercent) << clean << "\n" << q.Table();
+    EXPECT_GE(q.min_dihedral_deg, kMinDihedralDeg) << clean << "\n" << q.Table();
   }
   const SurfaceMesh finger = ReadSurface(folder + "/finger.stl", SurfaceFormat::kAuto, 1e-3);
-  EXPECT_EQ(MeshAndMeasure(finger).inverted_tets, 0);
+  const TetQuality finger_quality = MeshAndMeasure(finger);
+  EXPECT_EQ(finger_quality.inverted_tets, 0);
+  EXPECT_GE(finger_quality.min_dihedral_deg, kMinDihedralDeg) << finger_quality.Table();
 
   EXPECT_GT(CheckSurface(ReadSurface(folder + "/cube-ouvert.off")).boundary_edges, 0);
   EXPECT_GT(CheckSurface(ReadSurface(folder + "/hedra_open.off")).boundary_edges, 0);

@@ -1,6 +1,7 @@
 #pragma once
 // Tetrahedral meshing of a closed surface with CGAL's 3D mesh generator
-// (Mesh_3): the polyhedral domain with its sharp features protected, sizing
+// (Mesh_3): the polyhedral domain with its sharp features protected (the
+// creases of features.h, at least a tenth of the body long), sizing
 // from one length, and the optimisers. Sequential, with a fixed random seed:
 // the same input and options give the same mesh in a fresh process (as each
 // `softlab mesh` is). CGAL orders some of its work by memory address, so a
@@ -17,8 +18,9 @@ namespace softlab {
 struct MeshingOptions {
   double size_m{0.0};               // target edge, facet and cell size (m); 0 = DefaultMeshSize
   double facet_distance_m{0.0};     // surface approximation bound (m); 0 = size / 20
-  double feature_angle_deg{60.0};   // edges sharper than this are protected
+  double feature_angle_deg{60.0};   // edges sharper than this are protected (features.h)
   bool protect_features{true};
+  double min_feature_length_m{0.0}; // creases shorter than this in all are not; 0 = DefaultMinFeatureLength
   double facet_angle_deg{25.0};     // lower bound on surface triangle angles
   double radius_edge_ratio{2.0};    // upper bound on cell circumradius / shortest edge
   bool odt{false};                  // ODT smoothing
@@ -37,6 +39,10 @@ struct MeshingSummary {
   double size_m{0.0};            // the sizes actually used
   double facet_distance_m{0.0};
   int feature_edges{0};          // mesh edges on protected features
+  double min_feature_length_m{0.0};
+  int feature_creases{0};        // the input's creases sharper than the feature angle
+  int dropped_creases{0};        // of them, shorter than the minimum feature length: not protected
+  double feature_distance_m{0.0};  // the largest distance of a kept feature from the mesh's boundary edges
   int flipped_tets{0};           // reoriented to positive volume
   int peeled_slivers{0};         // boundary slivers removed
   int removed_vertices{0};       // unused by any tet, removed
@@ -46,6 +52,11 @@ struct MeshingSummary {
 /// The size used when none is given: min(bounding diagonal / 20, volume /
 /// (2 area)), so thin parts (a tube, a sheet) get several elements across.
 double DefaultMeshSize(const SurfaceMesh& surface);
+
+/// The shortest crease protected when none is given: max(size, bounding
+/// diagonal / 10). A crease shorter than that is surface detail (a scan's
+/// facets), not a feature edge: protecting it leaves slivers beside it.
+double DefaultMinFeatureLength(const SurfaceMesh& surface, double size_m);
 
 /// Meshes the inside of `surface` (closed, manifold, outward). Throws
 /// InputError if the options are invalid, if the surface is open,
