@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <string>
 
 #include "common/shared_data.h"
 #include "meshing/procedural.h"
@@ -140,21 +141,32 @@ TEST(RepairTest, WrapClosesHolesAndRemovesIntersections) {
   }
 }
 
-TEST(MesherTest, RealMeshesBehaveAsDocumented) {
+// Each clean real mesh on its own, so that ctest runs them side by side.
+class RealMeshTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RealMeshTest, MeshesWithItsVolumeAndNoSliver) {
   const std::string folder = testing::SharedDataDir("meshes");
   if (folder.empty()) GTEST_SKIP() << "../shared/data/meshes is absent: real-mesh test skipped";
-  for (const char* clean : {"cube.off", "sphere.off", "elephant.off", "fandisk.off", "bunny.off"}) {
-    const SurfaceMesh surface = ReadSurface(folder + "/" + clean);
-    const TetQuality q = MeshAndMeasure(surface);
-    EXPECT_EQ(q.inverted_tets, 0) << clean;
-    EXPECT_LT(std::abs(q.volume_error_percent), kRealVolumeTolerancePercent) << clean << "\n" << q.Table();
-    EXPECT_GE(q.min_dihedral_deg, kMinDihedralDeg) << clean << "\n" << q.Table();
-  }
-  const SurfaceMesh finger = ReadSurface(folder + "/finger.stl", SurfaceFormat::kAuto, 1e-3);
-  const TetQuality finger_quality = MeshAndMeasure(finger);
-  EXPECT_EQ(finger_quality.inverted_tets, 0);
-  EXPECT_GE(finger_quality.min_dihedral_deg, kMinDihedralDeg) << finger_quality.Table();
+  const std::string name = GetParam();
+  const bool finger = name == "finger.stl";  // in millimetres
+  const SurfaceMesh surface = ReadSurface(folder + "/" + name, SurfaceFormat::kAuto, finger ? 1e-3 : 1.0);
+  const TetQuality q = MeshAndMeasure(surface);
+  EXPECT_EQ(q.inverted_tets, 0) << name;
+  EXPECT_LT(std::abs(q.volume_error_percent), kRealVolumeTolerancePercent) << name << "\n" << q.Table();
+  EXPECT_GE(q.min_dihedral_deg, kMinDihedralDeg) << name << "\n" << q.Table();
+}
 
+INSTANTIATE_TEST_SUITE_P(Clean, RealMeshTest,
+                         ::testing::Values("cube.off", "sphere.off", "elephant.off", "fandisk.off", "bunny.off",
+                                           "finger.stl"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           std::string name = info.param;
+                           return name.substr(0, name.find('.'));
+                         });
+
+TEST(MesherTest, BrokenRealMeshesAreNamedAndTheCowMeshesOnceWrapped) {
+  const std::string folder = testing::SharedDataDir("meshes");
+  if (folder.empty()) GTEST_SKIP() << "../shared/data/meshes is absent: real-mesh test skipped";
   EXPECT_GT(CheckSurface(ReadSurface(folder + "/cube-ouvert.off")).boundary_edges, 0);
   EXPECT_GT(CheckSurface(ReadSurface(folder + "/hedra_open.off")).boundary_edges, 0);
   EXPECT_GT(CheckSurface(ReadSurface(folder + "/pig.off")).boundary_edges, 0);
