@@ -106,9 +106,9 @@ CommandRunner AddMeshCommand(CLI::App* app) {
   command->add_flag("--no-perturb", args->no_perturb, "skip sliver perturbation");
   command->add_flag("--no-exude", args->no_exude, "skip sliver exudation");
   command->add_option("--sliver-bound", args->meshing.sliver_bound_deg,
-                      "perturbation and exudation aim for dihedral angles above this (degrees)")
+                      "perturbation aims for dihedral angles above this, exudation for at least 20 (degrees)")
       ->capture_default_str();
-  command->add_flag("--no-peel", args->no_peel, "keep boundary slivers (below --sliver-bound)");
+  command->add_flag("--no-peel", args->no_peel, "keep boundary slivers (below --sliver-bound or 15 degrees)");
   command->add_option("--seed", args->meshing.seed, "random seed (same seed, same mesh)")->capture_default_str();
   command->add_flag("--no-embed", args->no_embed,
                     ".tet output: leave out the l lines embedding the input's vertices");

@@ -39,6 +39,12 @@ using Criteria = CGAL::Mesh_criteria_3<Triangulation>;
 // Default facet distance = size / this: keeps the volume of curved inputs
 // within 1% at the default size.
 constexpr double kDefaultDistanceDivisor = 20.0;
+// Exudation (cheap: it changes weights, not positions) aims at least this
+// high, and boundary slivers under this are peeled, whatever the sliver
+// bound perturbation aims at: on the box, sphere, torus, fandisk and bunny
+// the tets under 15 degrees fell from 0.7-1.9% to 0.05-0.8% at the same time.
+constexpr double kExudeBoundDeg = 20.0;
+constexpr double kPeelBoundDeg = 15.0;
 
 }  // namespace
 
@@ -147,7 +153,7 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
       // after as long as the refinement took, so a busy machine got another mesh.
       options.perturb ? CGAL::parameters::perturb(time_limit = 0, sliver_bound = options.sliver_bound_deg)
                       : CGAL::parameters::no_perturb(),
-      options.exude ? CGAL::parameters::exude(time_limit = 0, sliver_bound = options.sliver_bound_deg)
+      options.exude ? CGAL::parameters::exude(time_limit = 0, sliver_bound = std::max(options.sliver_bound_deg, kExudeBoundDeg))
                     : CGAL::parameters::no_exude());
 
   s.feature_edges = static_cast<int>(complex.number_of_edges_in_complex());
@@ -174,7 +180,7 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
   for (size_t t = 0; t < tets.size(); ++t) mesh.T.row(t) << tets[t][0], tets[t][1], tets[t][2], tets[t][3];
   int flipped = 0;
   CompactTetMesh(&mesh, &flipped);  // orientation first: the peeling reads outward faces
-  if (options.peel) s.peeled_slivers = PeelBoundarySlivers(&mesh, options.sliver_bound_deg);
+  if (options.peel) s.peeled_slivers = PeelBoundarySlivers(&mesh, std::max(options.sliver_bound_deg, kPeelBoundDeg));
   s.removed_vertices = CompactTetMesh(&mesh, &s.flipped_tets);
   s.flipped_tets = flipped;
   s.feature_distance_m = FeatureDistance(curves.polylines, mesh);

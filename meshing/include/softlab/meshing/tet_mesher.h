@@ -27,8 +27,9 @@ struct MeshingOptions {
   bool lloyd{false};                // Lloyd smoothing
   bool perturb{true};               // sliver perturbation
   bool exude{true};                 // sliver exudation
-  double sliver_bound_deg{12.0};    // perturbation and exudation aim for dihedral angles above this
-  bool peel{true};                  // then remove boundary slivers below it (PeelBoundarySlivers)
+  double sliver_bound_deg{12.0};    // perturbation aims for dihedral angles above this, exudation for
+                                    // at least 20 degrees
+  bool peel{true};                  // then remove boundary slivers below it or 15 degrees (PeelBoundarySlivers)
   unsigned seed{0};                 // CGAL random seed
 
   /// True if usable; otherwise false with the reason.
