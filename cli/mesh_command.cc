@@ -57,7 +57,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     std::string report;
     std::string min_feature_length{"0"};
     MeshingOptions meshing;
-    bool no_features{false}, no_perturb{false}, no_exude{false}, no_embed{false}, no_peel{false};
+    bool no_features{false}, no_perturb{false}, no_exude{false}, no_embed{false}, no_peel{false}, no_improve{false};
   };
   auto args = std::make_shared<Args>();
   command->add_option("input", args->input, "surface: .obj, .off, .stl (ASCII or binary), .ply")->required();
@@ -109,6 +109,8 @@ CommandRunner AddMeshCommand(CLI::App* app) {
                       "perturbation aims for dihedral angles above this, exudation for at least 20 (degrees)")
       ->capture_default_str();
   command->add_flag("--no-peel", args->no_peel, "keep boundary slivers (below --sliver-bound or 15 degrees)");
+  command->add_flag("--no-improve", args->no_improve,
+                    "do not move the interior vertices of tets under 15 degrees (or --sliver-bound) afterwards");
   command->add_option("--seed", args->meshing.seed, "random seed (same seed, same mesh)")->capture_default_str();
   command->add_flag("--no-embed", args->no_embed,
                     ".tet output: leave out the l lines embedding the input's vertices");
@@ -127,6 +129,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     meshing.perturb = !args->no_perturb;
     meshing.exude = !args->no_exude;
     meshing.peel = !args->no_peel;
+    meshing.improve = !args->no_improve;
     std::string error;
     if (!meshing.IsValid(&error)) throw InputError("mesh: " + error);
     RepairOptions repair;
@@ -157,7 +160,8 @@ CommandRunner AddMeshCommand(CLI::App* app) {
               << summary.feature_creases << " creases; the rest shorter than "
               << FormatNumber(summary.min_feature_length_m)
               << " m), features within " << FormatNumber(summary.feature_distance_m) << " m, "
-              << summary.peeled_slivers << " boundary slivers peeled\n"
+              << summary.peeled_slivers << " boundary slivers peeled, " << summary.improving_moves
+              << " interior vertices moved\n"
               << quality.Table();
     if (quality.slivers_below_10deg > 0) {
       std::cerr << "softlab: warning: " << quality.slivers_below_10deg << " of " << quality.tets

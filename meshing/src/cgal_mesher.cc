@@ -45,6 +45,9 @@ constexpr double kDefaultDistanceDivisor = 20.0;
 // the tets under 15 degrees fell from 0.7-1.9% to 0.05-0.8% at the same time.
 constexpr double kExudeBoundDeg = 20.0;
 constexpr double kPeelBoundDeg = 15.0;
+// Then the interior vertices of the tets still under this are moved (ImproveSlivers).
+constexpr double kImproveBoundDeg = 15.0;
+constexpr int kImprovePasses = 5;
 
 }  // namespace
 
@@ -183,6 +186,8 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
   if (options.peel) s.peeled_slivers = PeelBoundarySlivers(&mesh, std::max(options.sliver_bound_deg, kPeelBoundDeg));
   s.removed_vertices = CompactTetMesh(&mesh, &s.flipped_tets);
   s.flipped_tets = flipped;
+  if (options.improve) s.improving_moves = ImproveSlivers(&mesh, std::max(options.sliver_bound_deg, kImproveBoundDeg),
+                                                          kImprovePasses);
   s.feature_distance_m = FeatureDistance(curves.polylines, mesh);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return mesh;

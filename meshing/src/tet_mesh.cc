@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "softlab/core/error.h"
 
@@ -150,6 +152,74 @@ std::array<int, 3> SortedFace(int a, int b, int c) {
 }
 
 }  // namespace
+
+int ImproveSlivers(TetMesh* mesh, double target_deg, int passes) {
+  const int n = static_cast<int>(mesh->V.rows());
+  std::vector<char> fixed(n, 0);
+  const Eigen::MatrixX3i boundary = BoundaryFaces(mesh->T);
+  for (int f = 0; f < boundary.rows(); ++f) {
+    for (int c = 0; c < 3; ++c) fixed[boundary(f, c)] = 1;
+  }
+  std::vector<std::vector<int>> around(n);
+  for (int t = 0; t < mesh->T.rows(); ++t) {
+    for (int c = 0; c < 4; ++c) around[mesh->T(t, c)].push_back(t);
+  }
+  // The smallest dihedral angle of the tets around v, or -1 if one inverts.
+  auto worst_around = [&](int v) {
+    double smallest = 180.0;
+    for (int t : around[v]) {
+      if (!(TetVolume(*mesh, t) > 0)) return -1.0;
+      smallest = std::min(smallest, MinDihedral(*mesh, t));
+    }
+    return smallest;
+  };
+  int moves = 0;
+  for (int pass = 0; pass < passes; ++pass) {
+    std::vector<std::pair<double, int>> bad;
+    for (int t = 0; t < mesh->T.rows(); ++t) {
+      const double angle = MinDihedral(*mesh, t);
+      if (angle < target_deg) bad.emplace_back(angle, t);
+    }
+    std::sort(bad.begin(), bad.end());
+    const int before = moves;
+    for (const auto& [angle, t] : bad) {
+      for (int c = 0; c < 4; ++c) {
+        const int v = mesh->T(t, c);
+        if (fixed[v]) continue;
+        const Eigen::Vector3d start = mesh->V.row(v);
+        double shortest = std::numeric_limits<double>::infinity();
+        for (int s : around[v]) {
+          for (int k = 0; k < 4; ++k) {
+            if (mesh->T(s, k) != v) shortest = std::min(shortest, (mesh->V.row(mesh->T(s, k)).transpose() - start).norm());
+          }
+        }
+        double best = worst_around(v);
+        Eigen::Vector3d best_position = start;
+        for (double step : {0.2, 0.1, 0.05, 0.02}) {
+          for (bool improved = true; improved;) {
+            improved = false;
+            const Eigen::Vector3d from = best_position;
+            for (int axis = 0; axis < 6; ++axis) {
+              Eigen::Vector3d position = from;
+              position[axis / 2] += (axis % 2 ? 1 : -1) * step * shortest;
+              mesh->V.row(v) = position;
+              const double value = worst_around(v);
+              if (value > best + 1e-9) {
+                best = value;
+                best_position = position;
+                improved = true;
+              }
+            }
+          }
+        }
+        mesh->V.row(v) = best_position;
+        moves += best_position != start;
+      }
+    }
+    if (moves == before) break;
+  }
+  return moves;
+}
 
 int PeelBoundarySlivers(TetMesh* mesh, double min_dihedral_deg) {
   static const int kFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};

@@ -27,6 +27,15 @@ Eigen::MatrixX3i BoundaryFaces(const Eigen::MatrixX4i& T);
 /// Vertices left unused stay in V (CompactTetMesh removes them).
 int PeelBoundarySlivers(TetMesh* mesh, double min_dihedral_deg);
 
+/// Moves interior vertices of the tets whose smallest dihedral angle is
+/// under `target_deg` to raise the smallest dihedral angle around each (a
+/// pattern search along the axes, in steps of 20% down to 2% of the shortest
+/// edge at the vertex, a move kept only when that smallest angle grows and
+/// no tet around it inverts), worst tets first, for up to `passes` passes.
+/// Boundary vertices stay, so the boundary and the volume do not change. The
+/// same mesh gives the same result. Returns the number of moves kept.
+int ImproveSlivers(TetMesh* mesh, double target_deg, int passes);
+
 /// Flips negatively oriented tets (swapping two corners) and removes vertices
 /// no tet uses, renumbering T. Returns the number of vertices removed; writes
 /// the number of tets flipped to *flipped if given.

@@ -30,6 +30,7 @@ struct MeshingOptions {
   double sliver_bound_deg{12.0};    // perturbation aims for dihedral angles above this, exudation for
                                     // at least 20 degrees
   bool peel{true};                  // then remove boundary slivers below it or 15 degrees (PeelBoundarySlivers)
+  bool improve{true};               // then move interior vertices of tets under 15 degrees (ImproveSlivers)
   unsigned seed{0};                 // CGAL random seed
 
   /// True if usable; otherwise false with the reason.
@@ -46,6 +47,7 @@ struct MeshingSummary {
   double feature_distance_m{0.0};  // the largest distance of a kept feature from the mesh's boundary edges
   int flipped_tets{0};           // reoriented to positive volume
   int peeled_slivers{0};         // boundary slivers removed
+  int improving_moves{0};        // interior vertices moved by ImproveSlivers
   int removed_vertices{0};       // unused by any tet, removed
   double seconds{0.0};
 };
