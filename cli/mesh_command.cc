@@ -57,7 +57,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     std::string report;
     std::string min_feature_length{"0"};
     MeshingOptions meshing;
-    bool no_features{false}, no_perturb{false}, no_exude{false}, no_embed{false}, no_peel{false}, no_improve{false};
+    bool no_features{false}, perturb{false}, no_exude{false}, no_embed{false}, no_peel{false}, no_improve{false};
   };
   auto args = std::make_shared<Args>();
   command->add_option("input", args->input, "surface: .obj, .off, .stl (ASCII or binary), .ply")->required();
@@ -103,14 +103,15 @@ CommandRunner AddMeshCommand(CLI::App* app) {
       ->capture_default_str();
   command->add_flag("--odt", args->meshing.odt, "ODT smoothing");
   command->add_flag("--lloyd", args->meshing.lloyd, "Lloyd smoothing");
-  command->add_flag("--no-perturb", args->no_perturb, "skip sliver perturbation");
+  command->add_flag("--perturb", args->perturb,
+                    "CGAL's sliver perturbation before the vertex moves (slower, and not better on any input tried)");
   command->add_flag("--no-exude", args->no_exude, "skip sliver exudation");
   command->add_option("--sliver-bound", args->meshing.sliver_bound_deg,
-                      "perturbation aims for dihedral angles above this, exudation for at least 20 (degrees)")
+                      "the vertex moves aim for dihedral angles above this or 15, perturbation (--perturb) above this, exudation above this or 20 (degrees)")
       ->capture_default_str();
   command->add_flag("--no-peel", args->no_peel, "keep boundary slivers (below --sliver-bound or 15 degrees)");
   command->add_flag("--no-improve", args->no_improve,
-                    "do not move the interior vertices of tets under 15 degrees (or --sliver-bound) afterwards");
+                    "do not move the vertices of tets under 15 degrees (or --sliver-bound) afterwards");
   command->add_option("--seed", args->meshing.seed, "random seed (same seed, same mesh)")->capture_default_str();
   command->add_flag("--no-embed", args->no_embed,
                     ".tet output: leave out the l lines embedding the input's vertices");
@@ -126,7 +127,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     meshing.facet_distance_m = ParseQuantity(args->facet_distance, Dimension::kLength, "--facet-distance");
     meshing.protect_features = !args->no_features;
     meshing.min_feature_length_m = ParseQuantity(args->min_feature_length, Dimension::kLength, "--min-feature-length");
-    meshing.perturb = !args->no_perturb;
+    meshing.perturb = args->perturb;
     meshing.exude = !args->no_exude;
     meshing.peel = !args->no_peel;
     meshing.improve = !args->no_improve;
@@ -159,9 +160,10 @@ CommandRunner AddMeshCommand(CLI::App* app) {
               << " feature edges protected (" << summary.feature_creases - summary.dropped_creases << " of "
               << summary.feature_creases << " creases; the rest shorter than "
               << FormatNumber(summary.min_feature_length_m)
-              << " m), features within " << FormatNumber(summary.feature_distance_m) << " m, "
+              << " m), features within " << FormatNumber(summary.feature_distance_m) << " m (every crease within "
+              << FormatNumber(summary.crease_distance_m) << " m), "
               << summary.peeled_slivers << " boundary slivers peeled, " << summary.improving_moves
-              << " interior vertices moved\n"
+              << " vertex moves for slivers\n"
               << quality.Table();
     if (quality.slivers_below_10deg > 0) {
       std::cerr << "softlab: warning: " << quality.slivers_below_10deg << " of " << quality.tets

@@ -41,11 +41,14 @@ using Criteria = CGAL::Mesh_criteria_3<Triangulation>;
 constexpr double kDefaultDistanceDivisor = 20.0;
 // Exudation (cheap: it changes weights, not positions) aims at least this
 // high, and boundary slivers under this are peeled, whatever the sliver
-// bound perturbation aims at: on the box, sphere, torus, fandisk and bunny
-// the tets under 15 degrees fell from 0.7-1.9% to 0.05-0.8% at the same time.
+// bound: with CGAL's perturbation at 12 degrees the tets under 15 degrees
+// fell from 0.7-1.9% to 0.05-0.8% on the box, sphere, torus, fandisk and
+// bunny at the same time.
 constexpr double kExudeBoundDeg = 20.0;
 constexpr double kPeelBoundDeg = 15.0;
-// Then the interior vertices of the tets still under this are moved (ImproveSlivers).
+// Then the vertices of the tets still under this are moved (ImproveSlivers):
+// every clean input ends above 15 degrees, in a fifth of the time CGAL's
+// perturbation took to reach 12 on the scans.
 constexpr double kImproveBoundDeg = 15.0;
 constexpr int kImprovePasses = 5;
 
@@ -186,9 +189,16 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
   if (options.peel) s.peeled_slivers = PeelBoundarySlivers(&mesh, std::max(options.sliver_bound_deg, kPeelBoundDeg));
   s.removed_vertices = CompactTetMesh(&mesh, &s.flipped_tets);
   s.flipped_tets = flipped;
-  if (options.improve) s.improving_moves = ImproveSlivers(&mesh, std::max(options.sliver_bound_deg, kImproveBoundDeg),
-                                                          kImprovePasses);
+  if (options.improve) {
+    // Boundary vertices move on the input surface; those on protected features stay.
+    SliverSurface along{&surface.V, &surface.F, VerticesOnPolylines(mesh, curves.polylines, 1e-7 * s.size_m)};
+    s.improving_moves =
+        ImproveSlivers(&mesh, std::max(options.sliver_bound_deg, kImproveBoundDeg), kImprovePasses, &along);
+  }
   s.feature_distance_m = FeatureDistance(curves.polylines, mesh);
+  s.crease_distance_m = options.protect_features && s.dropped_creases == 0 ? s.feature_distance_m
+                                               : FeatureDistance(SharpFeatureCurves(surface, options.feature_angle_deg,
+                                                                                    0.0).polylines, mesh);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return mesh;
 }

@@ -145,6 +145,19 @@ FeatureCurves SharpFeatureCurves(const SurfaceMesh& surface, double angle_deg, d
   return curves;
 }
 
+std::vector<char> VerticesOnPolylines(const TetMesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& polylines,
+                                      double tolerance_m) {
+  std::vector<char> on(mesh.V.rows(), 0);
+  for (int v = 0; v < mesh.V.rows(); ++v) {
+    const Eigen::Vector3d p = mesh.V.row(v);
+    for (const std::vector<Eigen::Vector3d>& line : polylines) {
+      for (size_t i = 0; i + 1 < line.size() && !on[v]; ++i) on[v] = SegmentDistance(p, line[i], line[i + 1]) <= tolerance_m;
+      if (on[v]) break;
+    }
+  }
+  return on;
+}
+
 double FeatureDistance(const std::vector<std::vector<Eigen::Vector3d>>& polylines, const TetMesh& mesh) {
   if (polylines.empty()) return 0.0;
   const Eigen::MatrixX3i faces = BoundaryFaces(mesh.T);

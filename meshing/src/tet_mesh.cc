@@ -127,6 +127,28 @@ Eigen::MatrixX3i BoundaryFaces(const Eigen::MatrixX4i& T) {
 
 namespace {
 
+// The point of triangle abc nearest p (Ericson, Real-Time Collision Detection, 5.1.5).
+Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                       const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denominator = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denominator) + ac * (vc * denominator);
+}
+
 // Smallest dihedral angle of tet t (degrees).
 double MinDihedral(const TetMesh& mesh, int t) {
   Eigen::Vector3d p[4];
@@ -153,25 +175,63 @@ std::array<int, 3> SortedFace(int a, int b, int c) {
 
 }  // namespace
 
-int ImproveSlivers(TetMesh* mesh, double target_deg, int passes) {
+int ImproveSlivers(TetMesh* mesh, double target_deg, int passes, const SliverSurface* along) {
   const int n = static_cast<int>(mesh->V.rows());
-  std::vector<char> fixed(n, 0);
+  std::vector<char> on_boundary(n, 0);
   const Eigen::MatrixX3i boundary = BoundaryFaces(mesh->T);
+  std::vector<std::vector<int>> faces_around(n);
   for (int f = 0; f < boundary.rows(); ++f) {
-    for (int c = 0; c < 3; ++c) fixed[boundary(f, c)] = 1;
+    for (int c = 0; c < 3; ++c) {
+      on_boundary[boundary(f, c)] = 1;
+      faces_around[boundary(f, c)].push_back(f);
+    }
   }
+  auto face_normal = [&](int f) {
+    const Eigen::Vector3d a = mesh->V.row(boundary(f, 0)), b = mesh->V.row(boundary(f, 1)),
+                          c = mesh->V.row(boundary(f, 2));
+    return (b - a).cross(c - a).eval();
+  };
+  std::vector<Eigen::Vector3d> original_normal(boundary.rows());
+  for (int f = 0; f < boundary.rows(); ++f) original_normal[f] = face_normal(f);
+  auto movable = [&](int v) {
+    if (!on_boundary[v]) return true;
+    return along != nullptr && along->V != nullptr && !(v < static_cast<int>(along->pinned.size()) && along->pinned[v]);
+  };
   std::vector<std::vector<int>> around(n);
   for (int t = 0; t < mesh->T.rows(); ++t) {
     for (int c = 0; c < 4; ++c) around[mesh->T(t, c)].push_back(t);
   }
-  // The smallest dihedral angle of the tets around v, or -1 if one inverts.
+  // The smallest dihedral angle of the tets around v, or -1 if one inverts
+  // or a boundary face around it turns by more than 60 degrees.
   auto worst_around = [&](int v) {
     double smallest = 180.0;
     for (int t : around[v]) {
       if (!(TetVolume(*mesh, t) > 0)) return -1.0;
       smallest = std::min(smallest, MinDihedral(*mesh, t));
     }
+    for (int f : faces_around[v]) {
+      const Eigen::Vector3d normal = face_normal(f);
+      if (!(normal.dot(original_normal[f]) > 0.5 * normal.norm() * original_normal[f].norm())) return -1.0;
+    }
     return smallest;
+  };
+  // A boundary vertex's moves land on the surface's nearest point among the
+  // triangles near where it started.
+  std::vector<int> nearby;
+  auto project = [&](const Eigen::Vector3d& p) {
+    Eigen::Vector3d best = p;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (int f : nearby) {
+      const Eigen::Vector3d q = ClosestPointOnTriangle(p, along->V->row((*along->F)(f, 0)),
+                                                       along->V->row((*along->F)(f, 1)),
+                                                       along->V->row((*along->F)(f, 2)));
+      const double d = (q - p).squaredNorm();
+      if (d < best_distance) {
+        best_distance = d;
+        best = q;
+      }
+    }
+    return best;
   };
   int moves = 0;
   for (int pass = 0; pass < passes; ++pass) {
@@ -185,13 +245,24 @@ int ImproveSlivers(TetMesh* mesh, double target_deg, int passes) {
     for (const auto& [angle, t] : bad) {
       for (int c = 0; c < 4; ++c) {
         const int v = mesh->T(t, c);
-        if (fixed[v]) continue;
+        if (!movable(v)) continue;
         const Eigen::Vector3d start = mesh->V.row(v);
         double shortest = std::numeric_limits<double>::infinity();
         for (int s : around[v]) {
           for (int k = 0; k < 4; ++k) {
             if (mesh->T(s, k) != v) shortest = std::min(shortest, (mesh->V.row(mesh->T(s, k)).transpose() - start).norm());
           }
+        }
+        const bool surface = on_boundary[v];
+        if (surface) {
+          nearby.clear();
+          for (int f = 0; f < along->F->rows(); ++f) {
+            const Eigen::Vector3d q = ClosestPointOnTriangle(start, along->V->row((*along->F)(f, 0)),
+                                                             along->V->row((*along->F)(f, 1)),
+                                                             along->V->row((*along->F)(f, 2)));
+            if ((q - start).norm() < 3 * shortest) nearby.push_back(f);
+          }
+          if (nearby.empty()) continue;
         }
         double best = worst_around(v);
         Eigen::Vector3d best_position = start;
@@ -202,6 +273,7 @@ int ImproveSlivers(TetMesh* mesh, double target_deg, int passes) {
             for (int axis = 0; axis < 6; ++axis) {
               Eigen::Vector3d position = from;
               position[axis / 2] += (axis % 2 ? 1 : -1) * step * shortest;
+              if (surface) position = project(position);
               mesh->V.row(v) = position;
               const double value = worst_around(v);
               if (value > best + 1e-9) {

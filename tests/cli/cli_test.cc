@@ -190,7 +190,7 @@ TEST(CliMeshTest, MeshesAnObjWithReportAndUnits) {
   EXPECT_NE(run.out.find("(1 of 1 creases;"), std::string::npos) << run.out;
   EXPECT_EQ(run.out.find("warning"), std::string::npos) << run.out;
   // Without the sliver optimisers the same box keeps slivers, and says so in one line.
-  const Outcome slivers = Softlab("mesh " + folder + "/box.obj --units mm --no-perturb --no-exude --no-peel --no-improve -o " +
+  const Outcome slivers = Softlab("mesh " + folder + "/box.obj --units mm --no-exude --no-peel --no-improve -o " +
                                   folder + "/slivers.vtk");
   EXPECT_EQ(slivers.exit_code, 0) << slivers.out;
   EXPECT_NE(slivers.out.find("softlab: warning: "), std::string::npos) << slivers.out;

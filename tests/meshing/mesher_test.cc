@@ -25,11 +25,12 @@ using testing::Torus;
 constexpr double kVolumeTolerancePercent = 1.0;
 // Real scans have more fine detail than the default size resolves.
 constexpr double kRealVolumeTolerancePercent = 2.0;
-// CGAL's sliver perturbation and exudation aim for 12 degrees (the default
-// --sliver-bound) without a guarantee; with the creases shorter than a tenth
-// of the body left unprotected (features.h) every clean input reaches it.
-// The goal: no dihedral angle under 10 degrees.
+// The goals: no dihedral angle under 10 degrees, and at most 0.1% of the
+// tets under 15. CGAL's exudation, boundary peeling and ImproveSlivers (the
+// vertex moves) reach 15 degrees on every clean input tried, once the
+// creases shorter than a tenth of the body are left unprotected (features.h).
 constexpr double kMinDihedralDeg = 10.0;
+constexpr double kMaxFractionBelow15Deg = 1e-3;
 
 TetQuality MeshAndMeasure(const SurfaceMesh& surface, MeshingOptions options = {}) {
   const SurfaceDefects defects = CheckSurface(surface);
@@ -51,6 +52,7 @@ TEST(MesherTest, CleanProceduralInputsMeshAccuratelyWithGoodAngles) {
     EXPECT_LT(std::abs(q.volume_error_percent), kVolumeTolerancePercent) << c.name << "\n" << q.Table();
     EXPECT_GE(q.min_dihedral_deg, kMinDihedralDeg) << c.name << "\n" << q.Table();
     EXPECT_EQ(q.slivers_below_10deg, 0) << c.name << "\n" << q.Table();
+    EXPECT_LE(q.tets_below_15deg, kMaxFractionBelow15Deg * q.tets) << c.name << "\n" << q.Table();
   }
 }
 
@@ -154,6 +156,7 @@ TEST_P(RealMeshTest, MeshesWithItsVolumeAndNoSliver) {
   EXPECT_EQ(q.inverted_tets, 0) << name;
   EXPECT_LT(std::abs(q.volume_error_percent), kRealVolumeTolerancePercent) << name << "\n" << q.Table();
   EXPECT_GE(q.min_dihedral_deg, kMinDihedralDeg) << name << "\n" << q.Table();
+  EXPECT_LE(q.tets_below_15deg, kMaxFractionBelow15Deg * q.tets) << name << "\n" << q.Table();
 }
 
 INSTANTIATE_TEST_SUITE_P(Clean, RealMeshTest,

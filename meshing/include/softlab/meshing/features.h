@@ -32,6 +32,11 @@ struct FeatureCurves {
 /// out. The same surface gives the same polylines in the same order.
 FeatureCurves SharpFeatureCurves(const SurfaceMesh& surface, double angle_deg, double min_length_m);
 
+/// Flags (#V) for the vertices of `mesh` within `tolerance_m` of a polyline:
+/// the ones a mesh of protected features must keep in place.
+std::vector<char> VerticesOnPolylines(const TetMesh& mesh, const std::vector<std::vector<Eigen::Vector3d>>& polylines,
+                                      double tolerance_m);
+
 /// The largest distance (m) from the polylines (their vertices and the
 /// midpoints of their segments) to the nearest edge of a boundary face of
 /// `mesh`: how far the mesh's edges stray from the features it kept. 0 when

@@ -27,14 +27,25 @@ Eigen::MatrixX3i BoundaryFaces(const Eigen::MatrixX4i& T);
 /// Vertices left unused stay in V (CompactTetMesh removes them).
 int PeelBoundarySlivers(TetMesh* mesh, double min_dihedral_deg);
 
-/// Moves interior vertices of the tets whose smallest dihedral angle is
-/// under `target_deg` to raise the smallest dihedral angle around each (a
-/// pattern search along the axes, in steps of 20% down to 2% of the shortest
-/// edge at the vertex, a move kept only when that smallest angle grows and
-/// no tet around it inverts), worst tets first, for up to `passes` passes.
-/// Boundary vertices stay, so the boundary and the volume do not change. The
-/// same mesh gives the same result. Returns the number of moves kept.
-int ImproveSlivers(TetMesh* mesh, double target_deg, int passes);
+/// Where ImproveSlivers may move boundary vertices: onto the triangles of
+/// `surface` (the surface the mesh was made from) near each, never the
+/// `pinned` ones (#V flags: vertices on protected features and corners).
+struct SliverSurface {
+  const Eigen::MatrixX3d* V{nullptr};  // the surface's vertices and faces
+  const Eigen::MatrixX3i* F{nullptr};
+  std::vector<char> pinned;
+};
+
+/// Moves vertices of the tets whose smallest dihedral angle is under
+/// `target_deg` to raise the smallest dihedral angle around each (a pattern
+/// search along the axes, in steps of 20% down to 2% of the shortest edge at
+/// the vertex, a move kept only when that smallest angle grows and no tet
+/// around it inverts), worst tets first, for up to `passes` passes. Interior
+/// vertices only, so that the boundary and the volume do not change; with
+/// `along`, boundary vertices too, each move projected onto the surface and
+/// refused if a boundary face around the vertex turns by more than 60
+/// degrees. The same mesh gives the same result. Returns the moves kept.
+int ImproveSlivers(TetMesh* mesh, double target_deg, int passes, const SliverSurface* along = nullptr);
 
 /// Flips negatively oriented tets (swapping two corners) and removes vertices
 /// no tet uses, renumbering T. Returns the number of vertices removed; writes

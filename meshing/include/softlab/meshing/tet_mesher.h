@@ -25,12 +25,13 @@ struct MeshingOptions {
   double radius_edge_ratio{2.0};    // upper bound on cell circumradius / shortest edge
   bool odt{false};                  // ODT smoothing
   bool lloyd{false};                // Lloyd smoothing
-  bool perturb{true};               // sliver perturbation
+  bool perturb{false};              // CGAL's sliver perturbation (ImproveSlivers does better, faster)
   bool exude{true};                 // sliver exudation
   double sliver_bound_deg{12.0};    // perturbation aims for dihedral angles above this, exudation for
                                     // at least 20 degrees
   bool peel{true};                  // then remove boundary slivers below it or 15 degrees (PeelBoundarySlivers)
-  bool improve{true};               // then move interior vertices of tets under 15 degrees (ImproveSlivers)
+  bool improve{true};               // then move the vertices of tets under 15 degrees (ImproveSlivers; on the
+                                    // surface for boundary vertices, those on protected features kept)
   unsigned seed{0};                 // CGAL random seed
 
   /// True if usable; otherwise false with the reason.
@@ -45,9 +46,10 @@ struct MeshingSummary {
   int feature_creases{0};        // the input's creases sharper than the feature angle
   int dropped_creases{0};        // of them, shorter than the minimum feature length: not protected
   double feature_distance_m{0.0};  // the largest distance of a kept feature from the mesh's boundary edges
+  double crease_distance_m{0.0};   // ... of any crease sharper than the feature angle, the short ones too
   int flipped_tets{0};           // reoriented to positive volume
   int peeled_slivers{0};         // boundary slivers removed
-  int improving_moves{0};        // interior vertices moved by ImproveSlivers
+  int improving_moves{0};        // vertex moves ImproveSlivers kept
   int removed_vertices{0};       // unused by any tet, removed
   double seconds{0.0};
 };
