@@ -93,7 +93,8 @@ CommandRunner AddMeshCommand(CLI::App* app) {
       ->capture_default_str();
   command->add_flag("--no-features", args->no_features, "do not protect sharp edges");
   command->add_option("--min-feature-length", args->min_feature_length,
-                      "creases shorter than this in all are not protected (m, cm, mm); 0 = max(size, bounding diagonal / 10)")
+                      "creases shorter than this in all are not protected (m, cm, mm); "
+                      "0 = max(size, bounding diagonal / 10)")
       ->capture_default_str();
   command->add_option("--facet-angle", args->meshing.facet_angle_deg,
                       "lower bound on surface triangle angles (degrees)")
@@ -107,7 +108,8 @@ CommandRunner AddMeshCommand(CLI::App* app) {
                     "CGAL's sliver perturbation before the vertex moves (slower, and not better on any input tried)");
   command->add_flag("--no-exude", args->no_exude, "skip sliver exudation");
   command->add_option("--sliver-bound", args->meshing.sliver_bound_deg,
-                      "the vertex moves aim for dihedral angles above this or 15, perturbation (--perturb) above this, exudation above this or 20 (degrees)")
+                      "the vertex moves aim for dihedral angles above this or 15, perturbation (--perturb) "
+                      "above this, exudation above this or 20 (degrees)")
       ->capture_default_str();
   command->add_flag("--no-peel", args->no_peel, "keep boundary slivers (below --sliver-bound or 15 degrees)");
   command->add_flag("--no-improve", args->no_improve,
@@ -167,8 +169,9 @@ CommandRunner AddMeshCommand(CLI::App* app) {
               << quality.Table();
     if (quality.slivers_below_10deg > 0) {
       std::cerr << "softlab: warning: " << quality.slivers_below_10deg << " of " << quality.tets
-                << " tets have a dihedral angle under 10 degrees (the smallest " << FormatNumber(quality.min_dihedral_deg)
-                << "); they stiffen an FEM body and slow its solver (try --sliver-bound, --size or --min-feature-length)\n";
+                << " tets have a dihedral angle under 10 degrees (the smallest "
+                << FormatNumber(quality.min_dihedral_deg) << "); they stiffen an FEM body and slow its solver "
+                << "(try --sliver-bound, --size or --min-feature-length)\n";
     }
     return 0;
   };

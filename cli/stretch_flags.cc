@@ -12,8 +12,9 @@ void StretchFlags::Register(CLI::App* c) {
   c->add_option("--material", material,
                 "material.json from softlab calibrate: density, E, nu, damping and the pbd block; "
                 "flags given explicitly override it");
-  c->add_option("--model", model, "softlab-fem (softlab's FEM body, SI units), fem (Bullet's FEM, SI units: 14x slower at the same answer) or "
-                "pbd (Bullet's position-based links)")
+  c->add_option("--model", model,
+                "softlab-fem (softlab's FEM body, SI units), fem (Bullet's FEM, SI units: 14x slower at the same "
+                "answer) or pbd (Bullet's position-based links)")
       ->capture_default_str();
   c->add_option("--specimen", specimen,
                 "sheet thickness x width x length, one unit for all (m, cm, mm)")

@@ -159,8 +159,9 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
       // after as long as the refinement took, so a busy machine got another mesh.
       options.perturb ? CGAL::parameters::perturb(time_limit = 0, sliver_bound = options.sliver_bound_deg)
                       : CGAL::parameters::no_perturb(),
-      options.exude ? CGAL::parameters::exude(time_limit = 0, sliver_bound = std::max(options.sliver_bound_deg, kExudeBoundDeg))
-                    : CGAL::parameters::no_exude());
+      options.exude
+          ? CGAL::parameters::exude(time_limit = 0, sliver_bound = std::max(options.sliver_bound_deg, kExudeBoundDeg))
+          : CGAL::parameters::no_exude());
 
   s.feature_edges = static_cast<int>(complex.number_of_edges_in_complex());
 

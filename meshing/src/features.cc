@@ -151,7 +151,9 @@ std::vector<char> VerticesOnPolylines(const TetMesh& mesh, const std::vector<std
   for (int v = 0; v < mesh.V.rows(); ++v) {
     const Eigen::Vector3d p = mesh.V.row(v);
     for (const std::vector<Eigen::Vector3d>& line : polylines) {
-      for (size_t i = 0; i + 1 < line.size() && !on[v]; ++i) on[v] = SegmentDistance(p, line[i], line[i + 1]) <= tolerance_m;
+      for (size_t i = 0; i + 1 < line.size() && !on[v]; ++i) {
+        on[v] = SegmentDistance(p, line[i], line[i + 1]) <= tolerance_m;
+      }
       if (on[v]) break;
     }
   }

@@ -250,7 +250,8 @@ int ImproveSlivers(TetMesh* mesh, double target_deg, int passes, const SliverSur
         double shortest = std::numeric_limits<double>::infinity();
         for (int s : around[v]) {
           for (int k = 0; k < 4; ++k) {
-            if (mesh->T(s, k) != v) shortest = std::min(shortest, (mesh->V.row(mesh->T(s, k)).transpose() - start).norm());
+            if (mesh->T(s, k) == v) continue;
+            shortest = std::min(shortest, (mesh->V.row(mesh->T(s, k)).transpose() - start).norm());
           }
         }
         const bool surface = on_boundary[v];

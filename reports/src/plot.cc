@@ -36,7 +36,9 @@ void DrawDashed(Image* canvas, Spot a, Spot b, const Bgr& color) {
   const double length = std::hypot(b.x - a.x, b.y - a.y);
   const double dash = 8.0;
   auto along = [&](double s) { return Pixel({a.x + (b.x - a.x) * (s / length), a.y + (b.y - a.y) * (s / length)}); };
-  for (double s = 0; s < length; s += 2 * dash) canvas->Line(along(s), along(std::min(s + dash, length)), color, 2, true);
+  for (double s = 0; s < length; s += 2 * dash) {
+    canvas->Line(along(s), along(std::min(s + dash, length)), color, 2, true);
+  }
 }
 
 }  // namespace
@@ -150,7 +152,9 @@ std::string RenderPlotPng(const Plot& plot) {
   const int label_y = std::max(0, frame.y + (frame.height - label->height()) / 2);
   if (label_y + label->height() <= canvas->height() && label->width() + 8 <= left) canvas->Paste(*label, {8, label_y});
   int legend_width = 0;
-  for (const PlotSeries& s : plot.series) legend_width = std::max(legend_width, draw.MeasureText(s.label, 0.5, 1).width);
+  for (const PlotSeries& s : plot.series) {
+    legend_width = std::max(legend_width, draw.MeasureText(s.label, 0.5, 1).width);
+  }
   const int row = 22;
   const raster::Rect legend{frame.x + frame.width - legend_width - 60, frame.y + 10, legend_width + 50,
                             row * static_cast<int>(plot.series.size()) + 8};

@@ -532,7 +532,8 @@ std::string C3dBytes(const MocapData& data, const C3dWriteOptions& options) {
     records.push_back(ParameterRecord(e, 1, "FRAMES", 4, {}, f32(frames), false));
     records.push_back(ParameterRecord(e, 1, "LONG_FRAMES", 4, {}, f32(frames), false));
   } else {
-    records.push_back(ParameterRecord(e, 1, "FRAMES", 2, {}, i16(static_cast<int16_t>(static_cast<uint16_t>(frames))), false));
+    records.push_back(
+        ParameterRecord(e, 1, "FRAMES", 2, {}, i16(static_cast<int16_t>(static_cast<uint16_t>(frames))), false));
   }
   records.push_back(ParameterRecord(e, 1, "UNITS", -1, {static_cast<int>(options.units.size())}, options.units, false));
   records.push_back(ParameterRecord(e, 1, "LABELS", -1, {static_cast<int>(label_length), points},
@@ -546,7 +547,9 @@ std::string C3dBytes(const MocapData& data, const C3dWriteOptions& options) {
   records.push_back(ParameterRecord(e, 2, "USED", 2, {}, i16(0), false));
   records.push_back(ParameterRecord(e, 2, "RATE", 4, {}, f32(data.rate_hz), !long_trial));
   if (long_trial) {
-    auto frame_words = [&](long frame) { return i16(static_cast<int>(frame & 0xffff)) + i16(static_cast<int>(frame >> 16)); };
+    auto frame_words = [&](long frame) {
+      return i16(static_cast<int>(frame & 0xffff)) + i16(static_cast<int>(frame >> 16));
+    };
     records.push_back(GroupRecord(e, 3, "TRIAL"));
     records.push_back(ParameterRecord(e, 3, "ACTUAL_START_FIELD", 2, {2}, frame_words(1), false));
     records.push_back(ParameterRecord(e, 3, "ACTUAL_END_FIELD", 2, {2}, frame_words(frames), true));

@@ -21,7 +21,8 @@ struct TetQuality {
   double mean_radius_edge_ratio{0.0};
   int slivers_below_10deg{0};          // tets with a dihedral angle under 10 degrees
   int tets_below_15deg{0};             // ... under 15 degrees
-  std::vector<int> min_dihedral_histogram;  // tets by their smallest dihedral angle: [0, 5), [5, 10), ... [85, 90] degrees
+  std::vector<int> min_dihedral_histogram;  // tets by their smallest dihedral angle: [0, 5), [5, 10), ...
+                                            // [85, 90] degrees
   int inverted_tets{0};                // tets with non-positive volume
   double mesh_volume_m3{0.0};
   double surface_volume_m3{0.0};       // enclosed by the input surface
