@@ -217,14 +217,16 @@ int ImproveSlivers(TetMesh* mesh, double target_deg, int passes, const SliverSur
   };
   // A boundary vertex's moves land on the surface's nearest point among the
   // triangles near where it started.
+  auto on_surface_face = [&](int f, const Eigen::Vector3d& p) {
+    return ClosestPointOnTriangle(p, along->V->row((*along->F)(f, 0)), along->V->row((*along->F)(f, 1)),
+                                  along->V->row((*along->F)(f, 2)));
+  };
   std::vector<int> nearby;
   auto project = [&](const Eigen::Vector3d& p) {
     Eigen::Vector3d best = p;
     double best_distance = std::numeric_limits<double>::infinity();
     for (int f : nearby) {
-      const Eigen::Vector3d q = ClosestPointOnTriangle(p, along->V->row((*along->F)(f, 0)),
-                                                       along->V->row((*along->F)(f, 1)),
-                                                       along->V->row((*along->F)(f, 2)));
+      const Eigen::Vector3d q = on_surface_face(f, p);
       const double d = (q - p).squaredNorm();
       if (d < best_distance) {
         best_distance = d;
@@ -258,10 +260,7 @@ int ImproveSlivers(TetMesh* mesh, double target_deg, int passes, const SliverSur
         if (surface) {
           nearby.clear();
           for (int f = 0; f < along->F->rows(); ++f) {
-            const Eigen::Vector3d q = ClosestPointOnTriangle(start, along->V->row((*along->F)(f, 0)),
-                                                             along->V->row((*along->F)(f, 1)),
-                                                             along->V->row((*along->F)(f, 2)));
-            if ((q - start).norm() < 3 * shortest) nearby.push_back(f);
+            if ((on_surface_face(f, start) - start).norm() < 3 * shortest) nearby.push_back(f);
           }
           if (nearby.empty()) continue;
         }

@@ -49,7 +49,6 @@ class OpenCvImage final : public Image {
   std::unique_ptr<Image> Region(Rect box) override {
     return std::make_unique<OpenCvImage>(pixels_(cv::Rect(box.x, box.y, box.width, box.height)));
   }
-  std::unique_ptr<Image> Copy() const override { return std::make_unique<OpenCvImage>(pixels_.clone()); }
   std::unique_ptr<Image> TurnedLeft() const override {
     cv::Mat turned;
     cv::rotate(pixels_, turned, cv::ROTATE_90_COUNTERCLOCKWISE);

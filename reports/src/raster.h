@@ -42,7 +42,6 @@ class Image {
   /// A view of `box` sharing this image's pixels (drawing on it is clipped
   /// to the box, its origin the box's corner); valid while this image is.
   virtual std::unique_ptr<Image> Region(Rect box) = 0;
-  virtual std::unique_ptr<Image> Copy() const = 0;
   /// A copy turned a quarter counter-clockwise.
   virtual std::unique_ptr<Image> TurnedLeft() const = 0;
   /// Copies `image` (made by the same Backend) with its corner at `corner`; it must fit.
