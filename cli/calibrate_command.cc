@@ -117,6 +117,7 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
     double max_strain{1.0};
     double poisson{0.45};
     bool relative{false};
+    bool no_discretisation{false};
   };
   auto args = std::make_shared<Args>();
   command->add_option("data", args->inputs, "test data CSV files (fitted together)")->required();
@@ -147,6 +148,9 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
   command->add_option("--dt", args->dt, "creep and pbd: simulation time step (s, ms)")->capture_default_str();
   command->add_option("--iterations", args->iterations, "pbd: position-solver iterations per step")
       ->capture_default_str();
+  command->add_flag("--no-discretisation", args->no_discretisation,
+                    "creep and pbd: skip the discretisation estimate (the fit repeated at 1.5x and 2x the "
+                    "resolution and at half and a quarter of the step); the systematic parts are then unknown");
   command->add_option("--threads", args->threads, "simulations in parallel, 0 = all cores")->capture_default_str();
 
   return [args]() {
@@ -203,6 +207,7 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
     if (!setup.IsValid(&invalid)) throw InputError("calibrate: " + invalid);
     SimulationFitOptions simulation;
     simulation.threads = args->threads;
+    simulation.discretisation = !args->no_discretisation;
     std::vector<CreepCurve> curves;
     std::vector<double> stretch, stress;
     FitSummary fit;
@@ -227,6 +232,10 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       material.model = setup.model == StretchModel::kSoftlabFem ? "softlab-fem-creep" : "fem-creep";
       material.damping_s = fit.values[1];
       material.damping_sigma_s = fit.sigmas[1];
+      material.discretisation = result.discretisation;
+      // Unknown (null) when the estimate was skipped.
+      material.youngs_modulus_systematic_pa = result.discretisation.estimated ? result.discretisation.systematic[0] : NAN;
+      material.damping_systematic_s = result.discretisation.estimated ? result.discretisation.systematic[1] : NAN;
       std::cout << result.simulations << " simulations in " << FormatNumber(std::round(result.wall_seconds * 10) / 10)
                 << " s\n";
     } else {
@@ -264,9 +273,11 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       material.pbd_iterations = setup.pbd_iterations;
       material.pbd_dt_s = setup.dt_s;
       material.pbd_resolution = setup.resolution;
+      material.pbd_discretisation = bridge.discretisation;
       std::cout << "pbd bridge: stiffness " << FormatNumber(bridge.fit.values[0]) << ", damping coefficient "
                 << FormatNumber(bridge.fit.values[1]) << " (RMSE " << FormatNumber(bridge.fit.rmse) << " m, "
-                << bridge.simulations << " simulations)\n";
+                << bridge.simulations << " simulations)\n"
+                << DiscretisationReport(bridge.discretisation, bridge.fit.names, bridge.fit.values, bridge.fit.sigmas);
       if (bridge.fit.values[0] >= 1.0 - 1e-9) {
         std::cout << "warning: the pbd stiffness reached its bound 1: the sheet is stiffer than " << setup.pbd_iterations
                   << " iterations can make it; use more --iterations or a smaller --dt\n";
@@ -300,7 +311,8 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       plot.series = {data, curve};
       WritePlotPng(plot, args->plot);
     }
-    std::cout << fit.BriefReport() << "wrote " << args->output << "\n";
+    std::cout << fit.BriefReport() << DiscretisationReport(material.discretisation, fit.names, fit.values, fit.sigmas)
+              << "wrote " << args->output << "\n";
     if (!fit.converged) std::cout << "warning: the fit did not converge: " << fit.termination << "\n";
     return 0;
   };

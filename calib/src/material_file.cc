@@ -15,6 +15,36 @@ Json Number(double value) {
   return value;
 }
 
+// One estimate of calib/discretisation.h.
+Json ConvergenceJson(const ConvergenceEstimate& e) {
+  return {{"error", Number(e.error)}, {"order", Number(e.order)}, {"systematic", Number(e.systematic)},
+          {"regime", ConvergenceRegimeName(e.regime)}};
+}
+
+// The "discretisation" block: where the values were fitted, every refit,
+// and per parameter the mesh and step estimates, the systematic part, the
+// total and the extrapolated value; null when not estimated.
+Json DiscretisationJson(const DiscretisationError& d, const std::vector<std::string>& names) {
+  if (!d.estimated) return nullptr;
+  Json levels = Json::array();
+  for (const RefinedFit& level : d.levels) {
+    Json values = Json::object();
+    for (size_t i = 0; i < names.size(); ++i) values[names[i]] = Number(level.values[i]);
+    levels.push_back({{"refined", level.refined}, {"resolution", level.resolution}, {"dt_s", level.dt_s},
+                      {"parameters", values}, {"iterations", level.iterations}, {"converged", level.converged}});
+  }
+  Json parameters = Json::object();
+  for (size_t i = 0; i < names.size(); ++i) {
+    parameters[names[i]] = {{"mesh", ConvergenceJson(d.mesh[i])},        {"step", ConvergenceJson(d.step[i])},
+                            {"systematic", Number(d.systematic[i])},     {"total_sigma", Number(d.total[i])},
+                            {"extrapolated", Number(d.extrapolated[i])}};
+  }
+  return {{"fitted_at", {{"resolution", d.resolution}, {"dt_s", d.dt_s}}},
+          {"levels", levels},
+          {"parameters", parameters},
+          {"simulations", d.simulations}};
+}
+
 }  // namespace
 
 std::string MaterialJson(const Material& m) {
@@ -34,7 +64,8 @@ std::string MaterialJson(const Material& m) {
   Json pbd = nullptr;
   if (m.has_pbd) {
     pbd = {{"stiffness", m.pbd_stiffness}, {"damping_coefficient", m.pbd_damping_coefficient},
-           {"iterations", m.pbd_iterations}, {"dt_s", m.pbd_dt_s}, {"resolution", m.pbd_resolution}};
+           {"iterations", m.pbd_iterations}, {"dt_s", m.pbd_dt_s}, {"resolution", m.pbd_resolution},
+           {"discretisation", DiscretisationJson(m.pbd_discretisation, {"stiffness", "damping_coefficient"})}};
   }
   const Json json = {
       {"format", "softlab.material/1"},
@@ -42,9 +73,14 @@ std::string MaterialJson(const Material& m) {
       {"density_kg_m3", m.density_kg_m3},
       {"youngs_modulus_pa", Number(m.youngs_modulus_pa)},
       {"youngs_modulus_sigma_pa", Number(m.youngs_modulus_sigma_pa)},
+      {"youngs_modulus_systematic_pa", Number(m.youngs_modulus_systematic_pa)},
+      {"youngs_modulus_total_sigma_pa", Number(m.youngs_modulus_total_sigma_pa())},
       {"poisson_ratio", m.poisson_ratio},
       {"damping", Number(m.damping_s)},
       {"damping_sigma", Number(m.damping_sigma_s)},
+      {"damping_systematic", Number(m.damping_systematic_s)},
+      {"damping_total_sigma", Number(m.damping_total_sigma_s())},
+      {"discretisation", DiscretisationJson(m.discretisation, {"youngs_modulus_pa", "damping_s"})},
       {"model", m.model},
       {"measure", m.measure},
       {"max_strain", m.max_strain},
@@ -77,6 +113,13 @@ Material ParseMaterialJson(const std::string& text, const std::string& origin) {
   m.youngs_modulus_pa = root.NumberOr("youngs_modulus_pa", NAN);
   m.youngs_modulus_sigma_pa = root.NumberOr("youngs_modulus_sigma_pa", NAN);
   m.damping_sigma_s = root.NumberOr("damping_sigma", NAN);
+  // Unknown (NaN) where null or absent: a fit whose estimate was skipped,
+  // or a file written before softlab made the estimate.
+  m.youngs_modulus_systematic_pa = root.NumberOr("youngs_modulus_systematic_pa", NAN);
+  m.damping_systematic_s = root.NumberOr("damping_systematic", NAN);
+  for (const char* key : {"youngs_modulus_systematic_pa", "damping_systematic"}) {
+    if (root.NumberOr(key, 0.0) < 0) root[key].Fail("must not be negative");
+  }
   // The parameters each simulator reads; the FEM block wins over the top level.
   if (root.Has("simulators")) {
     const JsonField sims = root["simulators"];

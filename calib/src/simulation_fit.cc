@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 
 #include "fit_statistics.h"
 #include "softlab/core/error.h"
@@ -51,6 +52,62 @@ StretchOptions WithParameters(StretchOptions setup, Which which, const double* p
   return setup;
 }
 
+// A refinement of the curves' discretisation: the mesh resolution times
+// `mesh`, the step times `step`.
+struct Refinement {
+  double mesh{1.0};
+  double step{1.0};
+};
+constexpr Refinement kRefinements[] = {{1.5, 1.0}, {2.0, 1.0}, {1.0, 0.5}, {1.0, 0.25}};
+// Formal orders: linear tets' displacement in the mesh size; backward Euler in the step.
+constexpr double kFemMeshOrder = 2.0;
+constexpr double kStepOrder = 1.0;
+// Position-based dynamics has none: its parameters hold only at their settings.
+constexpr double kNoTheory = 0.0;
+
+int RefinedResolution(int resolution, double mesh) { return static_cast<int>(std::lround(resolution * mesh)); }
+
+// A curve's setup at a refinement.
+StretchOptions Refined(StretchOptions setup, Refinement refinement) {
+  if (refinement.mesh != 1.0) {
+    const int resolution = RefinedResolution(setup.resolution, refinement.mesh);
+    // Bullet's fem runs a fixed number of CG iterations: as many more as
+    // the mesh is finer, so that the refit measures the mesh, not the solver.
+    setup.solver_max_iterations =
+        static_cast<int>(std::ceil(setup.solver_max_iterations * double(resolution) / setup.resolution));
+    setup.resolution = resolution;
+  }
+  setup.dt_s *= refinement.step;
+  return setup;
+}
+
+// The stretch runs of every curve at parameters `p`, at a refinement.
+void AddRuns(const std::vector<CreepCurve>& curves, Which which, const double* p, Refinement refinement,
+             std::vector<StretchOptions>* runs) {
+  for (const CreepCurve& c : curves) {
+    runs->push_back(Refined(WithParameters(c.setup, which, p, std::max(c.time_s.back(), c.setup.dt_s)), refinement));
+  }
+}
+
+// Residuals (simulated minus measured length, m) of every curve, from the
+// outcomes of one parameter set's runs, which start at outcomes[first].
+void FillResiduals(const std::vector<CreepCurve>& curves, const std::vector<StretchOutcome>& outcomes, size_t first,
+                   double* out) {
+  int r = 0;
+  for (size_t i = 0; i < curves.size(); ++i) {
+    const CreepCurve& c = curves[i];
+    const StretchCurve& simulated = outcomes[first + i].result.curve;
+    for (size_t s = 0; s < c.time_s.size(); ++s) out[r++] = InterpolateLength(simulated, c.time_s[s]) - c.length_m[s];
+  }
+}
+
+bool AllOk(const std::vector<StretchOutcome>& outcomes) {
+  for (const StretchOutcome& outcome : outcomes) {
+    if (!outcome.ok) return false;
+  }
+  return true;
+}
+
 // Residuals (simulated minus measured length, m) of every curve, and their
 // Jacobian by central differences: the centre and the 2 x 2 perturbed
 // parameter sets are simulated in one parallel batch. A perturbation that
@@ -84,11 +141,7 @@ class CurveResiduals : public ceres::CostFunction {
       }
     }
     std::vector<StretchOptions> runs;
-    for (const auto& point : points) {
-      for (const CreepCurve& c : *curves_) {
-        runs.push_back(WithParameters(c.setup, which_, point.data(), std::max(c.time_s.back(), c.setup.dt_s)));
-      }
-    }
+    for (const auto& point : points) AddRuns(*curves_, which_, point.data(), {}, &runs);
     std::vector<StretchOutcome> outcomes;
     try {
       outcomes = RunStretchBatch(runs, options_.threads);
@@ -96,18 +149,8 @@ class CurveResiduals : public ceres::CostFunction {
       return false;  // parameters the model refuses: Ceres takes a shorter step
     }
     *simulations_ += static_cast<int>(runs.size());
-    for (const StretchOutcome& outcome : outcomes) {
-      if (!outcome.ok) return false;  // a blown-up run is an unusable step, never a residual
-    }
-    // Residuals of point k, curve by curve, into `out`.
-    auto fill = [&](size_t k, double* out) {
-      int r = 0;
-      for (size_t i = 0; i < curves_->size(); ++i) {
-        const CreepCurve& c = (*curves_)[i];
-        const StretchCurve& simulated = outcomes[k * curves_->size() + i].result.curve;
-        for (size_t s = 0; s < c.time_s.size(); ++s) out[r++] = InterpolateLength(simulated, c.time_s[s]) - c.length_m[s];
-      }
-    };
+    if (!AllOk(outcomes)) return false;  // a blown-up run is an unusable step, never a residual
+    auto fill = [&](size_t k, double* out) { FillResiduals(*curves_, outcomes, k * curves_->size(), out); };
     fill(0, residuals);
     if (points.size() > 1) {
       std::vector<double> plus(num_residuals()), minus(num_residuals());
@@ -130,6 +173,85 @@ class CurveResiduals : public ceres::CostFunction {
   std::vector<double> lower_, upper_, scale_;
   std::atomic<int>* simulations_;
 };
+
+SimulationFitSummary Fit(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options, Which which,
+                         std::vector<double> p, const std::vector<double>& lower, const std::vector<double>& upper);
+
+// The fit repeated at the refinements (calib/discretisation.h), from the
+// converged q with the Jacobian there.
+DiscretisationError EstimateDiscretisation(const std::vector<CreepCurve>& curves, Which which,
+                                           const SimulationFitOptions& options, const CurveResiduals& cost,
+                                           const std::vector<double>& q, const std::vector<double>& scale,
+                                           const FitSummary& fit, const std::vector<double>& lower,
+                                           const std::vector<double>& upper, std::atomic<int>* simulations) {
+  const auto start = std::chrono::steady_clock::now();
+  const int before = *simulations;
+  const int n = cost.num_residuals();
+  std::vector<double> r(n), jq(static_cast<size_t>(n) * 2);
+  const double* block = q.data();
+  double* jacobians[1] = {jq.data()};
+  if (!cost.Evaluate(&block, r.data(), jacobians)) throw SimulationError("fit: the fitted parameters blow up");
+  Eigen::MatrixXd jacobian(n, 2);  // d r / d p = (d r / d q) / scale
+  for (int row = 0; row < n; ++row)
+    for (int i = 0; i < 2; ++i) jacobian(row, i) = jq[2 * row + i] / scale[i];
+  const LevelResiduals evaluate = [&](const std::vector<int>& levels, const std::vector<std::vector<double>>& points,
+                                      std::vector<std::vector<double>>* residuals) {
+    std::vector<StretchOptions> runs;
+    for (size_t j = 0; j < levels.size(); ++j) AddRuns(curves, which, points[j].data(), kRefinements[levels[j]], &runs);
+    std::vector<StretchOutcome> outcomes;
+    try {
+      outcomes = RunStretchBatch(runs, options.threads);
+    } catch (const InputError&) {
+      return;  // parameters the model refuses: every level unknown
+    }
+    *simulations += static_cast<int>(runs.size());
+    for (size_t j = 0; j < levels.size(); ++j) {
+      const size_t first = j * curves.size();
+      if (!AllOk({outcomes.begin() + first, outcomes.begin() + first + curves.size()})) continue;
+      (*residuals)[j].resize(n);
+      FillResiduals(curves, outcomes, first, (*residuals)[j].data());
+    }
+  };
+  constexpr int kLevels = static_cast<int>(std::size(kRefinements));
+  std::vector<RefinedFit> levels = ChordRefits(jacobian, fit.values, fit.sigmas, lower, upper, kLevels, evaluate);
+  const StretchOptions& own = curves.front().setup;
+  for (int l = 0; l < kLevels; ++l) {
+    if (!levels[l].converged) {
+      // The chord steps do not settle, or step where the body blows up (the
+      // finer level's Jacobian is far from the fit's): the whole fit there,
+      // from the fitted parameters, whose steps Ceres shortens on a blow-up.
+      std::vector<CreepCurve> refined = curves;
+      for (CreepCurve& c : refined) c.setup = Refined(c.setup, kRefinements[l]);
+      SimulationFitOptions plain = options;
+      plain.discretisation = false;
+      try {
+        const SimulationFitSummary again = Fit(refined, plain, which, fit.values, lower, upper);
+        *simulations += again.simulations;
+        levels[l].iterations += again.iterations;
+        levels[l].converged = again.fit.converged;
+        levels[l].failed = !again.fit.converged;  // a fit that ran out, or failed at its start: unknown
+        levels[l].values = again.fit.values;
+      } catch (const SimulationError&) {
+        levels[l].failed = true;
+      }
+      if (levels[l].failed) std::fill(levels[l].values.begin(), levels[l].values.end(), NAN);
+    }
+    levels[l].refined = kRefinements[l].mesh != 1.0 ? "mesh" : "step";
+    levels[l].resolution = RefinedResolution(own.resolution, kRefinements[l].mesh);
+    levels[l].dt_s = own.dt_s * kRefinements[l].step;
+  }
+  // Mesh sizes relative to the fit's: one over the resolution.
+  const std::vector<double> h_mesh = {1.0, double(own.resolution) / levels[0].resolution,
+                                      double(own.resolution) / levels[1].resolution};
+  DiscretisationError out = CombineRefinements(fit.values, fit.sigmas, levels, h_mesh, {1.0, 0.5, 0.25},
+                                               which == Which::kFem ? kFemMeshOrder : kNoTheory,
+                                               which == Which::kFem ? kStepOrder : kNoTheory);
+  out.resolution = own.resolution;
+  out.dt_s = own.dt_s;
+  out.simulations = *simulations - before;
+  out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
 
 SimulationFitSummary Fit(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options, Which which,
                          std::vector<double> p, const std::vector<double>& lower, const std::vector<double>& upper) {
@@ -186,6 +308,10 @@ SimulationFitSummary Fit(const std::vector<CreepCurve>& curves, const Simulation
     fit.youngs_modulus_pa = p[0];
     fit.youngs_modulus_sigma_pa = fit.sigmas[0];
   }
+  if (options.discretisation) {
+    out.discretisation =
+        EstimateDiscretisation(curves, which, options, *cost, q, scale, fit, lower, upper, &simulations);
+  }
   out.simulations = simulations;
   out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
@@ -238,27 +364,20 @@ std::vector<double> CreepFirstGuess(const CreepCurve& curve) {
 std::vector<double> Costs(const std::vector<CreepCurve>& curves, Which which,
                           const std::vector<std::array<double, 2>>& points, int threads, int* simulations) {
   std::vector<StretchOptions> runs;
-  for (const auto& point : points) {
-    for (const CreepCurve& c : curves) {
-      runs.push_back(WithParameters(c.setup, which, point.data(), std::max(c.time_s.back(), c.setup.dt_s)));
-    }
-  }
+  for (const auto& point : points) AddRuns(curves, which, point.data(), {}, &runs);
   const std::vector<StretchOutcome> outcomes = RunStretchBatch(runs, threads);
   *simulations += static_cast<int>(runs.size());
-  std::vector<double> costs(points.size(), 0.0);
+  std::vector<double> costs(points.size(), 0.0), residuals;
+  for (const CreepCurve& c : curves) residuals.resize(residuals.size() + c.time_s.size());
   for (size_t k = 0; k < points.size(); ++k) {
-    for (size_t i = 0; i < curves.size(); ++i) {
-      const StretchOutcome& outcome = outcomes[k * curves.size() + i];
-      if (!outcome.ok) {
-        costs[k] = INFINITY;
-        break;
-      }
-      const CreepCurve& c = curves[i];
-      for (size_t s = 0; s < c.time_s.size(); ++s) {
-        const double r = InterpolateLength(outcome.result.curve, c.time_s[s]) - c.length_m[s];
-        costs[k] += r * r;
-      }
+    const std::vector<StretchOutcome> own(outcomes.begin() + k * curves.size(),
+                                          outcomes.begin() + (k + 1) * curves.size());
+    if (!AllOk(own)) {
+      costs[k] = INFINITY;
+      continue;
     }
+    FillResiduals(curves, outcomes, k * curves.size(), residuals.data());
+    for (double r : residuals) costs[k] += r * r;
   }
   return costs;
 }

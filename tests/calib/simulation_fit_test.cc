@@ -18,6 +18,12 @@ constexpr double kModulusTolerance = 0.02;  // E from curves with 1% noise
 constexpr double kDampingTolerance = 0.10;
 constexpr double kBridgeTolerance = 0.02;   // PBD curve against its target, fraction of the elongation
 
+SimulationFitOptions WithoutEstimate() {
+  SimulationFitOptions options;
+  options.discretisation = false;
+  return options;
+}
+
 // The paper's sheets, 10 g, simulated with `truth`, sampled every 20 ms to
 // `duration_s`, with Gaussian noise of `noise` x the final elongation.
 std::vector<CreepCurve> Curves(StretchModel model, double youngs, double damping, double duration_s, double noise,
@@ -54,7 +60,8 @@ TEST(SimulationFitTest, FemCreepRecoversModulusAndDampingJointly) {
   const double youngs = 69e3, damping = 0.02;
   std::vector<CreepCurve> curves = Curves(StretchModel::kFem, youngs, damping, 1.0, 0.01, 7);
   // Start the fit away from the truth: the first guess is the analytic one.
-  const SimulationFitSummary s = FitCreepFem(curves, {});
+  // (The discretisation estimate has its own test.)
+  const SimulationFitSummary s = FitCreepFem(curves, WithoutEstimate());
   EXPECT_NEAR(s.fit.values[0] / youngs, 1.0, kModulusTolerance) << s.fit.BriefReport();
   EXPECT_NEAR(s.fit.values[1] / damping, 1.0, kDampingTolerance) << s.fit.BriefReport();
   EXPECT_GT(s.fit.sigmas[0], 0.0);
@@ -73,7 +80,7 @@ TEST(SimulationFitTest, SoftlabFemCreepFitGivesTheModulusOfFemCurves) {
   const double youngs = 69e3, damping = 0.02;
   std::vector<CreepCurve> curves = Curves(StretchModel::kFem, youngs, damping, 1.0, 0.0, 3);
   for (CreepCurve& c : curves) c.setup.model = StretchModel::kSoftlabFem;
-  const SimulationFitSummary own = FitCreepFem(curves, {});
+  const SimulationFitSummary own = FitCreepFem(curves, WithoutEstimate());
   EXPECT_NEAR(own.fit.values[0] / youngs, 1.0, kBodyAgreement) << own.fit.BriefReport();
   EXPECT_NEAR(own.fit.values[1] / damping, 1.0, kDampingTolerance) << own.fit.BriefReport();
   std::cout << "softlab-fem: E " << own.fit.values[0] << " Pa, damping " << own.fit.values[1] << " s in "
@@ -86,7 +93,7 @@ TEST(SimulationFitTest, PbdBridgeReproducesItsTarget) {
   std::vector<CreepCurve> target = Curves(StretchModel::kFem, 10e3, 0.02, 1.0, 0.0, 1);
   target.resize(1);
   target[0].setup.model = StretchModel::kPbd;
-  const SimulationFitSummary s = FitPbdBridge(target, {});
+  const SimulationFitSummary s = FitPbdBridge(target, WithoutEstimate());
   StretchOptions check = target[0].setup;
   check.pbd_stiffness = s.fit.values[0];
   check.pbd_damping = s.fit.values[1];
@@ -95,6 +102,56 @@ TEST(SimulationFitTest, PbdBridgeReproducesItsTarget) {
   const double elongation = target[0].length_m.back() - check.specimen.length_m;
   EXPECT_NEAR(pbd.summary.final_length_m, target[0].length_m.back(), kBridgeTolerance * elongation)
       << s.fit.BriefReport();
+}
+
+// The issue the estimate answers: a curve made by a finer body (resolution 12
+// at 1 ms, 0.02 mm noise) fitted at the defaults (resolution 4, 5 ms). The
+// statistical sigma alone is far too small; the total covers the truth, and
+// is at most 3x the actual error. Measured: E 48.3 kPa (-3.4%), sigma 0.02
+// kPa, total 3.1 kPa; damping -14%, total 1.5x the error.
+TEST(SimulationFitTest, TotalUncertaintyCoversTheTruthOfAFinerBody) {
+  constexpr double kUsefulBound = 3.0;  // total / actual error, at most
+  const double youngs = 50e3, damping = 0.02;
+  StretchOptions fine;
+  fine.model = StretchModel::kSoftlabFem;
+  fine.resolution = 12;
+  fine.dt_s = 0.001;
+  fine.duration_s = 2.0;
+  fine.youngs_modulus_pa = youngs;
+  fine.damping_s = damping;
+  const StretchResult truth = RunStretch(fine);
+  std::mt19937 random(11);
+  std::normal_distribution<double> noise(0.0, 2e-5);
+  CreepCurve curve;
+  curve.label = "fine";
+  curve.setup = fine;
+  curve.setup.resolution = 4;
+  curve.setup.dt_s = 0.005;
+  for (double t = 0.02; t <= fine.duration_s + 1e-9; t += 0.02) {
+    curve.time_s.push_back(t);
+    curve.length_m.push_back(InterpolateLength(truth.curve, t) + noise(random));
+  }
+  const SimulationFitSummary s = FitCreepFem({curve}, {});
+  const DiscretisationError& d = s.discretisation;
+  ASSERT_TRUE(d.estimated);
+  std::cout << s.fit.BriefReport() << DiscretisationReport(d, s.fit.names, s.fit.values, s.fit.sigmas);
+  EXPECT_EQ(d.resolution, 4);
+  EXPECT_EQ(d.levels.size(), 4u);
+  const double truths[2] = {youngs, damping};
+  for (int i = 0; i < 2; ++i) {
+    const double error = std::abs(s.fit.values[i] - truths[i]);
+    EXPECT_GT(error, 3 * s.fit.sigmas[i]) << s.fit.names[i] << ": the statistical sigma alone misses the truth";
+    EXPECT_LE(error, d.total[i]) << s.fit.names[i];
+    EXPECT_LE(d.total[i], kUsefulBound * error) << s.fit.names[i];
+    EXPECT_LT(std::abs(d.extrapolated[i] - truths[i]), error) << s.fit.names[i] << ": extrapolation moves toward it";
+    for (const RefinedFit& level : d.levels) EXPECT_TRUE(level.converged) << level.refined << " " << level.dt_s;
+  }
+  // Finer meshes are softer: the mesh refits raise E; smaller steps damp less numerically: they raise the damping.
+  EXPECT_GT(d.levels[1].values[0], d.levels[0].values[0]);
+  EXPECT_GT(d.levels[0].values[0], s.fit.values[0]);
+  EXPECT_GT(d.levels[3].values[1], d.levels[2].values[1]);
+  EXPECT_GT(d.simulations, 0);
+  EXPECT_LE(d.simulations, s.simulations / 2) << "the estimate must cost less than the fit";
 }
 
 }  // namespace

@@ -160,6 +160,40 @@ TEST(MaterialFileTest, WritesAndReadsBack) {
   std::remove(path.c_str());
 }
 
+// The systematic parts: 0 for a fit without a simulator (the default), a
+// number and a total for an estimate, null (unknown) for a skipped one;
+// negative ones are refused.
+TEST(MaterialFileTest, SystematicPartsAndTotalsReadBack) {
+  Material m;
+  m.youngs_modulus_pa = 48000;
+  m.youngs_modulus_sigma_pa = 30;
+  m.damping_s = 0.02;
+  m.damping_sigma_s = 1e-4;
+  const Json plain = Json::parse(MaterialJson(m));
+  EXPECT_DOUBLE_EQ(plain["youngs_modulus_systematic_pa"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(plain["youngs_modulus_total_sigma_pa"].get<double>(), 30.0);
+  EXPECT_TRUE(plain["discretisation"].is_null());
+  m.youngs_modulus_systematic_pa = 40;
+  m.damping_systematic_s = NAN;
+  const Json both = Json::parse(MaterialJson(m));
+  EXPECT_DOUBLE_EQ(both["youngs_modulus_total_sigma_pa"].get<double>(), 50.0);
+  EXPECT_TRUE(both["damping_systematic"].is_null());
+  EXPECT_TRUE(both["damping_total_sigma"].is_null());
+  const Material back = ParseMaterialJson(both.dump(), "m.json");
+  EXPECT_DOUBLE_EQ(back.youngs_modulus_systematic_pa, 40.0);
+  EXPECT_DOUBLE_EQ(back.youngs_modulus_sigma_pa, 30.0) << "the statistical sigma is kept as it is";
+  EXPECT_DOUBLE_EQ(back.youngs_modulus_total_sigma_pa(), 50.0);
+  EXPECT_TRUE(std::isnan(back.damping_systematic_s));
+  Json negative = both;
+  negative["youngs_modulus_systematic_pa"] = -1.0;
+  try {
+    ParseMaterialJson(negative.dump(), "m.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "m.json: /youngs_modulus_systematic_pa: must not be negative");
+  }
+}
+
 TEST(MaterialFileTest, PbdBlocksOutOfRangeAreRejectedByField) {
   Material m;
   m.youngs_modulus_pa = 1e5;

@@ -304,12 +304,17 @@ TEST(CliCalibrateTest, CreepFitOnBothFemBodiesAndPbdBridgeFromACurveOfKnownMater
   // A hanging-weight curve of a 69 kPa, 0.02 s sheet, made by the simulator itself.
   ASSERT_EQ(Softlab("stretch --model fem --resolution 4 --dt 10ms --duration 1s -o " + folder + "/creep.csv").exit_code, 0);
   // 64 position iterations: 16 cannot make links as stiff as 69 kPa at dt 10 ms.
+  // (Without the discretisation estimate: its systematic parts are then unknown, null.)
   const Outcome run = Softlab("calibrate " + folder + "/creep.csv --kind creep --resolution 4 --dt 10ms --sim pbd "
-                              "--iterations 64 -o " + folder + "/material.json");
+                              "--iterations 64 --no-discretisation -o " + folder + "/material.json");
   ASSERT_EQ(run.exit_code, 0) << run.out;
   const nlohmann::json material = nlohmann::json::parse(ReadText(folder + "/material.json"));
   EXPECT_NEAR(material["youngs_modulus_pa"].get<double>() / 69e3, 1.0, 0.02);
   EXPECT_NEAR(material["damping"].get<double>() / 0.02, 1.0, 0.1);
+  EXPECT_TRUE(material["youngs_modulus_systematic_pa"].is_null());
+  EXPECT_TRUE(material["youngs_modulus_total_sigma_pa"].is_null());
+  EXPECT_TRUE(material["discretisation"].is_null());
+  EXPECT_EQ(run.out.find("(discretisation:"), std::string::npos) << run.out;
   // --sim softlab-fem fits the same curve (made by Bullet's fem) on softlab's
   // own body: the same material, so the same E within the fit's 2%.
   const Outcome own = Softlab("calibrate " + folder + "/creep.csv --kind creep --resolution 4 --dt 10ms "
@@ -319,6 +324,25 @@ TEST(CliCalibrateTest, CreepFitOnBothFemBodiesAndPbdBridgeFromACurveOfKnownMater
   EXPECT_EQ(own_material["model"].get<std::string>(), "softlab-fem-creep");
   EXPECT_NEAR(own_material["youngs_modulus_pa"].get<double>() / 69e3, 1.0, 0.02);
   EXPECT_NEAR(own_material["damping"].get<double>() / 0.02, 1.0, 0.1);
+  // The discretisation estimate: printed beside the statistical sigma, and
+  // its systematic parts and totals in the file, the sigma kept as it was.
+  EXPECT_NE(own.out.find("youngs_modulus_pa = "), std::string::npos) << own.out;
+  EXPECT_NE(own.out.find("(statistical) +/- "), std::string::npos) << own.out;
+  EXPECT_NE(own.out.find("the values are the fit at resolution 4, dt 10 ms; refitted at resolution 6, resolution 8, "
+                         "dt 5 ms, dt 2.5 ms: "), std::string::npos) << own.out;
+  const double sigma = own_material["youngs_modulus_sigma_pa"].get<double>();
+  const double systematic = own_material["youngs_modulus_systematic_pa"].get<double>();
+  EXPECT_GT(systematic, sigma) << "a resolution-4 sheet's mesh error exceeds its noise-free fit's sigma";
+  EXPECT_NEAR(own_material["youngs_modulus_total_sigma_pa"].get<double>(), std::hypot(sigma, systematic), 1e-9 * systematic);
+  EXPECT_GT(own_material["damping_total_sigma"].get<double>(), own_material["damping_sigma"].get<double>());
+  const nlohmann::json& estimate = own_material["discretisation"];
+  EXPECT_EQ(estimate["fitted_at"]["resolution"].get<int>(), 4);
+  EXPECT_EQ(estimate["levels"].size(), 4u);
+  EXPECT_EQ(estimate["levels"][1]["resolution"].get<int>(), 8);
+  EXPECT_DOUBLE_EQ(estimate["levels"][3]["dt_s"].get<double>(), 0.0025);
+  EXPECT_NEAR(estimate["parameters"]["youngs_modulus_pa"]["systematic"].get<double>(), systematic, 1e-9 * systematic);
+  EXPECT_GT(estimate["parameters"]["youngs_modulus_pa"]["extrapolated"].get<double>(),
+            own_material["youngs_modulus_pa"].get<double>()) << "finer sheets are softer";
   const Outcome bad_sim = Softlab("calibrate " + folder + "/creep.csv --kind creep --sim softlab -o " + folder +
                                   "/x.json");
   EXPECT_EQ(bad_sim.exit_code, 1);

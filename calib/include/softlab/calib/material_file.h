@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "softlab/calib/discretisation.h"
+
 namespace softlab {
 
 struct MaterialSource {
@@ -25,6 +27,13 @@ struct Material {
   double poisson_ratio{0.45};         // not fitted by incompressible models: given
   double damping_s{NAN};              // stiffness-proportional damping time (s); NaN = not fitted
   double damping_sigma_s{NAN};
+  // The discretisation error of a fit with the simulator in the loop
+  // (calib/discretisation.h): the systematic parts and the totals
+  // hypot(sigma, systematic). A fit without a simulator has none: 0, and
+  // the total is the sigma. NaN (null in the file) where not estimated.
+  double youngs_modulus_systematic_pa{0.0};
+  double damping_systematic_s{0.0};
+  DiscretisationError discretisation;  // of the creep fit (parameters: youngs_modulus_pa, damping_s)
   std::string model;                  // "neo-hookean", ...
   std::string measure;                // "engineering" or "true"
   double max_strain{0.0};
@@ -44,6 +53,11 @@ struct Material {
   int pbd_iterations{0};
   double pbd_dt_s{0.0};
   int pbd_resolution{0};
+  DiscretisationError pbd_discretisation;  // of the bridge (parameters: stiffness, damping_coefficient)
+
+  /// hypot(statistical sigma, systematic part); NaN where the sigma is.
+  double youngs_modulus_total_sigma_pa() const { return std::hypot(youngs_modulus_sigma_pa, youngs_modulus_systematic_pa); }
+  double damping_total_sigma_s() const { return std::hypot(damping_sigma_s, damping_systematic_s); }
 };
 
 /// The JSON text of a material.

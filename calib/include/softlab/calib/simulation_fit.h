@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "softlab/calib/discretisation.h"
 #include "softlab/calib/tensile_fit.h"
 #include "softlab/sim/stretch.h"
 
@@ -25,6 +26,7 @@ struct SimulationFitOptions {
   int threads{0};               // 0 = all cores
   int max_iterations{25};       // Levenberg-Marquardt iterations
   double relative_step{1e-2};   // numeric-derivative step, relative to each parameter
+  bool discretisation{true};    // estimate the discretisation error (calib/discretisation.h)
 };
 
 struct SimulationFitSummary {
@@ -33,6 +35,7 @@ struct SimulationFitSummary {
   int iterations{0};            // Ceres iterations
   double wall_seconds{0.0};
   std::vector<double> start;    // the first guess
+  DiscretisationError discretisation;  // of fit.values, when options.discretisation
 };
 
 /// First guess for (E, damping) from a curve: E from the final elongation by
@@ -46,11 +49,20 @@ std::vector<double> CreepFirstGuess(const CreepCurve& curve);
 /// `fem`. `fem` runs exactly setup.solver_max_iterations CG iterations per
 /// step (no early stop) and softlab-fem solves each step to 1e-6, so the
 /// curve is a smooth function of the parameters; a multi-start over the
-/// damping (0.5x to 8x the analytic guess) picks the start.
+/// damping (0.5x to 8x the analytic guess) picks the start. The
+/// discretisation estimate refits at 1.5x and 2x the curves' resolution and
+/// at half and a quarter of their step (formal orders 2 in the mesh size,
+/// linear tets, and 1 in the step, backward Euler); Bullet's fem runs as
+/// many more CG iterations as its mesh is finer. A level where the chord
+/// steps do not settle is fitted again in full from the fitted values.
 SimulationFitSummary FitCreepFem(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options);
 
 /// Fits the `pbd` model's link stiffness (0, 1] and damping coefficient [0, 1]
-/// to all curves at once, at each curve's resolution, dt and iterations.
+/// to all curves at once, at each curve's resolution, dt and iterations. The
+/// discretisation estimate refits as for FitCreepFem, but position-based
+/// dynamics has no convergence theory: its parameters hold only at the
+/// settings they were fitted at, and the systematic parts are how far they
+/// move off them (kSensitivity), with nothing extrapolated.
 SimulationFitSummary FitPbdBridge(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options);
 
 /// Linear interpolation of (time, length) at `t` (clamped at the ends).

@@ -1,0 +1,234 @@
+#include "softlab/calib/discretisation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+
+namespace softlab {
+namespace {
+
+// Roache's safety factors: a three-level study in the asymptotic range, and
+// anything less (two levels, an order far from the formal one, no monotone
+// convergence).
+constexpr double kSafetyAsymptotic = 1.25;
+constexpr double kSafetyOther = 3.0;
+// The observed order's search interval (bisection in log p).
+constexpr double kMinOrder = 1e-2;
+constexpr double kMaxOrder = 20.0;
+// An order clamped below this extrapolates to nonsense (the sequence barely converges).
+constexpr double kLowestOrderUsed = 0.5;
+
+// (h0^p - h1^p) / (h1^p - h2^p): the ratio of successive changes for order p.
+double ChangeRatio(const std::array<double, 3>& h, double p) {
+  const double a = std::pow(h[0], p), b = std::pow(h[1], p), c = std::pow(h[2], p);
+  return (a - b) / (b - c);
+}
+
+// "mesh 2.1e3 (order 1.1, asymptotic)".
+std::string EstimateText(const char* what, const ConvergenceEstimate& e) {
+  std::ostringstream out;
+  out.precision(3);
+  if (e.regime == ConvergenceRegime::kFailed) {
+    out << what << " unknown (a refined run blows up)";
+    return out.str();
+  }
+  out << what << " " << e.systematic << " (";
+  if (std::isfinite(e.order)) out << "order " << e.order << ", ";
+  out << ConvergenceRegimeName(e.regime) << ")";
+  return out.str();
+}
+
+}  // namespace
+
+const char* ConvergenceRegimeName(ConvergenceRegime regime) {
+  switch (regime) {
+    case ConvergenceRegime::kAsymptotic: return "asymptotic";
+    case ConvergenceRegime::kOffOrder: return "off-order";
+    case ConvergenceRegime::kOscillating: return "oscillating";
+    case ConvergenceRegime::kConverged: return "converged";
+    case ConvergenceRegime::kSensitivity: return "sensitivity";
+    case ConvergenceRegime::kFailed: return "failed";
+  }
+  return "";
+}
+
+ConvergenceEstimate EstimateConvergence(const std::array<double, 3>& h, const std::array<double, 3>& values,
+                                        double formal_order, double resolution) {
+  ConvergenceEstimate out;
+  const double d1 = values[1] - values[0], d2 = values[2] - values[1];
+  const double largest = std::max(std::abs(d1), std::abs(values[2] - values[0]));
+  const bool converged = std::max(std::abs(d1), std::abs(d2)) <= resolution;  // within what the refits resolve
+  const bool last_vanishes = !converged && std::abs(d2) <= resolution;  // faster than any order tells
+  const bool flips = !converged && !last_vanishes && d1 * d2 < 0;
+  if (converged || last_vanishes || flips) {
+    // No monotone sequence to extrapolate: 3 x the largest change from the fit's value.
+    out.regime = converged       ? ConvergenceRegime::kConverged
+                 : last_vanishes ? ConvergenceRegime::kOffOrder
+                                 : ConvergenceRegime::kOscillating;
+    out.systematic = kSafetyOther * largest;
+    return out;
+  }
+  // Solve ChangeRatio(p) = d1 / d2 (increasing in p) by bisection in log p.
+  const double target = d1 / d2;
+  double lo = std::log(kMinOrder), hi = std::log(kMaxOrder);
+  if (target <= ChangeRatio(h, kMinOrder)) {
+    hi = lo;
+  } else if (target >= ChangeRatio(h, kMaxOrder)) {
+    lo = hi;
+  } else {
+    for (int i = 0; i < 100; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (ChangeRatio(h, std::exp(mid)) < target ? lo : hi) = mid;
+    }
+  }
+  out.order = std::exp(0.5 * (lo + hi));
+  const bool asymptotic = std::abs(out.order - formal_order) <= 0.5 * formal_order;
+  out.regime = asymptotic ? ConvergenceRegime::kAsymptotic : ConvergenceRegime::kOffOrder;
+  // The smaller order extrapolates farther: never beyond the formal one.
+  const double p = std::clamp(out.order, kLowestOrderUsed, formal_order);
+  const double b = std::pow(h[1], p), c = std::pow(h[2], p);
+  const double limit = values[2] + d2 * c / (b - c);
+  out.error = limit - values[0];
+  out.systematic = (asymptotic ? kSafetyAsymptotic : kSafetyOther) * std::abs(out.error);
+  return out;
+}
+
+std::vector<RefinedFit> ChordRefits(const Eigen::MatrixXd& jacobian, const std::vector<double>& values,
+                                    const std::vector<double>& sigmas, const std::vector<double>& lower,
+                                    const std::vector<double>& upper, int levels, const LevelResiduals& evaluate,
+                                    double tolerance, int max_iterations) {
+  const int k = static_cast<int>(values.size());
+  // The minimum-norm least-squares step: a parameter the data do not see
+  // (a zero column) is not moved.
+  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> solver(jacobian);
+  std::vector<RefinedFit> out(levels);
+  for (RefinedFit& level : out) level.values = values;
+  for (int iteration = 0; iteration < max_iterations; ++iteration) {
+    std::vector<int> active;
+    std::vector<std::vector<double>> points;
+    for (int l = 0; l < levels; ++l) {
+      if (out[l].converged) continue;
+      active.push_back(l);
+      points.push_back(out[l].values);
+    }
+    if (active.empty()) break;
+    std::vector<std::vector<double>> residuals(active.size());
+    evaluate(active, points, &residuals);
+    for (size_t j = 0; j < active.size(); ++j) {
+      RefinedFit& level = out[active[j]];
+      level.iterations = iteration + 1;
+      if (residuals[j].empty()) {
+        level.failed = true;
+        level.converged = true;  // no more steps
+        for (double& v : level.values) v = NAN;
+        continue;
+      }
+      const Eigen::Map<const Eigen::VectorXd> r(residuals[j].data(), static_cast<Eigen::Index>(residuals[j].size()));
+      const Eigen::VectorXd step = -solver.solve(r);
+      bool small = true;
+      for (int i = 0; i < k; ++i) {
+        const double moved = std::clamp(level.values[i] + step[i], lower[i], upper[i]) - level.values[i];
+        level.values[i] += moved;
+        const double scale = std::isfinite(sigmas[i]) && sigmas[i] > 0 ? tolerance * sigmas[i]
+                                                                        : 1e-9 * std::abs(level.values[i]);
+        small = small && std::abs(moved) <= scale;
+      }
+      level.converged = small;
+    }
+  }
+  for (RefinedFit& level : out) level.converged = level.converged && !level.failed;
+  return out;
+}
+
+namespace {
+
+// One part (mesh or step) of a parameter's estimate from its two refits.
+ConvergenceEstimate Part(const std::array<double, 3>& h, const std::array<double, 3>& v, double formal_order,
+                         double resolution) {
+  ConvergenceEstimate out;
+  if (!std::isfinite(v[1]) || !std::isfinite(v[2])) {
+    out.error = out.systematic = NAN;
+    out.regime = ConvergenceRegime::kFailed;
+  } else if (formal_order <= 0) {
+    out.systematic = std::max(std::abs(v[1] - v[0]), std::abs(v[2] - v[0]));
+    out.regime = ConvergenceRegime::kSensitivity;
+  } else {
+    out = EstimateConvergence(h, v, formal_order, resolution);
+  }
+  return out;
+}
+
+}  // namespace
+
+DiscretisationError CombineRefinements(const std::vector<double>& values, const std::vector<double>& sigmas,
+                                       std::vector<RefinedFit> levels, const std::vector<double>& h_mesh,
+                                       const std::vector<double>& h_step, double mesh_order, double step_order,
+                                       double tolerance) {
+  DiscretisationError out;
+  out.estimated = true;
+  const size_t mesh_levels = h_mesh.empty() ? 0 : 2;
+  if (levels.size() != mesh_levels + 2 || (!h_mesh.empty() && h_mesh.size() != 3) || h_step.size() != 3) {
+    throw std::logic_error("CombineRefinements: two refinements each of the mesh and the step");
+  }
+  const size_t k = values.size();
+  out.mesh.resize(k);
+  out.step.resize(k);
+  for (size_t i = 0; i < k; ++i) {
+    // What two refits can tell apart: each stops within tolerance x sigma.
+    const double resolution = std::isfinite(sigmas[i]) ? 4.0 * tolerance * sigmas[i] + 1e-9 * std::abs(values[i])
+                                                       : 1e-6 * std::abs(values[i]);
+    if (mesh_levels > 0) {
+      out.mesh[i] = Part({h_mesh[0], h_mesh[1], h_mesh[2]},
+                                        {values[i], levels[0].values[i], levels[1].values[i]}, mesh_order, resolution);
+    }
+    out.step[i] = Part({h_step[0], h_step[1], h_step[2]},
+                                      {values[i], levels[mesh_levels].values[i], levels[mesh_levels + 1].values[i]},
+                                      step_order, resolution);
+    out.systematic.push_back(std::hypot(out.mesh[i].systematic, out.step[i].systematic));
+    out.total.push_back(std::isfinite(sigmas[i]) ? std::hypot(sigmas[i], out.systematic.back()) : NAN);
+    const bool limit = out.mesh[i].regime != ConvergenceRegime::kSensitivity &&
+                       out.step[i].regime != ConvergenceRegime::kSensitivity;
+    out.extrapolated.push_back(limit ? values[i] + out.mesh[i].error + out.step[i].error : NAN);
+  }
+  out.levels = std::move(levels);
+  return out;
+}
+
+std::string DiscretisationReport(const DiscretisationError& error, const std::vector<std::string>& names,
+                                 const std::vector<double>& values, const std::vector<double>& sigmas) {
+  if (!error.estimated) return "";
+  std::ostringstream out;
+  out.precision(5);
+  for (size_t i = 0; i < names.size(); ++i) {
+    out << names[i] << " = " << values[i] << " +/- " << sigmas[i] << " (statistical) +/- " << error.systematic[i]
+        << " (discretisation: ";
+    if (error.levels.front().refined == "mesh") out << EstimateText("mesh", error.mesh[i]) << ", ";
+    out << EstimateText("step", error.step[i]) << "); total +/- " << error.total[i];
+    if (std::isfinite(error.extrapolated[i])) out << "; extrapolated " << error.extrapolated[i];
+    out << "\n";
+  }
+  out << "the values are the fit";
+  if (error.resolution > 0) out << " at resolution " << error.resolution << ",";
+  out << " dt " << error.dt_s * 1e3 << " ms; refitted at";
+  for (size_t l = 0; l < error.levels.size(); ++l) {
+    const RefinedFit& level = error.levels[l];
+    out << (l == 0 ? " " : ", ");
+    if (level.refined == "mesh") {
+      out << "resolution " << level.resolution;
+    } else {
+      out << "dt " << level.dt_s * 1e3 << " ms";
+    }
+    if (level.failed) {
+      out << " (blows up)";
+    } else if (!level.converged) {
+      out << " (not converged in " << level.iterations << " steps)";
+    }
+  }
+  out.precision(2);
+  out << ": " << error.simulations << " simulations in " << error.wall_seconds << " s\n";
+  return out.str();
+}
+
+}  // namespace softlab
