@@ -234,8 +234,9 @@ CommandRunner AddCalibrateCommand(CLI::App* app) {
       material.damping_sigma_s = fit.sigmas[1];
       material.discretisation = result.discretisation;
       // Unknown (null) when the estimate was skipped.
-      material.youngs_modulus_systematic_pa = result.discretisation.estimated ? result.discretisation.systematic[0] : NAN;
-      material.damping_systematic_s = result.discretisation.estimated ? result.discretisation.systematic[1] : NAN;
+      const bool estimated = result.discretisation.estimated;
+      material.youngs_modulus_systematic_pa = estimated ? result.discretisation.systematic[0] : NAN;
+      material.damping_systematic_s = estimated ? result.discretisation.systematic[1] : NAN;
       std::cout << result.simulations << " simulations in " << FormatNumber(std::round(result.wall_seconds * 10) / 10)
                 << " s\n";
     } else {

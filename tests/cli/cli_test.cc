@@ -333,7 +333,8 @@ TEST(CliCalibrateTest, CreepFitOnBothFemBodiesAndPbdBridgeFromACurveOfKnownMater
   const double sigma = own_material["youngs_modulus_sigma_pa"].get<double>();
   const double systematic = own_material["youngs_modulus_systematic_pa"].get<double>();
   EXPECT_GT(systematic, sigma) << "a resolution-4 sheet's mesh error exceeds its noise-free fit's sigma";
-  EXPECT_NEAR(own_material["youngs_modulus_total_sigma_pa"].get<double>(), std::hypot(sigma, systematic), 1e-9 * systematic);
+  EXPECT_NEAR(own_material["youngs_modulus_total_sigma_pa"].get<double>(), std::hypot(sigma, systematic),
+              1e-9 * systematic);
   EXPECT_GT(own_material["damping_total_sigma"].get<double>(), own_material["damping_sigma"].get<double>());
   const nlohmann::json& estimate = own_material["discretisation"];
   EXPECT_EQ(estimate["fitted_at"]["resolution"].get<int>(), 4);

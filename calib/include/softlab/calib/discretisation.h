@@ -80,8 +80,9 @@ struct DiscretisationError {
 
 /// Residuals at refinement levels: points[j] is level levels[j]'s
 /// parameters; fills (*residuals)[j], or leaves it empty where a run fails.
-using LevelResiduals = std::function<void(const std::vector<int>& levels, const std::vector<std::vector<double>>& points,
-                                          std::vector<std::vector<double>>* residuals)>;
+using LevelResiduals =
+    std::function<void(const std::vector<int>& levels, const std::vector<std::vector<double>>& points,
+                       std::vector<std::vector<double>>* residuals)>;
 
 /// Chord refits at `levels` levels at once from `values`, with the fit's
 /// Jacobian (residuals x parameters, in the parameters' own coordinates) at

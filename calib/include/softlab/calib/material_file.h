@@ -56,7 +56,9 @@ struct Material {
   DiscretisationError pbd_discretisation;  // of the bridge (parameters: stiffness, damping_coefficient)
 
   /// hypot(statistical sigma, systematic part); NaN where the sigma is.
-  double youngs_modulus_total_sigma_pa() const { return std::hypot(youngs_modulus_sigma_pa, youngs_modulus_systematic_pa); }
+  double youngs_modulus_total_sigma_pa() const {
+    return std::hypot(youngs_modulus_sigma_pa, youngs_modulus_systematic_pa);
+  }
   double damping_total_sigma_s() const { return std::hypot(damping_sigma_s, damping_systematic_s); }
 };
 
