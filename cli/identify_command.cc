@@ -64,12 +64,18 @@ std::vector<TrialLine> ReadTrialLines(const std::string& path) {
 Json IdentificationJson(const IdentifyResult& result, const IdentifyOptions& options,
                         const std::vector<IdentifyTrial>& trials, const std::string& robot,
                         const std::string& robot_sha256) {
+  auto number = [](double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); };
+  const DiscretisationError& d = result.discretisation;
   Json parameters = Json::array();
+  std::vector<std::string> names;
   for (size_t i = 0; i < options.parameters.size(); ++i) {
-    const bool known = std::isfinite(result.fit.sigmas[i]);
+    names.push_back(std::string(RobotParameterName(options.parameters[i])) + "_scale");
+    // The systematic part is unknown (null) when the estimate was skipped.
     parameters.push_back({{"name", RobotParameterName(options.parameters[i])},
                           {"scale", result.fit.values[i]},
-                          {"sigma", known ? Json(result.fit.sigmas[i]) : Json(nullptr)}});
+                          {"sigma", number(result.fit.sigmas[i])},
+                          {"systematic", d.estimated ? number(d.systematic[i]) : Json(nullptr)},
+                          {"total_sigma", d.estimated ? number(d.total[i]) : Json(nullptr)}});
   }
   Json logs = Json::array();
   for (size_t t = 0; t < trials.size(); ++t) {
@@ -94,6 +100,7 @@ Json IdentificationJson(const IdentifyResult& result, const IdentifyOptions& opt
           {"rmse_m", result.fit.rmse},
           {"logs", logs},
           {"termination", result.fit.termination},
+          {"discretisation", DiscretisationJson(d, names)},
           {"simulations", result.simulations}};
 }
 
@@ -197,6 +204,8 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
       "identify", "Fit the robot's friction, actuator force and timing, stiffness and damping to its motion capture");
   struct Args {
     std::string robot{"pneumatic"}, material, trials, output, params{"friction,force,stiffness"}, max_lag;
+    std::vector<std::string> finer_robots;
+    bool no_discretisation{false};
     int threads{0};
     int max_iterations{IdentifyOptions().max_iterations};
     bool single_start{false};
@@ -213,6 +222,14 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
       ->check(CLI::PositiveNumber);
   command->add_flag("--single-start", args->single_start,
                     "fit from the model as given only (default: also from every scale at 0.6 and 1.6)");
+  command->add_flag("--no-discretisation", args->no_discretisation,
+                    "skip the discretisation estimate (the fit repeated at half and a quarter of the step, and on "
+                    "--finer-robots); the systematic parts are then unknown");
+  command->add_option("--finer-robots", args->finer_robots,
+                      "a soft robot: the same robot on two finer meshes (finer first, comma-separated), for the "
+                      "mesh part of the discretisation estimate")
+      ->delimiter(',')
+      ->expected(2);
   command->add_option("--threads", args->threads, "simulation threads (0 = all cores)")->capture_default_str();
   command->add_option("-o,--output-dir", args->output, "folder for robot.json and report.html")->required();
 
@@ -226,6 +243,13 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
     options.threads = args->threads;
     options.max_iterations = args->max_iterations;
     options.several_starts = !args->single_start;
+    options.discretisation = !args->no_discretisation;
+    if (!args->finer_robots.empty() && !soft) {
+      throw InputError("--finer-robots: robot '" + args->robot + "' is not a soft robot (its bodies have no mesh)");
+    }
+    if (!args->finer_robots.empty() && args->no_discretisation) {
+      throw InputError("--finer-robots is for the discretisation estimate, which --no-discretisation skips");
+    }
     if (!args->max_lag.empty()) options.max_lag_s = ParseQuantity(args->max_lag, Dimension::kTime, "--max-lag");
     const std::vector<TrialLine> lines = ReadTrialLines(args->trials);
     const std::string robot_path = ResolveRobotPath(args->robot);
@@ -257,8 +281,19 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
         trial.soft = {genome.controller, genome.genes, genome.evaluation};
         trials.push_back(trial);
       }
+      std::vector<SoftRobotModel> finer;
+      for (const std::string& path : args->finer_robots) {
+        RobotFlags other = flags;
+        other.robot = path;
+        std::string unused;
+        finer.push_back(other.LoadSoftModel(&unused));
+      }
       announce(trials.size(), model.name);
-      result = IdentifyRobot(model, trials, options);
+      result = IdentifyRobot(model, trials, options, finer);
+      if (options.discretisation && finer.empty()) {
+        std::cout << "note: the discretisation estimate covers the step only: give the robot on two finer "
+                     "meshes with --finer-robots for its mesh part\n";
+      }
       // The fitted file names a copy of the mesh beside it, so the folder stands alone.
       const std::string mesh_name = FileName(model.mesh_path);
       WriteFileAtomic(JoinPath(args->output, mesh_name), ReadFileBytes(model.mesh_path));
@@ -281,13 +316,19 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
     HtmlReport report("softlab identify: robot '" + robot_name + "' from " + std::to_string(trials.size()) +
                       " trials");
     std::vector<std::vector<std::string>> parameter_rows;
+    std::vector<std::string> names;
+    const DiscretisationError& d = result.discretisation;
     for (size_t i = 0; i < options.parameters.size(); ++i) {
+      names.push_back(std::string(RobotParameterName(options.parameters[i])) + "_scale");
       parameter_rows.push_back({RobotParameterName(options.parameters[i]), FormatNumber(result.fit.values[i]),
-                                FormatNumber(result.fit.sigmas[i])});
+                                FormatNumber(result.fit.sigmas[i]), d.estimated ? FormatNumber(d.systematic[i]) : "",
+                                d.estimated ? FormatNumber(d.total[i]) : ""});
       std::cout << "  " << RobotParameterName(options.parameters[i]) << " x " << FormatNumber(result.fit.values[i])
                 << " +/- " << FormatNumber(result.fit.sigmas[i]) << "\n";
     }
-    report.Table({"parameter", "scale", "sigma"}, parameter_rows);
+    std::cout << DiscretisationReport(d, names, result.fit.values, result.fit.sigmas);
+    report.Table({"parameter", "scale", "sigma (statistical)", "systematic (discretisation)", "total"},
+                 parameter_rows);
     for (const std::string& warning : result.not_identifiable) {
       std::cerr << "softlab: warning: not identifiable: " << warning << "\n";
       report.Paragraph("Not identifiable: " + warning);

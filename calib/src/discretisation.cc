@@ -1,5 +1,7 @@
 #include "softlab/calib/discretisation.h"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -17,13 +19,31 @@ constexpr double kSafetyOther = 3.0;
 // The observed order's search interval (bisection in log p).
 constexpr double kMinOrder = 1e-2;
 constexpr double kMaxOrder = 20.0;
-// An order clamped below this extrapolates to nonsense (the sequence barely converges).
-constexpr double kLowestOrderUsed = 0.5;
+// Below this order the sequence barely converges and extrapolates without
+// bound: the order is raised to it, which shortens the extrapolation, so the
+// safety factor is the larger one.
+constexpr double kLowestOrderUsed = 0.25;
+
+// A refit's last step is below tolerance x sigma, or a part in 1e5 of the
+// value where that is smaller (noise-free data have a tiny sigma, and a
+// discretisation error resolved to 1e-5 of the value is resolved enough).
+constexpr double kRelativeResolution = 1e-5;
+double Resolution(double value, double sigma, double tolerance) {
+  const double relative = kRelativeResolution * std::abs(value);
+  return std::isfinite(sigma) && sigma > 0 ? std::max(tolerance * sigma, relative) : relative;
+}
 
 // (h0^p - h1^p) / (h1^p - h2^p): the ratio of successive changes for order p.
 double ChangeRatio(const std::array<double, 3>& h, double p) {
   const double a = std::pow(h[0], p), b = std::pow(h[1], p), c = std::pow(h[2], p);
   return (a - b) / (b - c);
+}
+
+Json Number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
+
+Json ConvergenceJson(const ConvergenceEstimate& e) {
+  return {{"error", Number(e.error)}, {"order", Number(e.order)}, {"systematic", Number(e.systematic)},
+          {"regime", ConvergenceRegimeName(e.regime)}};
 }
 
 // "mesh 2.1e3 (order 1.1, asymptotic)".
@@ -86,12 +106,13 @@ ConvergenceEstimate EstimateConvergence(const std::array<double, 3>& h, const st
   out.order = std::exp(0.5 * (lo + hi));
   const bool asymptotic = std::abs(out.order - formal_order) <= 0.5 * formal_order;
   out.regime = asymptotic ? ConvergenceRegime::kAsymptotic : ConvergenceRegime::kOffOrder;
-  // The smaller order extrapolates farther: never beyond the formal one.
+  // The smaller order extrapolates farther: an order above the formal one
+  // is not trusted, one below it is used as observed (down to kLowestOrderUsed).
   const double p = std::clamp(out.order, kLowestOrderUsed, formal_order);
   const double b = std::pow(h[1], p), c = std::pow(h[2], p);
   const double limit = values[2] + d2 * c / (b - c);
   out.error = limit - values[0];
-  out.systematic = (asymptotic ? kSafetyAsymptotic : kSafetyOther) * std::abs(out.error);
+  out.systematic = (out.order >= kLowestOrderUsed ? kSafetyAsymptotic : kSafetyOther) * std::abs(out.error);
   return out;
 }
 
@@ -131,9 +152,7 @@ std::vector<RefinedFit> ChordRefits(const Eigen::MatrixXd& jacobian, const std::
       for (int i = 0; i < k; ++i) {
         const double moved = std::clamp(level.values[i] + step[i], lower[i], upper[i]) - level.values[i];
         level.values[i] += moved;
-        const double scale = std::isfinite(sigmas[i]) && sigmas[i] > 0 ? tolerance * sigmas[i]
-                                                                        : 1e-9 * std::abs(level.values[i]);
-        small = small && std::abs(moved) <= scale;
+        small = small && std::abs(moved) <= Resolution(values[i], sigmas[i], tolerance);
       }
       level.converged = small;
     }
@@ -176,9 +195,8 @@ DiscretisationError CombineRefinements(const std::vector<double>& values, const 
   out.mesh.resize(k);
   out.step.resize(k);
   for (size_t i = 0; i < k; ++i) {
-    // What two refits can tell apart: each stops within tolerance x sigma.
-    const double resolution = std::isfinite(sigmas[i]) ? 4.0 * tolerance * sigmas[i] + 1e-9 * std::abs(values[i])
-                                                       : 1e-6 * std::abs(values[i]);
+    // What two refits can tell apart: each stops within its resolution.
+    const double resolution = 4.0 * Resolution(values[i], sigmas[i], tolerance);
     if (mesh_levels > 0) {
       out.mesh[i] = Part({h_mesh[0], h_mesh[1], h_mesh[2]},
                                         {values[i], levels[0].values[i], levels[1].values[i]}, mesh_order, resolution);
@@ -209,19 +227,23 @@ std::string DiscretisationReport(const DiscretisationError& error, const std::ve
     if (std::isfinite(error.extrapolated[i])) out << "; extrapolated " << error.extrapolated[i];
     out << "\n";
   }
-  out << "the values are the fit";
-  if (error.resolution > 0) out << " at resolution " << error.resolution << ",";
+  out << "the values are the fit at";
+  if (error.resolution > 0) out << " resolution " << error.resolution << ",";
   out << " dt " << error.dt_s * 1e3 << " ms; refitted at";
   for (size_t l = 0; l < error.levels.size(); ++l) {
     const RefinedFit& level = error.levels[l];
     out << (l == 0 ? " " : ", ");
-    if (level.refined == "mesh") {
+    if (level.refined == "mesh" && level.resolution > 0) {
       out << "resolution " << level.resolution;
+    } else if (level.refined == "mesh") {
+      out << "the mesh of " << level.size << "x the size";
     } else {
       out << "dt " << level.dt_s * 1e3 << " ms";
     }
     if (level.failed) {
       out << " (blows up)";
+    } else if (level.linearised) {
+      out << " (linearised)";
     } else if (!level.converged) {
       out << " (not converged in " << level.iterations << " steps)";
     }
@@ -229,6 +251,38 @@ std::string DiscretisationReport(const DiscretisationError& error, const std::ve
   out.precision(2);
   out << ": " << error.simulations << " simulations in " << error.wall_seconds << " s\n";
   return out.str();
+}
+
+Json DiscretisationJson(const DiscretisationError& d, const std::vector<std::string>& names) {
+  if (!d.estimated) return nullptr;
+  Json levels = Json::array();
+  for (const RefinedFit& level : d.levels) {
+    Json values = Json::object();
+    for (size_t i = 0; i < names.size(); ++i) values[names[i]] = Number(level.values[i]);
+    Json json = {{"refined", level.refined}};
+    if (level.resolution > 0) json["resolution"] = level.resolution;
+    if (level.refined == "mesh") json["relative_size"] = level.size;
+    json["dt_s"] = level.dt_s;
+    json["parameters"] = values;
+    json["iterations"] = level.iterations;
+    json["converged"] = level.converged;
+    json["failed"] = level.failed;
+    json["linearised"] = level.linearised;
+    levels.push_back(json);
+  }
+  const bool mesh = !d.levels.empty() && d.levels.front().refined == "mesh";  // else none estimated: null
+  Json parameters = Json::object();
+  for (size_t i = 0; i < names.size(); ++i) {
+    parameters[names[i]] = {{"mesh", mesh ? ConvergenceJson(d.mesh[i]) : Json(nullptr)},
+                            {"step", ConvergenceJson(d.step[i])},
+                            {"systematic", Number(d.systematic[i])},
+                            {"total_sigma", Number(d.total[i])},
+                            {"extrapolated", Number(d.extrapolated[i])}};
+  }
+  Json fitted_at = Json::object();
+  if (d.resolution > 0) fitted_at["resolution"] = d.resolution;
+  fitted_at["dt_s"] = d.dt_s;
+  return {{"fitted_at", fitted_at}, {"levels", levels}, {"parameters", parameters}, {"simulations", d.simulations}};
 }
 
 }  // namespace softlab

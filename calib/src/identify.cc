@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <iterator>
 
 #include "fit_statistics.h"
 #include "softlab/core/error.h"
@@ -260,10 +261,116 @@ MocapData SimulatedLog(const TrialSimulator& simulate, const std::string& robot,
   return log;
 }
 
+// A trial at its simulation step times `factor` (the controller's kept),
+// the step set explicitly.
+using TrialRefiner = std::function<IdentifyTrial(const IdentifyTrial& trial, double factor)>;
+
+// The simulation step of a trial its refiner returned.
+double StepOf(const IdentifyTrial& trial) {
+  return trial.soft.genes.empty() ? trial.options.dt_s : trial.soft.options.sim.dt_s;
+}
+
+// The simulators and sizes of the mesh levels of the estimate: none, or two.
+struct FinerMeshes {
+  std::vector<TrialSimulator> simulators;
+  std::vector<double> h;  // the model's size, then the two finer ones (relative)
+};
+
+// Step refinements of the estimate, and their formal orders (backward Euler
+// in the step, linear tets in the mesh size).
+constexpr double kStepFactors[] = {0.5, 0.25};
+constexpr double kIdentifyStepOrder = 1.0;
+constexpr double kIdentifyMeshOrder = 2.0;
+
+IdentifyResult FitScales(const TrialSimulator& simulate, const TrialRefiner& refine, const FinerMeshes& finer,
+                         const std::string& robot, const std::vector<IdentifyTrial>& trials,
+                         const IdentifyOptions& options, double relative_step, const std::vector<double>& from = {});
+
+// The scales refitted at finer discretisations from the fit's u = log(scale),
+// with the Jacobian in u at the fit, under the final alignments (held).
+DiscretisationError EstimateScalesDiscretisation(const TrialSimulator& simulate, const TrialRefiner& refine,
+                                                 const FinerMeshes& finer, const std::string& robot,
+                                                 const std::vector<IdentifyTrial>& trials,
+                                                 const std::vector<Alignment>& alignments,
+                                                 const IdentifyOptions& options, double relative_step,
+                                                 const Eigen::MatrixXd& jacobian, const std::vector<double>& u,
+                                                 const FitSummary& fit, std::atomic<int>* simulations) {
+  const auto start = std::chrono::steady_clock::now();
+  const int before = *simulations;
+  const int k = static_cast<int>(u.size());
+  // The levels: the finer meshes (if any), then the smaller steps.
+  std::vector<const TrialSimulator*> level_simulators;
+  std::vector<std::vector<IdentifyTrial>> level_trials;
+  std::vector<RefinedFit> labels;
+  for (size_t m = 0; m < finer.simulators.size(); ++m) {
+    level_simulators.push_back(&finer.simulators[m]);
+    level_trials.push_back(trials);
+    labels.push_back({"mesh", 0, 0.0, {}, 0, false, false});
+    labels.back().size = finer.h[m + 1];
+  }
+  for (double factor : kStepFactors) {
+    level_simulators.push_back(&simulate);
+    std::vector<IdentifyTrial> refined;
+    for (const IdentifyTrial& trial : trials) refined.push_back(refine(trial, factor));
+    level_trials.push_back(refined);
+    labels.push_back({"step", 0, 0.0, {}, 0, false, false});
+  }
+  const int levels = static_cast<int>(level_trials.size());
+  const LevelResiduals evaluate = [&](const std::vector<int>& active, const std::vector<std::vector<double>>& points,
+                                      std::vector<std::vector<double>>* residuals) {
+    for (size_t j = 0; j < active.size(); ++j) {
+      const TrialResiduals at(level_simulators[active[j]], &level_trials[active[j]], &alignments, &options,
+                              relative_step, simulations);
+      std::vector<double> r(at.num_residuals());
+      const double* block = points[j].data();
+      if (at.Evaluate(&block, r.data(), nullptr)) (*residuals)[j] = std::move(r);
+    }
+  };
+  std::vector<double> sigma_u(k), lower(k, std::log(kMinScale)), upper(k, std::log(kMaxScale));
+  for (int i = 0; i < k; ++i) sigma_u[i] = fit.sigmas[i] / fit.values[i];  // sigma(log s) = sigma(s) / s
+  std::vector<RefinedFit> refits = ChordRefits(jacobian, u, sigma_u, lower, upper, levels, evaluate);
+  for (int l = 0; l < levels; ++l) {
+    RefinedFit& level = refits[l];
+    level.refined = labels[l].refined;
+    level.size = labels[l].size;
+    if (!level.converged) {
+      // The chord steps do not settle, or step where the robot blows up (the
+      // finer level is far from the fit): the whole fit there, from the
+      // fitted scales, one start, its own alignments.
+      IdentifyOptions plain = options;
+      plain.several_starts = false;
+      plain.discretisation = false;
+      try {
+        const IdentifyResult again = FitScales(*level_simulators[l], refine, {}, robot, level_trials[l], plain,
+                                               relative_step, u);
+        *simulations += again.simulations;
+        level.iterations += again.iterations;
+        level.converged = again.fit.converged;
+        for (int i = 0; i < k; ++i) level.values[i] = std::log(again.fit.values[i]);
+      } catch (const SimulationError&) {
+        level.converged = false;
+      }
+      level.failed = !level.converged;  // a fit that ran out or blew up: unknown
+    }
+    for (double& v : level.values) v = level.failed ? NAN : std::exp(v);
+  }
+  const double dt = StepOf(refine(trials.front(), 1.0));
+  for (int l = 0; l < levels; ++l) refits[l].dt_s = StepOf(level_trials[l].front());
+  for (size_t m = 0; m < finer.simulators.size(); ++m) refits[m].dt_s = dt;
+  DiscretisationError out = CombineRefinements(fit.values, fit.sigmas, refits, finer.h, {1.0, 0.5, 0.25},
+                                               kIdentifyMeshOrder, kIdentifyStepOrder);
+  out.dt_s = dt;
+  out.simulations = *simulations - before;
+  out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
 // The fit of calib/identify.h on any robot `simulate` runs; `robot` names it.
-IdentifyResult FitScales(const TrialSimulator& simulate, const std::string& robot,
-                         const std::vector<IdentifyTrial>& trials, const IdentifyOptions& options,
-                         double relative_step) {
+// From `from` (u = log(scale)) when given, else from the model as given
+// (and, with several_starts, from 0.6 and 1.6 of it).
+IdentifyResult FitScales(const TrialSimulator& simulate, const TrialRefiner& refine, const FinerMeshes& finer,
+                         const std::string& robot, const std::vector<IdentifyTrial>& trials,
+                         const IdentifyOptions& options, double relative_step, const std::vector<double>& from) {
   const auto start = std::chrono::steady_clock::now();
   if (trials.empty()) throw InputError("identify: no trials");
   const int k = static_cast<int>(options.parameters.size());
@@ -291,8 +398,8 @@ IdentifyResult FitScales(const TrialSimulator& simulate, const std::string& robo
 
   std::vector<double> best(k, 0.0);  // u = log(scale)
   double best_cost = INFINITY;
-  std::vector<std::vector<double>> starts = {std::vector<double>(k, 0.0)};
-  if (options.several_starts) {
+  std::vector<std::vector<double>> starts = {from.empty() ? std::vector<double>(k, 0.0) : from};
+  if (options.several_starts && from.empty()) {
     starts.push_back(std::vector<double>(k, std::log(0.6)));
     starts.push_back(std::vector<double>(k, std::log(1.6)));
   }
@@ -303,8 +410,8 @@ IdentifyResult FitScales(const TrialSimulator& simulate, const std::string& robo
     // cost's landscape rough, and a fit from one start can end in a valley
     // that fits clearly worse than the truth's.
     result.starts += static_cast<int>(starts.size());
-    for (const std::vector<double>& from : starts) {
-      std::vector<double> u = from;
+    for (const std::vector<double>& origin : starts) {
+      std::vector<double> u = origin;
       auto* cost = new TrialResiduals(&simulate, &trials, &alignments, &options, relative_step, &simulations);
       points = cost->num_residuals();
       ceres::Problem problem;
@@ -391,6 +498,10 @@ IdentifyResult FitScales(const TrialSimulator& simulate, const std::string& robo
   SetUncertainties(covariance, k, &fit);
   fit.rmse = std::sqrt(final_squares / std::max(points, 1));
   fit.points = points;
+  if (options.discretisation) {
+    result.discretisation = EstimateScalesDiscretisation(simulate, refine, finer, robot, trials, alignments, options,
+                                                         relative_step, jacobian, best, fit, &simulations);
+  }
   for (int i = 0; i < k; ++i) {
     const std::string name = RobotParameterName(options.parameters[i]);
     if (std::find(seen.begin(), seen.end(), i) == seen.end()) {
@@ -484,6 +595,20 @@ TrialSimulator SoftSimulator(const SoftRobotModel& model) {
   };
 }
 
+IdentifyTrial LumpedRefined(IdentifyTrial trial, double factor) {
+  trial.options.dt_s *= factor;
+  return trial;
+}
+
+TrialRefiner SoftRefiner(const SoftRobotModel& model) {
+  return [&model](IdentifyTrial trial, double factor) {
+    SoftGaitOptions& options = trial.soft.options;
+    options.control_dt_s = ControlStep(model, options);  // the controller's timing kept
+    options.sim.dt_s = SoftStep(model, options.sim) * factor;
+    return trial;
+  };
+}
+
 void CheckParameters(const std::vector<RobotParameter>& parameters, bool soft, const std::string& robot) {
   for (RobotParameter p : parameters) {
     if (!Applies(p, soft)) {
@@ -522,18 +647,51 @@ IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<Identify
     if (!trial.soft.genes.empty()) throw InputError(trial.label + ": a soft robot's gait, for lumped robot '" +
                                                     model.name + "'");
   }
-  return FitScales(LumpedSimulator(model), model.name, trials, options,
+  return FitScales(LumpedSimulator(model), LumpedRefined, {}, model.name, trials, options,
                    options.relative_step > 0 ? options.relative_step : kLumpedStep);
 }
 
+double MeshSize(const TetMesh& mesh) {
+  double volume = 0;
+  for (int t = 0; t < mesh.T.rows(); ++t) volume += std::abs(TetVolume(mesh, t));
+  return std::cbrt(volume / std::max<Eigen::Index>(mesh.T.rows(), 1));
+}
+
 IdentifyResult IdentifyRobot(const SoftRobotModel& model, const std::vector<IdentifyTrial>& trials,
-                             const IdentifyOptions& options) {
+                             const IdentifyOptions& options, const std::vector<SoftRobotModel>& finer_meshes) {
   CheckParameters(options.parameters, true, model.name);
+  FinerMeshes finer;
+  if (!finer_meshes.empty()) {
+    if (finer_meshes.size() != 2) throw InputError("identify: the mesh estimate takes the robot on two finer meshes");
+    finer.h = {1.0};
+    const double size = MeshSize(model.mesh);
+    for (const SoftRobotModel& other : finer_meshes) {
+      const std::string what = "identify: " + other.source_path + ": ";
+      if (other.muscles.size() != model.muscles.size() || other.groups.size() != model.groups.size()) {
+        throw InputError(what + "its muscles differ from robot '" + model.name + "''s: not the same robot");
+      }
+      if (other.markers.size() != model.markers.size()) {
+        throw InputError(what + "its markers differ from robot '" + model.name + "''s: not the same robot");
+      }
+      for (size_t m = 0; m < model.markers.size(); ++m) {
+        if (other.markers[m].name != model.markers[m].name) {
+          throw InputError(what + "marker '" + other.markers[m].name + "' is '" + model.markers[m].name +
+                           "' in robot '" + model.name + "': not the same robot");
+        }
+      }
+      finer.h.push_back(MeshSize(other.mesh) / size);
+      if (!(finer.h.back() < finer.h[finer.h.size() - 2])) {
+        throw InputError(what + "its mesh (size " + FormatNumber(MeshSize(other.mesh) * 1e3) + " mm) is not finer "
+                         "than the one before it (" + FormatNumber(finer.h[finer.h.size() - 2] * size * 1e3) + " mm)");
+      }
+      finer.simulators.push_back(SoftSimulator(other));
+    }
+  }
   for (const IdentifyTrial& trial : trials) {
     if (trial.soft.genes.empty()) throw InputError(trial.label + ": no controller genes for soft robot '" +
                                                    model.name + "'");
   }
-  return FitScales(SoftSimulator(model), model.name, trials, options,
+  return FitScales(SoftSimulator(model), SoftRefiner(model), finer, model.name, trials, options,
                    options.relative_step > 0 ? options.relative_step : kSoftStep);
 }
 

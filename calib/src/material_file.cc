@@ -15,36 +15,6 @@ Json Number(double value) {
   return value;
 }
 
-// One estimate of calib/discretisation.h.
-Json ConvergenceJson(const ConvergenceEstimate& e) {
-  return {{"error", Number(e.error)}, {"order", Number(e.order)}, {"systematic", Number(e.systematic)},
-          {"regime", ConvergenceRegimeName(e.regime)}};
-}
-
-// The "discretisation" block: where the values were fitted, every refit,
-// and per parameter the mesh and step estimates, the systematic part, the
-// total and the extrapolated value; null when not estimated.
-Json DiscretisationJson(const DiscretisationError& d, const std::vector<std::string>& names) {
-  if (!d.estimated) return nullptr;
-  Json levels = Json::array();
-  for (const RefinedFit& level : d.levels) {
-    Json values = Json::object();
-    for (size_t i = 0; i < names.size(); ++i) values[names[i]] = Number(level.values[i]);
-    levels.push_back({{"refined", level.refined}, {"resolution", level.resolution}, {"dt_s", level.dt_s},
-                      {"parameters", values}, {"iterations", level.iterations}, {"converged", level.converged}});
-  }
-  Json parameters = Json::object();
-  for (size_t i = 0; i < names.size(); ++i) {
-    parameters[names[i]] = {{"mesh", ConvergenceJson(d.mesh[i])},        {"step", ConvergenceJson(d.step[i])},
-                            {"systematic", Number(d.systematic[i])},     {"total_sigma", Number(d.total[i])},
-                            {"extrapolated", Number(d.extrapolated[i])}};
-  }
-  return {{"fitted_at", {{"resolution", d.resolution}, {"dt_s", d.dt_s}}},
-          {"levels", levels},
-          {"parameters", parameters},
-          {"simulations", d.simulations}};
-}
-
 }  // namespace
 
 std::string MaterialJson(const Material& m) {

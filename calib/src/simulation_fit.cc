@@ -213,10 +213,16 @@ DiscretisationError EstimateDiscretisation(const std::vector<CreepCurve>& curves
     }
   };
   constexpr int kLevels = static_cast<int>(std::size(kRefinements));
-  std::vector<RefinedFit> levels = ChordRefits(jacobian, fit.values, fit.sigmas, lower, upper, kLevels, evaluate);
+  // The pbd bridge's parameters move far off their settings, where the
+  // chord steps do not settle: its sensitivity is one linearised step, not a
+  // refit (a refit costs several times the bridge's own fit).
+  const bool sensitivity = which == Which::kPbd;
+  std::vector<RefinedFit> levels =
+      ChordRefits(jacobian, fit.values, fit.sigmas, lower, upper, kLevels, evaluate, 1e-3, sensitivity ? 1 : 10);
   const StretchOptions& own = curves.front().setup;
   for (int l = 0; l < kLevels; ++l) {
-    if (!levels[l].converged) {
+    levels[l].linearised = sensitivity && !levels[l].failed;
+    if (!levels[l].converged && !levels[l].linearised) {
       // The chord steps do not settle, or step where the body blows up (the
       // finer level's Jacobian is far from the fit's): the whole fit there,
       // from the fitted parameters, whose steps Ceres shortens on a blow-up.
@@ -241,8 +247,8 @@ DiscretisationError EstimateDiscretisation(const std::vector<CreepCurve>& curves
     levels[l].dt_s = own.dt_s * kRefinements[l].step;
   }
   // Mesh sizes relative to the fit's: one over the resolution.
-  const std::vector<double> h_mesh = {1.0, double(own.resolution) / levels[0].resolution,
-                                      double(own.resolution) / levels[1].resolution};
+  for (int l = 0; l < 2; ++l) levels[l].size = double(own.resolution) / levels[l].resolution;
+  const std::vector<double> h_mesh = {1.0, levels[0].size, levels[1].size};
   DiscretisationError out = CombineRefinements(fit.values, fit.sigmas, levels, h_mesh, {1.0, 0.5, 0.25},
                                                which == Which::kFem ? kFemMeshOrder : kNoTheory,
                                                which == Which::kFem ? kStepOrder : kNoTheory);

@@ -42,16 +42,23 @@ TEST(DiscretisationTest, AnOrderAboveTheFormalOneExtrapolatesWithTheFormal) {
   EXPECT_GT(std::abs(e.error), 1.0);
 }
 
-TEST(DiscretisationTest, FarFromTheFormalOrderTheSafetyFactorIsThree) {
+TEST(DiscretisationTest, ALowOrderExtrapolatesAsObservedAndAVeryLowOneWithFactorThree) {
   const std::array<double, 3> h = {1.0, 0.5, 0.25};
-  const ConvergenceEstimate e = EstimateConvergence(h, Sequence(0.0, 1.0, 0.3, h), 2.0, 1e-12);
-  EXPECT_NEAR(e.order, 0.3, kOrderTolerance);
-  EXPECT_EQ(e.regime, ConvergenceRegime::kOffOrder);
-  // Extrapolated with order 0.5, the lowest used.
-  const std::array<double, 3> v = Sequence(0.0, 1.0, 0.3, h);
-  const double b = std::sqrt(0.5), c = std::sqrt(0.25);
-  EXPECT_NEAR(e.error, v[2] + (v[2] - v[1]) * c / (b - c) - v[0], kLimitTolerance);
-  EXPECT_NEAR(e.systematic, 3.0 * std::abs(e.error), kLimitTolerance);
+  // Order 0.3: used as observed (off-order, factor 1.25): the limit is exact.
+  const ConvergenceEstimate slow = EstimateConvergence(h, Sequence(0.0, 1.0, 0.3, h), 2.0, 1e-12);
+  EXPECT_NEAR(slow.order, 0.3, kOrderTolerance);
+  EXPECT_EQ(slow.regime, ConvergenceRegime::kOffOrder);
+  EXPECT_NEAR(slow.error, -1.0, kLimitTolerance);
+  EXPECT_NEAR(slow.systematic, 1.25, kLimitTolerance);
+  // Order 0.2: raised to 0.25, which extrapolates less far: factor 3.
+  const std::array<double, 3> v = Sequence(0.0, 1.0, 0.2, h);
+  const ConvergenceEstimate crawl = EstimateConvergence(h, v, 2.0, 1e-12);
+  EXPECT_NEAR(crawl.order, 0.2, kOrderTolerance);
+  EXPECT_EQ(crawl.regime, ConvergenceRegime::kOffOrder);
+  const double b = std::pow(0.5, 0.25), c = std::pow(0.25, 0.25);
+  EXPECT_NEAR(crawl.error, v[2] + (v[2] - v[1]) * c / (b - c) - v[0], kLimitTolerance);
+  EXPECT_GT(crawl.error, -1.0) << "raising the order shortens the extrapolation";
+  EXPECT_NEAR(crawl.systematic, 3.0 * std::abs(crawl.error), kLimitTolerance);
 }
 
 TEST(DiscretisationTest, OscillatingConvergedAndVanishingSequences) {

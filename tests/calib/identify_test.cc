@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <ostream>
 
 #include "common/sanitized.h"
@@ -65,6 +66,7 @@ TEST_P(IdentifyTest, RecoversTheScalesOfThePerturbedRobot) {
                                              Trial(model, k.truth, Wave(1.3, 0.5), k.noise_m, k.gaps, 2)};
   IdentifyOptions options;
   options.parameters = {RobotParameter::kFriction, RobotParameter::kForce, RobotParameter::kStiffness};
+  options.discretisation = false;  // (its own test below)
   const IdentifyResult result = IdentifyRobot(model, trials, options);
   EXPECT_NEAR(result.scales.friction / k.truth.friction, 1.0, k.tolerance);
   EXPECT_NEAR(result.scales.force / k.truth.force, 1.0, k.tolerance);
@@ -94,6 +96,7 @@ TEST(IdentifyTest, AParameterTheTrialsDoNotSeeIsNotIdentifiable) {
   IdentifyOptions options;
   options.parameters = {RobotParameter::kFriction, RobotParameter::kDelay};
   options.several_starts = false;
+  options.discretisation = false;
   const IdentifyResult result = IdentifyRobot(model, trials, options);
   EXPECT_NEAR(result.scales.friction, 0.7, 0.007);
   ASSERT_EQ(result.not_identifiable.size(), 1u);
@@ -116,7 +119,52 @@ TEST(IdentifyTest, TheFitIsTheSameOnAnyThreadCount) {
   const IdentifyResult two = IdentifyRobot(model, trials, options);
   EXPECT_EQ(one.scales.force, two.scales.force);
   EXPECT_EQ(one.fit.sigmas, two.fit.sigmas);
+  ASSERT_TRUE(one.discretisation.estimated);
+  EXPECT_EQ(one.discretisation.systematic, two.discretisation.systematic);
+  EXPECT_EQ(one.discretisation.levels[1].values, two.discretisation.levels[1].values);
   EXPECT_NEAR(one.scales.force, 0.8, 0.04);
+}
+
+// Logs of a robot simulated at an eighth of the step (0.5 ms), fitted at the
+// default 4 ms: the discretisation estimate (the fit at 2 and 1 ms) must
+// cover the truth with the total uncertainty, and stay within 3x the actual
+// error. Measured: friction 0.633 (truth 0.7, -9.6%) +/- 0.014 statistical,
+// total 0.087, extrapolated 0.702; the statistical sigma alone misses the
+// truth by 5 sigma. Force 1.0000 +/- 0.0055, total 0.0055.
+TEST(IdentifyTest, TotalUncertaintyCoversTheTruthOfAFinerStep) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
+  constexpr double kUsefulBound = 3.0;  // total / actual error, at most
+  const RobotModel model = Pneumatic();
+  RobotScales truth;
+  truth.friction = 0.7;
+  GaitOptions fine;
+  fine.periods = 3;
+  fine.dt_s = 0.0005;
+  LogDegradation degradation;
+  degradation.lead_s = 0.5;
+  std::vector<IdentifyTrial> trials = {StandInTrial(model, truth, Wave(0.8, 0.25), fine, 100, degradation, "fine")};
+  trials[0].options.dt_s = GaitOptions().dt_s;  // fitted at the default step
+  IdentifyOptions options;
+  options.parameters = {RobotParameter::kFriction, RobotParameter::kForce};
+  options.several_starts = false;
+  const IdentifyResult result = IdentifyRobot(model, trials, options);
+  const DiscretisationError& d = result.discretisation;
+  ASSERT_TRUE(d.estimated);
+  std::cout << DiscretisationReport(d, result.fit.names, result.fit.values, result.fit.sigmas);
+  ASSERT_EQ(d.levels.size(), 2u) << "a lumped robot has no mesh: the step levels only";
+  EXPECT_DOUBLE_EQ(d.levels[0].dt_s, 0.002);
+  EXPECT_DOUBLE_EQ(d.levels[1].dt_s, 0.001);
+  const double truths[2] = {0.7, 1.0};
+  double largest_error = 0;
+  for (int i = 0; i < 2; ++i) {
+    const double error = std::abs(result.fit.values[i] - truths[i]);
+    largest_error = std::max(largest_error, error / result.fit.sigmas[i]);
+    EXPECT_LE(error, d.total[i]) << result.fit.names[i];
+    // (Where the actual error is below the statistical sigma, the total cannot be below that.)
+    EXPECT_LE(d.total[i], kUsefulBound * std::max(error, result.fit.sigmas[i])) << result.fit.names[i];
+    EXPECT_TRUE(d.levels[0].converged && d.levels[1].converged);
+  }
+  EXPECT_GT(largest_error, 3.0) << "the statistical sigma alone misses the truth";
 }
 
 // A log whose markers are not the robot's: one line naming the log.
@@ -205,6 +253,7 @@ TEST(IdentifySoftTest, RecoversTheCaterpillarsCoolingTime) {
   IdentifyOptions options;
   options.parameters = {RobotParameter::kCooling};
   options.several_starts = false;
+  options.discretisation = false;
   const IdentifyResult result = IdentifyRobot(model, trials, options);
   EXPECT_NEAR(result.scales.cooling / truth.cooling, 1.0, 0.02);
   EXPECT_LT(result.rmse_after_m[0], result.rmse_before_m[0]);

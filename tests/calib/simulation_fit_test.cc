@@ -142,7 +142,7 @@ TEST(SimulationFitTest, TotalUncertaintyCoversTheTruthOfAFinerBody) {
     const double error = std::abs(s.fit.values[i] - truths[i]);
     EXPECT_GT(error, 3 * s.fit.sigmas[i]) << s.fit.names[i] << ": the statistical sigma alone misses the truth";
     EXPECT_LE(error, d.total[i]) << s.fit.names[i];
-    EXPECT_LE(d.total[i], kUsefulBound * error) << s.fit.names[i];
+    EXPECT_LE(d.total[i], kUsefulBound * std::max(error, s.fit.sigmas[i])) << s.fit.names[i];
     EXPECT_LT(std::abs(d.extrapolated[i] - truths[i]), error) << s.fit.names[i] << ": extrapolation moves toward it";
     for (const RefinedFit& level : d.levels) EXPECT_TRUE(level.converged) << level.refined << " " << level.dt_s;
   }

@@ -757,6 +757,22 @@ TEST(CliTest, IdentifyFitsTheStandInAndWritesARobotFile) {
   EXPECT_NEAR(robot["ground"]["friction"].get<double>(), 0.8 * 0.7, 0.8 * 0.7 * 0.02);
   EXPECT_EQ(robot["identification"]["logs"][0]["sha256"].get<std::string>().size(), 64u);
   EXPECT_TRUE(Exists(folder + "/fitted/report.html"));
+  // The discretisation estimate (the step only: a lumped robot has no mesh),
+  // printed and in the file beside the statistical sigma.
+  EXPECT_NE(run.out.find("friction_scale = "), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("the values are the fit at dt 4 ms; refitted at dt 2 ms, dt 1 ms: "), std::string::npos)
+      << run.out;
+  const nlohmann::json& friction = robot["identification"]["parameters"][0];
+  EXPECT_GT(friction["total_sigma"].get<double>(), friction["sigma"].get<double>());
+  EXPECT_NEAR(friction["total_sigma"].get<double>(),
+              std::hypot(friction["sigma"].get<double>(), friction["systematic"].get<double>()), 1e-12);
+  const nlohmann::json& estimate = robot["identification"]["discretisation"];
+  EXPECT_TRUE(estimate["parameters"]["friction_scale"]["mesh"].is_null());
+  EXPECT_EQ(estimate["levels"].size(), 2u);
+  const Outcome finer = Softlab("identify --trials " + folder + "/trials.csv --params friction --finer-robots a,b -o " +
+                                folder + "/x");
+  EXPECT_EQ(finer.exit_code, 1);
+  EXPECT_NE(finer.out.find("--finer-robots: robot 'pneumatic' is not a soft robot"), std::string::npos) << finer.out;
   // The fitted robot is a robot file like any other.
   const Outcome replay = Softlab("replay " + folder + "/run/best.json --robot " + folder + "/fitted/robot.json -o " +
                                  folder + "/trace.csv");
@@ -792,6 +808,17 @@ TEST(CliTest, IdentifyWritesAFittedSoftRobotThatReplays) {
   const Outcome replay = Softlab("replay " + folder + "/run/best.json --robot " + folder + "/fitted/robot.json -o " +
                                  folder + "/trace.csv");
   EXPECT_EQ(replay.exit_code, 0) << replay.out;
+  // Without finer meshes, the estimate covers the step only, and says so.
+  EXPECT_NE(run.out.find("the values are the fit at dt 10 ms; refitted at dt 5 ms, dt 2.5 ms"), std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("give the robot on two finer meshes with --finer-robots"), std::string::npos) << run.out;
+  // The finer meshes must be finer (here: the same mesh twice).
+  const Outcome same = Softlab("identify --robot caterpillar --trials " + folder + "/trials.csv --params cooling "
+                               "--single-start --max-iterations 1 --finer-robots caterpillar,caterpillar -o " +
+                               folder + "/x");
+  EXPECT_EQ(same.exit_code, 1);
+  EXPECT_NE(same.out.find("caterpillar.json: its mesh (size "), std::string::npos) << same.out;
+  EXPECT_NE(same.out.find("is not finer than the one before it"), std::string::npos) << same.out;
   // A parameter only the lumped robot has is refused, naming the soft ones.
   const Outcome delay = Softlab("identify --robot caterpillar --trials " + folder + "/trials.csv --params delay -o " +
                                 folder + "/x");

@@ -6,8 +6,8 @@
 // meshes and at two smaller steps, and estimates from each three-level
 // sequence the error of the fitted value (Richardson extrapolation with the
 // observed order, and the safety factors of Roache's grid convergence index:
-// 1.25 where the sequence converges at about its formal order, 3 where it
-// does not). The change is reported as a systematic uncertainty beside the
+// 1.25 for a three-level study that converges monotonically, 3 where it
+// barely converges or does not). The change is reported as a systematic uncertainty beside the
 // statistical sigma; the total is their quadrature sum.
 //
 // Each repeated fit starts at the converged parameters and takes chord
@@ -22,12 +22,14 @@
 #include <string>
 #include <vector>
 
+#include "softlab/core/json.h"
+
 namespace softlab {
 
 /// How a three-level sequence behaves.
 enum class ConvergenceRegime {
   kAsymptotic,   // monotone, observed order within half the formal order of it
-  kOffOrder,     // monotone, but the order is far from the formal one
+  kOffOrder,     // monotone, but the order is far from the formal one (or the last change vanishes)
   kOscillating,  // the changes flip sign: no extrapolation
   kConverged,    // the changes are below the resolution of the refits
   kSensitivity,  // a body without a convergence theory: the largest change, no limit
@@ -44,12 +46,14 @@ struct ConvergenceEstimate {
 
 /// The error of the value at h[0] from values at sizes h[0] > h[1] > h[2]
 /// (a mesh size or a step), for a method of `formal_order`. Changes below
-/// `resolution` (what the refits resolve) count as converged. Asymptotic:
-/// the order is solved from the ratio of the two changes (bisection), the
-/// limit extrapolated with min(order, formal_order) and the safety factor
-/// is 1.25; off-order, the same with the order clamped to [0.5, formal] and
-/// the factor 3; oscillating or converged, no limit and 3 x the largest
-/// change from the coarsest value.
+/// `resolution` (what the refits resolve) count as converged. A monotone
+/// sequence: the order is solved from the ratio of the two changes
+/// (bisection), the limit extrapolated from the finer two with the order
+/// clamped to [0.25, formal_order] (a smaller order extrapolates farther),
+/// and the safety factor is 1.25, or 3 where the order was raised to 0.25;
+/// its regime is asymptotic where the order is within half the formal order
+/// of it, else off-order. Oscillating, converged, or a last change below the
+/// resolution: no limit, and 3 x the largest change from the coarsest value.
 ConvergenceEstimate EstimateConvergence(const std::array<double, 3>& h, const std::array<double, 3>& values,
                                         double formal_order, double resolution);
 
@@ -62,6 +66,8 @@ struct RefinedFit {
   int iterations{0};            // chord steps taken
   bool converged{false};        // the last step moved every parameter by less than the tolerance
   bool failed{false};           // a run at this level blew up (values NaN)
+  bool linearised{false};       // one chord step only, by choice (a sensitivity, not a refit)
+  double size{1.0};             // the mesh size relative to the fit's (1 for a step level)
 };
 
 /// The discretisation error of a fit's parameters.
@@ -87,8 +93,8 @@ using LevelResiduals =
 /// Chord refits at `levels` levels at once from `values`, with the fit's
 /// Jacobian (residuals x parameters, in the parameters' own coordinates) at
 /// its optimum. Parameters stay within [lower, upper]. A level is done when a
-/// step moves every parameter by less than `tolerance` times its sigma
-/// (or 1e-9 of its value, where the sigma is unknown); at most
+/// step moves every parameter by less than `tolerance` times its sigma, or
+/// 1e-5 of its value where that is larger (or the sigma unknown); at most
 /// `max_iterations` steps. A level whose run fails is marked failed, its
 /// values NaN.
 std::vector<RefinedFit> ChordRefits(const Eigen::MatrixXd& jacobian, const std::vector<double>& values,
@@ -112,5 +118,10 @@ DiscretisationError CombineRefinements(const std::vector<double>& values, const 
 /// and the extrapolated value; then a line with the refits and their cost.
 std::string DiscretisationReport(const DiscretisationError& error, const std::vector<std::string>& names,
                                  const std::vector<double>& values, const std::vector<double>& sigmas);
+
+/// The "discretisation" block of material.json and of a fitted robot's
+/// identification (docs/formats.md), parameters named by `names`; null when
+/// not estimated. No wall time: the block is the same on every run.
+Json DiscretisationJson(const DiscretisationError& error, const std::vector<std::string>& names);
 
 }  // namespace softlab

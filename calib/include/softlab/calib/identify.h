@@ -30,11 +30,17 @@
 //     residual variance) and the correlation matrix, and names every
 //     parameter the data cannot tell apart: one the trials do not change
 //     with (a zero Jacobian column; left out of the covariance, its sigma
-//     unknown), |correlation| > 0.95 with another, or a sigma larger than its value.
+//     unknown), |correlation| > 0.95 with another, or a sigma larger than its value;
+//   - estimates the discretisation error of the scales (calib/discretisation.h):
+//     chord refits at half and a quarter of each trial's simulation step
+//     (the controller's step kept; formal order 1, backward Euler) and, for
+//     a soft robot given the same robot on two finer meshes, on those
+//     (formal order 2), with the lags held.
 
 #include <string>
 #include <vector>
 
+#include "softlab/calib/discretisation.h"
 #include "softlab/calib/tensile_fit.h"
 #include "softlab/evolve/soft_gait.h"
 #include "softlab/sim/gait.h"
@@ -98,6 +104,7 @@ struct IdentifyOptions {
   double relative_step{-1.0};   // forward differences, in the log of each scale; < 0: kLumpedStep
                                 // or kSoftStep
   bool several_starts{true};    // also fit from every scale at 0.6 and at 1.6 of the model's
+  bool discretisation{true};    // estimate the discretisation error of the scales
   int threads{0};               // 0 = all cores
 };
 
@@ -110,6 +117,7 @@ struct IdentifyResult {
   std::vector<double> lag_s;          // per trial, the final alignment
   std::vector<MocapData> simulated_before;  // per trial, the simulated markers on the model as given
   std::vector<MocapData> simulated_after;   // and on the fitted model
+  DiscretisationError discretisation;  // of the scales, when options.discretisation
   int simulations{0};
   int starts{0};                      // fits started
   int iterations{0};                  // Ceres iterations in all
@@ -121,8 +129,15 @@ struct IdentifyResult {
 /// gait blows up on the model as given.
 IdentifyResult IdentifyRobot(const RobotModel& model, const std::vector<IdentifyTrial>& trials,
                              const IdentifyOptions& options);
+/// `finer_meshes`: none, or the same robot on two finer meshes (finer
+/// first) for the mesh part of the discretisation estimate; InputError if
+/// they differ from `model` in anything but the mesh (its markers and
+/// muscles), or are not finer.
 IdentifyResult IdentifyRobot(const SoftRobotModel& model, const std::vector<IdentifyTrial>& trials,
-                             const IdentifyOptions& options);
+                             const IdentifyOptions& options, const std::vector<SoftRobotModel>& finer_meshes = {});
+
+/// A mesh's size: the cube root of its mean tet volume (m).
+double MeshSize(const TetMesh& mesh);
 
 /// The scales of `parameters` that `scales` holds, in that order, and back.
 std::vector<double> ScalesOf(const RobotScales& scales, const std::vector<RobotParameter>& parameters);

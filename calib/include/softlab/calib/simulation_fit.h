@@ -62,7 +62,9 @@ SimulationFitSummary FitCreepFem(const std::vector<CreepCurve>& curves, const Si
 /// discretisation estimate refits as for FitCreepFem, but position-based
 /// dynamics has no convergence theory: its parameters hold only at the
 /// settings they were fitted at, and the systematic parts are how far they
-/// move off them (kSensitivity), with nothing extrapolated.
+/// move off them (kSensitivity), with nothing extrapolated: one linearised
+/// (Gauss-Newton) step at each level, since they move so far that chord
+/// steps do not settle and a refit would cost several times the bridge.
 SimulationFitSummary FitPbdBridge(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options);
 
 /// Linear interpolation of (time, length) at `t` (clamped at the ends).
