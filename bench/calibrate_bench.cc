@@ -81,5 +81,19 @@ int main() {
               "damping coefficient %.4f, RMSE %.3f mm\n",
               bridge.wall_seconds, bridge.simulations, bridge.fit.values[0], bridge.fit.values[1],
               bridge.fit.rmse * 1e3);
+  // The discretisation estimate of each (calib/discretisation.h): its cost
+  // beside the fit's, and the systematic part beside the statistical sigma.
+  const struct {
+    const char* name;
+    const softlab::SimulationFitSummary* summary;
+  } fits[] = {{"fem creep", &creep}, {"softlab-fem creep", &own}, {"pbd bridge", &bridge}};
+  for (const auto& f : fits) {
+    const softlab::DiscretisationError& d = f.summary->discretisation;
+    if (!d.estimated) continue;
+    std::printf("%s: the discretisation estimate took %d of the %d simulations, %.1f of %.1f s; %s = %.6g +/- %.3g "
+                "(statistical) +/- %.3g (systematic)\n",
+                f.name, d.simulations, f.summary->simulations, d.wall_seconds, f.summary->wall_seconds,
+                f.summary->fit.names[0].c_str(), f.summary->fit.values[0], f.summary->fit.sigmas[0], d.systematic[0]);
+  }
   return 0;
 }

@@ -167,6 +167,15 @@ double Residuals(const Alignment& a, const MocapData& simulated, double* out) {
   return squares;
 }
 
+// The residuals of every trial, trial t's simulated log at logs[first + t].
+void FillTrialResiduals(const std::vector<Alignment>& alignments, const std::vector<MocapData>& logs, size_t first,
+                        double* out) {
+  for (size_t t = 0; t < alignments.size(); ++t) {
+    Residuals(alignments[t], logs[first + t], out);
+    out += alignments[t].residuals();
+  }
+}
+
 // Residuals of every trial and their Jacobian in u = log(scale), by forward
 // differences (backward at the upper bound); the centre and the perturbed
 // points of all trials run as one parallel batch. Ceres sees u, bounded to
@@ -212,12 +221,7 @@ class TrialResiduals : public ceres::CostFunction {
     for (char good : ok) {
       if (!good) return false;  // a blown-up run is an unusable step, never a residual
     }
-    auto fill = [&](size_t point, double* out) {
-      for (int t = 0; t < trials; ++t) {
-        Residuals((*alignments_)[t], logs[point * trials + t], out);
-        out += (*alignments_)[t].residuals();
-      }
-    };
+    auto fill = [&](size_t point, double* out) { FillTrialResiduals(*alignments_, logs, point * trials, out); };
     fill(0, residuals);
     if (jacobian) {
       std::vector<double> moved(num_residuals());
@@ -316,14 +320,27 @@ DiscretisationError EstimateScalesDiscretisation(const TrialSimulator& simulate,
     labels.push_back({"step", 0, 0.0, {}, 0, false, false});
   }
   const int levels = static_cast<int>(level_trials.size());
+  int n = 0;
+  for (const Alignment& a : alignments) n += a.residuals();
+  const int count = static_cast<int>(trials.size());
+  // Every level's trials in one parallel batch.
   const LevelResiduals evaluate = [&](const std::vector<int>& active, const std::vector<std::vector<double>>& points,
                                       std::vector<std::vector<double>>* residuals) {
+    std::vector<MocapData> logs(active.size() * count);
+    std::vector<char> ok(logs.size(), 0);
+    ParallelFor(static_cast<int>(logs.size()), options.threads, [&](int run) {
+      const std::vector<double>& u_level = points[run / count];
+      std::vector<double> scales(k);
+      for (int i = 0; i < k; ++i) scales[i] = std::exp(u_level[i]);
+      const int level = active[run / count];
+      ok[run] = (*level_simulators[level])(WithScales(options.parameters, scales), level_trials[level][run % count],
+                                           &logs[run]);
+    });
+    *simulations += static_cast<int>(logs.size());
     for (size_t j = 0; j < active.size(); ++j) {
-      const TrialResiduals at(level_simulators[active[j]], &level_trials[active[j]], &alignments, &options,
-                              relative_step, simulations);
-      std::vector<double> r(at.num_residuals());
-      const double* block = points[j].data();
-      if (at.Evaluate(&block, r.data(), nullptr)) (*residuals)[j] = std::move(r);
+      if (std::find(ok.begin() + j * count, ok.begin() + (j + 1) * count, 0) != ok.begin() + (j + 1) * count) continue;
+      (*residuals)[j].resize(n);
+      FillTrialResiduals(alignments, logs, j * count, (*residuals)[j].data());
     }
   };
   std::vector<double> sigma_u(k), lower(k, std::log(kMinScale)), upper(k, std::log(kMaxScale));

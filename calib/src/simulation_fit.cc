@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 
 #include "fit_statistics.h"
@@ -101,9 +102,10 @@ void FillResiduals(const std::vector<CreepCurve>& curves, const std::vector<Stre
   }
 }
 
-bool AllOk(const std::vector<StretchOutcome>& outcomes) {
-  for (const StretchOutcome& outcome : outcomes) {
-    if (!outcome.ok) return false;
+// True if the `count` outcomes from outcomes[first] (all by default) ran.
+bool AllOk(const std::vector<StretchOutcome>& outcomes, size_t first = 0, size_t count = SIZE_MAX) {
+  for (size_t i = first; i < outcomes.size() && i - first < count; ++i) {
+    if (!outcomes[i].ok) return false;
   }
   return true;
 }
@@ -207,7 +209,7 @@ DiscretisationError EstimateDiscretisation(const std::vector<CreepCurve>& curves
     *simulations += static_cast<int>(runs.size());
     for (size_t j = 0; j < levels.size(); ++j) {
       const size_t first = j * curves.size();
-      if (!AllOk({outcomes.begin() + first, outcomes.begin() + first + curves.size()})) continue;
+      if (!AllOk(outcomes, first, curves.size())) continue;
       (*residuals)[j].resize(n);
       FillResiduals(curves, outcomes, first, (*residuals)[j].data());
     }
@@ -376,9 +378,7 @@ std::vector<double> Costs(const std::vector<CreepCurve>& curves, Which which,
   std::vector<double> costs(points.size(), 0.0), residuals;
   for (const CreepCurve& c : curves) residuals.resize(residuals.size() + c.time_s.size());
   for (size_t k = 0; k < points.size(); ++k) {
-    const std::vector<StretchOutcome> own(outcomes.begin() + k * curves.size(),
-                                          outcomes.begin() + (k + 1) * curves.size());
-    if (!AllOk(own)) {
+    if (!AllOk(outcomes, k * curves.size(), curves.size())) {
       costs[k] = INFINITY;
       continue;
     }
