@@ -57,7 +57,7 @@ struct Budget {
   // Identification: how many of the validated trials it fits, and how hard.
   int identify_trials{5}, identify_iterations{30};
   bool identify_starts{true};  // from three starts, or from the model as given only
-  double estimate_s[7] = {80, 40, 2, 25, 5, 65, 170};
+  double estimate_s[7] = {90, 40, 2, 25, 5, 65, 180};
 };
 
 Budget MakeBudget(const std::string& name) {
@@ -479,16 +479,26 @@ void WriteReport(const Demo& demo) {
   const Material tensile = ReadMaterialFile(demo.Path("1-calibrate/tensile.json"));
   const Material fitted = ReadMaterialFile(demo.Path("1-calibrate/material.json"));
   auto kpa = [](double e, double s) { return Fixed(e / 1e3, 2) + " +/- " + Fixed(s / 1e3, 2); };
+  // A fit with the simulator in the loop: the statistical sigma, then the
+  // discretisation's part (unknown, "?", when it was not estimated).
+  auto with_systematic = [](double value, double sigma, double systematic, double unit) {
+    return Fixed(value / unit, 2) + " +/- " + Fixed(sigma / unit, 2) + " +/- " +
+           (std::isfinite(systematic) ? Fixed(systematic / unit, 2) : std::string("?")) + " (discretisation)";
+  };
   r.Table({"quantity", "truth (synthetic)", "tensile fit", "hanging-weight fit (used below)"},
           {{"Young's modulus (kPa)", "150", kpa(tensile.youngs_modulus_pa, tensile.youngs_modulus_sigma_pa),
-            kpa(fitted.youngs_modulus_pa, fitted.youngs_modulus_sigma_pa)},
+            with_systematic(fitted.youngs_modulus_pa, fitted.youngs_modulus_sigma_pa,
+                            fitted.youngs_modulus_systematic_pa, 1e3)},
            {"damping time (ms)", "30", "not measured by a tensile test",
-            Fixed(fitted.damping_s * 1e3, 2) + " +/- " + Fixed(fitted.damping_sigma_s * 1e3, 2)},
+            with_systematic(fitted.damping_s, fitted.damping_sigma_s, fitted.damping_systematic_s, 1e-3)},
            {"pbd link stiffness (unitless)", "-", "-", fitted.has_pbd ? Fixed(fitted.pbd_stiffness, 4) : "-"},
            {"pbd damping coefficient", "-", "-", fitted.has_pbd ? Fixed(fitted.pbd_damping_coefficient, 4) : "-"}});
   r.Paragraph("The paper could not give its simulator's stiffness in units: it tied PhysX's unitless stiffness "
               "to silicone by hanging weights from sheets. softlab fits E in pascals with its 1-sigma uncertainty, "
-              "and the position-based (pbd) stiffness that makes Bullet's fast body hang like the measured sheets.");
+              "and the position-based (pbd) stiffness that makes Bullet's fast body hang like the measured sheets. "
+              "The hanging-weight fit runs the FEM sheet at resolution " + demo.budget().creep_resolution +
+              " and the curves were made at resolution 6, so the fit also reports its discretisation error: the "
+              "fit repeated on finer meshes and smaller steps, extrapolated (the README's softlab calibrate).");
   r.Figure(demo.Path("1-calibrate/tensile_fit.png"), "Tensile curve and Neo-Hookean fit");
   r.Figure(demo.Path("1-calibrate/hanging_fit.png"), "Hanging-weight curves and the FEM fit of E and damping");
   Commands(&r, demo.stage(0));
@@ -642,9 +652,10 @@ void WriteReport(const Demo& demo) {
   for (const Json& p : identified["parameters"]) {
     const std::string name = p["name"].get<std::string>();
     const auto known = truth.find(name);
+    auto number = [&](const char* key) { return p[key].is_null() ? std::string("?") : Fixed(p[key].get<double>(), 3); };
     rows.push_back({name, known == truth.end() ? "1" : Fixed(known->second, 3),
-                    Fixed(p["scale"].get<double>(), 3) + " +/- " +
-                        (p["sigma"].is_null() ? std::string("?") : Fixed(p["sigma"].get<double>(), 3))});
+                    Fixed(p["scale"].get<double>(), 3) + " +/- " + number("sigma") + " +/- " + number("systematic") +
+                        " (discretisation)"});
   }
   r.Table({"scale on the model", "stand-in robot (truth)", "identified"}, rows);
   for (const Json& line : identified["not_identifiable"]) r.Paragraph("Not identifiable: " + line.get<std::string>());

@@ -24,14 +24,19 @@ constexpr double kMaxOrder = 20.0;
 // safety factor is the larger one.
 constexpr double kLowestOrderUsed = 0.25;
 
-// A refit's last step is below tolerance x sigma, or a part in 1e5 of the
+// A refit's last step is below tolerance x sigma, or a part in 1e4 of the
 // value where that is smaller (noise-free data have a tiny sigma, and a
-// discretisation error resolved to 1e-5 of the value is resolved enough).
-constexpr double kRelativeResolution = 1e-5;
+// discretisation error resolved to 1e-4 of the value is resolved enough:
+// Bullet's fem, at a fixed CG iteration count, is not smooth much below it).
+constexpr double kRelativeResolution = 1e-4;
 double Resolution(double value, double sigma, double tolerance) {
   const double relative = kRelativeResolution * std::abs(value);
   return std::isfinite(sigma) && sigma > 0 ? std::max(tolerance * sigma, relative) : relative;
 }
+
+// A refit has also settled once its step is this fraction of its distance
+// from the fit's values (the change the level measures).
+constexpr double kChangeFraction = 1e-2;
 
 // (h0^p - h1^p) / (h1^p - h2^p): the ratio of successive changes for order p.
 double ChangeRatio(const std::array<double, 3>& h, double p) {
@@ -152,7 +157,9 @@ std::vector<RefinedFit> ChordRefits(const Eigen::MatrixXd& jacobian, const std::
       for (int i = 0; i < k; ++i) {
         const double moved = std::clamp(level.values[i] + step[i], lower[i], upper[i]) - level.values[i];
         level.values[i] += moved;
-        small = small && std::abs(moved) <= Resolution(values[i], sigmas[i], tolerance);
+        // Resolved: within the resolution, or within a hundredth of the change it measures.
+        const double change = kChangeFraction * std::abs(level.values[i] - values[i]);
+        small = small && std::abs(moved) <= std::max(Resolution(values[i], sigmas[i], tolerance), change);
       }
       level.converged = small;
     }

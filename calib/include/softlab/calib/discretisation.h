@@ -94,7 +94,8 @@ using LevelResiduals =
 /// Jacobian (residuals x parameters, in the parameters' own coordinates) at
 /// its optimum. Parameters stay within [lower, upper]. A level is done when a
 /// step moves every parameter by less than `tolerance` times its sigma, or
-/// 1e-5 of its value where that is larger (or the sigma unknown); at most
+/// 1e-4 of its value where that is larger (or the sigma unknown), or by
+/// less than a hundredth of its distance from `values`; at most
 /// `max_iterations` steps. A level whose run fails is marked failed, its
 /// values NaN.
 std::vector<RefinedFit> ChordRefits(const Eigen::MatrixXd& jacobian, const std::vector<double>& values,
