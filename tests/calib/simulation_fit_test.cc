@@ -9,6 +9,7 @@
 #include <iostream>
 #include <random>
 
+#include "common/sanitized.h"
 #include "softlab/sim/stretch.h"
 
 namespace softlab {
@@ -110,6 +111,9 @@ TEST(SimulationFitTest, PbdBridgeReproducesItsTarget) {
 // is at most 3x the actual error. Measured: E 48.3 kPa (-3.4%), sigma 0.02
 // kPa, total 3.1 kPa; damping -14%, total 1.5x the error.
 TEST(SimulationFitTest, TotalUncertaintyCoversTheTruthOfAFinerBody) {
+  // (7.5 minutes under the sanitizers, for the fine curve; the estimate's
+  // code runs there in CliCalibrateTest and DiscretisationTest.)
+  SOFTLAB_SKIP_WHEN_SANITIZED();
   constexpr double kUsefulBound = 3.0;  // total / actual error, at most
   const double youngs = 50e3, damping = 0.02;
   StretchOptions fine;
