@@ -94,6 +94,8 @@ int main() {
                 "(statistical) +/- %.3g (systematic)\n",
                 f.name, d.simulations, f.summary->simulations, d.wall_seconds, f.summary->wall_seconds,
                 f.summary->fit.names[0].c_str(), f.summary->fit.values[0], f.summary->fit.sigmas[0], d.systematic[0]);
+    std::printf("%s", softlab::DiscretisationReport(d, f.summary->fit.names, f.summary->fit.values,
+                                                    f.summary->fit.sigmas).c_str());
   }
   return 0;
 }
