@@ -7,13 +7,12 @@
 #include <sstream>
 #include <stdexcept>
 
-
 namespace softlab {
 namespace {
 
-// Roache's safety factors: a three-level study in the asymptotic range, and
-// anything less (two levels, an order far from the formal one, no monotone
-// convergence).
+// Roache's safety factors: a three-level study that converges monotonically,
+// and anything less (an order under kLowestOrderUsed, no monotone
+// convergence, a last change below what the refits resolve).
 constexpr double kSafetyAsymptotic = 1.25;
 constexpr double kSafetyOther = 3.0;
 // The observed order's search interval (bisection in log p).
@@ -25,7 +24,7 @@ constexpr double kMaxOrder = 20.0;
 constexpr double kLowestOrderUsed = 0.25;
 
 // A refit's last step is below tolerance x sigma, or a part in 1e4 of the
-// value where that is smaller (noise-free data have a tiny sigma, and a
+// value where that is larger (noise-free data have a tiny sigma, and a
 // discretisation error resolved to 1e-4 of the value is resolved enough:
 // Bullet's fem, at a fixed CG iteration count, is not smooth much below it).
 constexpr double kRelativeResolution = 1e-4;
