@@ -64,7 +64,6 @@ std::vector<TrialLine> ReadTrialLines(const std::string& path) {
 Json IdentificationJson(const IdentifyResult& result, const IdentifyOptions& options,
                         const std::vector<IdentifyTrial>& trials, const std::string& robot,
                         const std::string& robot_sha256) {
-  auto number = [](double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); };
   const DiscretisationError& d = result.discretisation;
   Json parameters = Json::array();
   std::vector<std::string> names;
@@ -73,9 +72,9 @@ Json IdentificationJson(const IdentifyResult& result, const IdentifyOptions& opt
     // The systematic part is unknown (null) when the estimate was skipped.
     parameters.push_back({{"name", RobotParameterName(options.parameters[i])},
                           {"scale", result.fit.values[i]},
-                          {"sigma", number(result.fit.sigmas[i])},
-                          {"systematic", d.estimated ? number(d.systematic[i]) : Json(nullptr)},
-                          {"total_sigma", d.estimated ? number(d.total[i]) : Json(nullptr)}});
+                          {"sigma", JsonNumberOrNull(result.fit.sigmas[i])},
+                          {"systematic", d.estimated ? JsonNumberOrNull(d.systematic[i]) : Json(nullptr)},
+                          {"total_sigma", d.estimated ? JsonNumberOrNull(d.total[i]) : Json(nullptr)}});
   }
   Json logs = Json::array();
   for (size_t t = 0; t < trials.size(); ++t) {
@@ -89,7 +88,7 @@ Json IdentificationJson(const IdentifyResult& result, const IdentifyOptions& opt
   Json correlation = Json::array();
   for (const auto& row : result.fit.correlation) {
     Json values = Json::array();
-    for (double v : row) values.push_back(std::isfinite(v) ? Json(v) : Json(nullptr));
+    for (double v : row) values.push_back(JsonNumberOrNull(v));
     correlation.push_back(values);
   }
   return {{"robot", robot},

@@ -43,10 +43,10 @@ double ChangeRatio(const std::array<double, 3>& h, double p) {
   return (a - b) / (b - c);
 }
 
-Json Number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
-
 Json ConvergenceJson(const ConvergenceEstimate& e) {
-  return {{"error", Number(e.error)}, {"order", Number(e.order)}, {"systematic", Number(e.systematic)},
+  return {{"error", JsonNumberOrNull(e.error)},
+          {"order", JsonNumberOrNull(e.order)},
+          {"systematic", JsonNumberOrNull(e.systematic)},
           {"regime", ConvergenceRegimeName(e.regime)}};
 }
 
@@ -264,7 +264,7 @@ Json DiscretisationJson(const DiscretisationError& d, const std::vector<std::str
   Json levels = Json::array();
   for (const RefinedFit& level : d.levels) {
     Json values = Json::object();
-    for (size_t i = 0; i < names.size(); ++i) values[names[i]] = Number(level.values[i]);
+    for (size_t i = 0; i < names.size(); ++i) values[names[i]] = JsonNumberOrNull(level.values[i]);
     Json json = {{"refined", level.refined}};
     if (level.resolution > 0) json["resolution"] = level.resolution;
     if (level.refined == "mesh") json["relative_size"] = level.size;
@@ -281,9 +281,9 @@ Json DiscretisationJson(const DiscretisationError& d, const std::vector<std::str
   for (size_t i = 0; i < names.size(); ++i) {
     parameters[names[i]] = {{"mesh", mesh ? ConvergenceJson(d.mesh[i]) : Json(nullptr)},
                             {"step", ConvergenceJson(d.step[i])},
-                            {"systematic", Number(d.systematic[i])},
-                            {"total_sigma", Number(d.total[i])},
-                            {"extrapolated", Number(d.extrapolated[i])}};
+                            {"systematic", JsonNumberOrNull(d.systematic[i])},
+                            {"total_sigma", JsonNumberOrNull(d.total[i])},
+                            {"extrapolated", JsonNumberOrNull(d.extrapolated[i])}};
   }
   Json fitted_at = Json::object();
   if (d.resolution > 0) fitted_at["resolution"] = d.resolution;

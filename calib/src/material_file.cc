@@ -8,25 +8,16 @@
 #include "softlab/core/json.h"
 
 namespace softlab {
-namespace {
-
-Json Number(double value) {
-  if (!std::isfinite(value)) return nullptr;
-  return value;
-}
-
-}  // namespace
-
 std::string MaterialJson(const Material& m) {
   Json parameters = Json::object(), sigmas = Json::object();
   for (size_t i = 0; i < m.parameter_names.size(); ++i) {
-    parameters[m.parameter_names[i]] = Number(m.parameters[i]);
-    sigmas[m.parameter_names[i]] = Number(m.parameter_sigmas[i]);
+    parameters[m.parameter_names[i]] = JsonNumberOrNull(m.parameters[i]);
+    sigmas[m.parameter_names[i]] = JsonNumberOrNull(m.parameter_sigmas[i]);
   }
   Json correlation = Json::array();
   for (const auto& row : m.correlation) {
     Json json_row = Json::array();
-    for (double value : row) json_row.push_back(Number(value));
+    for (double value : row) json_row.push_back(JsonNumberOrNull(value));
     correlation.push_back(json_row);
   }
   Json sources = Json::array();
@@ -41,15 +32,15 @@ std::string MaterialJson(const Material& m) {
       {"format", "softlab.material/1"},
       {"name", m.name},
       {"density_kg_m3", m.density_kg_m3},
-      {"youngs_modulus_pa", Number(m.youngs_modulus_pa)},
-      {"youngs_modulus_sigma_pa", Number(m.youngs_modulus_sigma_pa)},
-      {"youngs_modulus_systematic_pa", Number(m.youngs_modulus_systematic_pa)},
-      {"youngs_modulus_total_sigma_pa", Number(m.youngs_modulus_total_sigma_pa())},
+      {"youngs_modulus_pa", JsonNumberOrNull(m.youngs_modulus_pa)},
+      {"youngs_modulus_sigma_pa", JsonNumberOrNull(m.youngs_modulus_sigma_pa)},
+      {"youngs_modulus_systematic_pa", JsonNumberOrNull(m.youngs_modulus_systematic_pa)},
+      {"youngs_modulus_total_sigma_pa", JsonNumberOrNull(m.youngs_modulus_total_sigma_pa())},
       {"poisson_ratio", m.poisson_ratio},
-      {"damping", Number(m.damping_s)},
-      {"damping_sigma", Number(m.damping_sigma_s)},
-      {"damping_systematic", Number(m.damping_systematic_s)},
-      {"damping_total_sigma", Number(m.damping_total_sigma_s())},
+      {"damping", JsonNumberOrNull(m.damping_s)},
+      {"damping_sigma", JsonNumberOrNull(m.damping_sigma_s)},
+      {"damping_systematic", JsonNumberOrNull(m.damping_systematic_s)},
+      {"damping_total_sigma", JsonNumberOrNull(m.damping_total_sigma_s())},
       {"discretisation", DiscretisationJson(m.discretisation, {"youngs_modulus_pa", "damping_s"})},
       {"model", m.model},
       {"measure", m.measure},
@@ -57,14 +48,14 @@ std::string MaterialJson(const Material& m) {
       {"parameters", parameters},
       {"parameter_sigmas", sigmas},
       {"correlation", correlation},
-      {"rmse", Number(m.rmse)},
-      {"r2", Number(m.r2)},
+      {"rmse", JsonNumberOrNull(m.rmse)},
+      {"r2", JsonNumberOrNull(m.r2)},
       {"points", m.points},
       {"termination", m.termination},
       {"sources", sources},
       {"simulators",
-       {{"fem", {{"youngs_modulus_pa", Number(m.youngs_modulus_pa)}, {"poisson_ratio", m.poisson_ratio},
-                 {"damping_s", Number(m.damping_s)}}},
+       {{"fem", {{"youngs_modulus_pa", JsonNumberOrNull(m.youngs_modulus_pa)}, {"poisson_ratio", m.poisson_ratio},
+                 {"damping_s", JsonNumberOrNull(m.damping_s)}}},
         {"pbd", pbd}}}};
   return json.dump(2) + "\n";
 }
@@ -87,9 +78,8 @@ Material ParseMaterialJson(const std::string& text, const std::string& origin) {
   // or a file written before softlab made the estimate.
   m.youngs_modulus_systematic_pa = root.NumberOr("youngs_modulus_systematic_pa", NAN);
   m.damping_systematic_s = root.NumberOr("damping_systematic", NAN);
-  for (const char* key : {"youngs_modulus_systematic_pa", "damping_systematic"}) {
-    if (root.NumberOr(key, 0.0) < 0) root[key].Fail("must not be negative");
-  }
+  if (m.youngs_modulus_systematic_pa < 0) root["youngs_modulus_systematic_pa"].Fail("must not be negative");
+  if (m.damping_systematic_s < 0) root["damping_systematic"].Fail("must not be negative");
   // The parameters each simulator reads; the FEM block wins over the top level.
   if (root.Has("simulators")) {
     const JsonField sims = root["simulators"];

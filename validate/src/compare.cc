@@ -464,7 +464,7 @@ double RankCorrelation(const std::vector<double>& a, const std::vector<double>& 
 }
 
 Json ComparisonJson(const Comparison& c, const CompareOptions& options) {
-  auto number = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  const auto number = JsonNumberOrNull;
   Json markers = Json::array();
   for (const MarkerComparison& m : c.markers) {
     markers.push_back({{"measured", m.measured}, {"simulated", m.simulated}, {"rmse_m", number(m.rmse_m)},

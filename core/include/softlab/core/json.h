@@ -4,6 +4,7 @@
 // the field ("/segments/2/size_m") and what is wrong; syntax errors name the
 // line and column.
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -11,6 +12,10 @@
 namespace softlab {
 
 using Json = nlohmann::ordered_json;
+
+/// `value` as a JSON number, or null where it is not finite (NaN: not
+/// known; JSON has no NaN or infinity).
+inline Json JsonNumberOrNull(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
 
 /// Parses JSON text; InputError "origin:line: JSON syntax error at column C: ..." otherwise.
 Json ParseJsonText(const std::string& text, const std::string& origin);
