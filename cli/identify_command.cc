@@ -66,9 +66,7 @@ Json IdentificationJson(const IdentifyResult& result, const IdentifyOptions& opt
                         const std::string& robot_sha256) {
   const DiscretisationError& d = result.discretisation;
   Json parameters = Json::array();
-  std::vector<std::string> names;
   for (size_t i = 0; i < options.parameters.size(); ++i) {
-    names.push_back(std::string(RobotParameterName(options.parameters[i])) + "_scale");
     // The systematic part is unknown (null) when the estimate was skipped.
     parameters.push_back({{"name", RobotParameterName(options.parameters[i])},
                           {"scale", result.fit.values[i]},
@@ -99,7 +97,7 @@ Json IdentificationJson(const IdentifyResult& result, const IdentifyOptions& opt
           {"rmse_m", result.fit.rmse},
           {"logs", logs},
           {"termination", result.fit.termination},
-          {"discretisation", DiscretisationJson(d, names)},
+          {"discretisation", DiscretisationJson(d, result.fit.names)},
           {"simulations", result.simulations}};
 }
 
@@ -315,17 +313,15 @@ CommandRunner AddIdentifyCommand(CLI::App* app) {
     HtmlReport report("softlab identify: robot '" + robot_name + "' from " + std::to_string(trials.size()) +
                       " trials");
     std::vector<std::vector<std::string>> parameter_rows;
-    std::vector<std::string> names;
     const DiscretisationError& d = result.discretisation;
     for (size_t i = 0; i < options.parameters.size(); ++i) {
-      names.push_back(std::string(RobotParameterName(options.parameters[i])) + "_scale");
       parameter_rows.push_back({RobotParameterName(options.parameters[i]), FormatNumber(result.fit.values[i]),
                                 FormatNumber(result.fit.sigmas[i]), d.estimated ? FormatNumber(d.systematic[i]) : "",
                                 d.estimated ? FormatNumber(d.total[i]) : ""});
       std::cout << "  " << RobotParameterName(options.parameters[i]) << " x " << FormatNumber(result.fit.values[i])
                 << " +/- " << FormatNumber(result.fit.sigmas[i]) << "\n";
     }
-    std::cout << DiscretisationReport(d, names, result.fit.values, result.fit.sigmas);
+    std::cout << DiscretisationReport(d, result.fit.names, result.fit.values, result.fit.sigmas);
     report.Table({"parameter", "scale", "sigma (statistical)", "systematic (discretisation)", "total"},
                  parameter_rows);
     for (const std::string& warning : result.not_identifiable) {
