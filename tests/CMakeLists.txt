@@ -1,9 +1,11 @@
 include(GoogleTest)
 
-# softlab_test(<name> <source> <libraries...>): one test executable, its tests discovered.
+# softlab_test(<name> <source> <libraries...> [PROPERTIES <ctest properties...>]):
+# one test executable, its tests discovered, each with the given properties.
 function(softlab_test name source)
+  cmake_parse_arguments(ARG "" "" "PROPERTIES" ${ARGN})
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_UNPARSED_ARGUMENTS} GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   softlab_sanitizer_options(${name})
   # Where the project (and ../shared/data beside it) and the built CLI are.
@@ -14,7 +16,11 @@ function(softlab_test name source)
   if(SOFTLAB_SANITIZE)
     target_compile_definitions(${name} PRIVATE SOFTLAB_SANITIZED_BUILD=1)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_PROPERTIES)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${ARG_PROPERTIES})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 softlab_test(core_units_test core/units_test.cc softlab::core)
@@ -38,7 +44,14 @@ softlab_test(reports_plot_test reports/plot_test.cc softlab::reports opencv_core
 softlab_test(reports_stretch_files_test reports/stretch_files_test.cc softlab::reports nlohmann_json::nlohmann_json)
 softlab_test(cli_test cli/cli_test.cc softlab::meshing softlab::validate nlohmann_json::nlohmann_json)
 add_dependencies(cli_test softlab)
-softlab_test(cli_demo_test cli/demo_test.cc nlohmann_json::nlohmann_json)
+# The tiny demo runs once, as a fixture (DemoRun.Tiny) that the demo tests read:
+# its folder, and what it printed and its exit code beside it (cli/demo_fixture.sh).
+set(SOFTLAB_DEMO_DIR ${CMAKE_CURRENT_BINARY_DIR}/demo_tiny)
+add_test(NAME DemoRun.Tiny COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo_fixture.sh ${SOFTLAB_DEMO_DIR}
+         $<TARGET_FILE:softlab>)
+set_tests_properties(DemoRun.Tiny PROPERTIES FIXTURES_SETUP softlab_demo)
+softlab_test(cli_demo_test cli/demo_test.cc nlohmann_json::nlohmann_json PROPERTIES FIXTURES_REQUIRED softlab_demo)
+target_compile_definitions(cli_demo_test PRIVATE SOFTLAB_DEMO_DIR="${SOFTLAB_DEMO_DIR}")
 add_dependencies(cli_demo_test softlab)
 softlab_test(cli_run_safety_test cli/run_safety_test.cc)
 add_dependencies(cli_run_safety_test softlab)

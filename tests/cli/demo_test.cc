@@ -27,10 +27,19 @@ std::string Softlab() { return std::string(SOFTLAB_BIN); }
 
 std::string Read(const std::string& path) { return softlab::testing::ReadText(path); }
 
-// One tiny demo for the whole suite (about 25 s on 2 cores).
+// One tiny demo (about 25 s on 2 cores) for every demo test: under ctest the
+// fixture DemoRun.Tiny has run it into SOFTLAB_DEMO_DIR (cli/demo_fixture.sh);
+// run by hand without that folder, the suite runs it itself.
 class DemoTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+    const std::string fixture = SOFTLAB_DEMO_DIR;
+    std::ifstream exit_code(fixture + ".exit");
+    if (int code = 0; exit_code >> code) {
+      folder_ = new std::string(fixture);
+      outcome_ = new Outcome{code, Read(fixture + ".log")};
+      return;
+    }
     folder_ = new std::string(softlab::testing::MakeTempFolder("demo_test") + "/demo");
     outcome_ = new Outcome(Shell(Softlab() + " demo --budget tiny -o " + *folder_));
   }

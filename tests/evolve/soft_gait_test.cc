@@ -8,6 +8,7 @@
 
 #include <algorithm>
 
+#include "common/sanitized.h"
 #include "common/temp_folder.h"
 #include "softlab/core/io.h"
 #include "softlab/sim/peristaltic_wave.h"
@@ -143,6 +144,7 @@ TEST(SoftGaitTest, SharedNetworksRunOneGroupsGenesInEveryGroup) {
 // (-0.63 mm), by more than a tenth of a millimetre, far above what no
 // actuation moves (NoActuationMeansNoTravel).
 TEST(SoftGaitTest, TheHandWiredRelayCrawlsTheWayItsContractionRuns) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();  // three 6 s crawls on softlab-fem
   constexpr double kClearTravel = 1e-4;  // m
   SoftGaitOptions options = Short(600);
   options.sim.body = SoftBodyKind::kSoftlabFem;

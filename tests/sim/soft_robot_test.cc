@@ -14,6 +14,7 @@
 #include <map>
 
 #include "common/input_error.h"
+#include "common/sanitized.h"
 #include "common/temp_folder.h"
 #include "softlab/core/io.h"
 #include "softlab/sim/peristaltic_wave.h"
@@ -251,6 +252,7 @@ TEST(SoftWorldTest, BothFemBodiesContractAGapAlike) {
 // travel (the tail-to-head wave moves the centre of mass forward, the
 // reverse back), and a heated gap shortens by at most its wires' strain.
 TEST(SoftWorldTest, TheWavesDirectionSetsTheTravels) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();  // two 2.5 s waves on softlab-fem
   const SoftRobotModel& model = Caterpillar();
   SoftSimOptions own;
   own.body = SoftBodyKind::kSoftlabFem;
