@@ -55,7 +55,7 @@ std::string EstimateText(const char* what, const ConvergenceEstimate& e) {
   std::ostringstream out;
   out.precision(3);
   if (e.regime == ConvergenceRegime::kFailed) {
-    out << what << " unknown (a refined run blows up)";
+    out << what << " unknown (a refit failed)";
     return out.str();
   }
   out << what << " " << e.systematic << " (";
@@ -65,6 +65,8 @@ std::string EstimateText(const char* what, const ConvergenceEstimate& e) {
 }
 
 }  // namespace
+
+std::string NotConverged(int iterations) { return "not converged in " + std::to_string(iterations) + " iterations"; }
 
 const char* ConvergenceRegimeName(ConvergenceRegime regime) {
   switch (regime) {
@@ -146,6 +148,7 @@ std::vector<RefinedFit> ChordRefits(const Eigen::MatrixXd& jacobian, const std::
       level.iterations = iteration + 1;
       if (residuals[j].empty()) {
         level.failed = true;
+        level.failure = "blows up";
         level.converged = true;  // no more steps
         for (double& v : level.values) v = NAN;
         continue;
@@ -222,7 +225,9 @@ DiscretisationError CombineRefinements(const std::vector<double>& values, const 
 
 std::string DiscretisationReport(const DiscretisationError& error, const std::vector<std::string>& names,
                                  const std::vector<double>& values, const std::vector<double>& sigmas) {
-  if (!error.estimated) return "";
+  if (!error.estimated) {
+    return error.not_estimated.empty() ? "" : "discretisation not estimated: " + error.not_estimated + "\n";
+  }
   std::ostringstream out;
   out.precision(5);
   for (size_t i = 0; i < names.size(); ++i) {
@@ -247,7 +252,7 @@ std::string DiscretisationReport(const DiscretisationError& error, const std::ve
       out << "dt " << level.dt_s * 1e3 << " ms";
     }
     if (level.failed) {
-      out << " (blows up)";
+      out << " (" << level.failure << ")";
     } else if (level.linearised) {
       out << " (linearised)";
     } else if (!level.converged) {
@@ -273,6 +278,7 @@ Json DiscretisationJson(const DiscretisationError& d, const std::vector<std::str
     json["iterations"] = level.iterations;
     json["converged"] = level.converged;
     json["failed"] = level.failed;
+    json["failure"] = level.failed ? Json(level.failure) : Json(nullptr);
     json["linearised"] = level.linearised;
     levels.push_back(json);
   }

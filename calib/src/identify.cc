@@ -309,7 +309,8 @@ DiscretisationError EstimateScalesDiscretisation(const TrialSimulator& simulate,
   for (size_t m = 0; m < finer.simulators.size(); ++m) {
     level_simulators.push_back(&finer.simulators[m]);
     level_trials.push_back(trials);
-    labels.push_back({"mesh", 0, 0.0, {}, 0, false, false});
+    labels.emplace_back();
+    labels.back().refined = "mesh";
     labels.back().size = finer.h[m + 1];
   }
   for (double factor : kStepFactors) {
@@ -317,7 +318,8 @@ DiscretisationError EstimateScalesDiscretisation(const TrialSimulator& simulate,
     std::vector<IdentifyTrial> refined;
     for (const IdentifyTrial& trial : trials) refined.push_back(refine(trial, factor));
     level_trials.push_back(refined);
-    labels.push_back({"step", 0, 0.0, {}, 0, false, false});
+    labels.emplace_back();
+    labels.back().refined = "step";
   }
   const int levels = static_cast<int>(level_trials.size());
   int n = 0;
@@ -364,8 +366,10 @@ DiscretisationError EstimateScalesDiscretisation(const TrialSimulator& simulate,
         level.iterations += again.iterations;
         level.converged = again.fit.converged;
         for (int i = 0; i < k; ++i) level.values[i] = std::log(again.fit.values[i]);
+        if (!level.converged) level.failure = NotConverged(again.iterations);
       } catch (const SimulationError&) {
         level.converged = false;
+        level.failure = "blows up";
       }
       level.failed = !level.converged;  // a fit that ran out or blew up: unknown
     }
@@ -515,7 +519,9 @@ IdentifyResult FitScales(const TrialSimulator& simulate, const TrialRefiner& ref
   SetUncertainties(covariance, k, &fit);
   fit.rmse = std::sqrt(final_squares / std::max(points, 1));
   fit.points = points;
-  if (options.discretisation) {
+  if (options.discretisation && !fit.converged) {
+    result.discretisation.not_estimated = kNotConvergedFit;
+  } else if (options.discretisation) {
     result.discretisation = EstimateScalesDiscretisation(simulate, refine, finer, robot, trials, alignments, options,
                                                          relative_step, jacobian, best, fit, &simulations);
   }

@@ -239,8 +239,10 @@ DiscretisationError EstimateDiscretisation(const std::vector<CreepCurve>& curves
         levels[l].converged = again.fit.converged;
         levels[l].failed = !again.fit.converged;  // a fit that ran out, or failed at its start: unknown
         levels[l].values = again.fit.values;
+        if (levels[l].failed) levels[l].failure = NotConverged(again.iterations);
       } catch (const SimulationError&) {
         levels[l].failed = true;
+        levels[l].failure = "blows up";
       }
       if (levels[l].failed) std::fill(levels[l].values.begin(), levels[l].values.end(), NAN);
     }
@@ -316,7 +318,9 @@ SimulationFitSummary Fit(const std::vector<CreepCurve>& curves, const Simulation
     fit.youngs_modulus_pa = p[0];
     fit.youngs_modulus_sigma_pa = fit.sigmas[0];
   }
-  if (options.discretisation) {
+  if (options.discretisation && !fit.converged) {
+    out.discretisation.not_estimated = kNotConvergedFit;
+  } else if (options.discretisation) {
     out.discretisation =
         EstimateDiscretisation(curves, which, options, *cost, q, scale, fit, lower, upper, &simulations);
   }

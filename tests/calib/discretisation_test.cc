@@ -106,6 +106,39 @@ TEST(DiscretisationTest, ChordRefitsReachEachLevelsOptimum) {
   EXPECT_LE(bounded[0].values[0], 0.5);
 }
 
+// A level whose runs blow up is unknown, and says so: its values NaN, the
+// part of the estimate it belongs to NaN (regime failed), and the printed
+// report names it; the other part is still estimated.
+TEST(DiscretisationTest, ALevelThatBlowsUpIsUnknownAndNamed) {
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Identity(1, 1);
+  const LevelResiduals evaluate = [&](const std::vector<int>& levels, const std::vector<std::vector<double>>& points,
+                                      std::vector<std::vector<double>>* residuals) {
+    for (size_t j = 0; j < levels.size(); ++j) {
+      if (levels[j] == 1) continue;  // blows up
+      (*residuals)[j] = {points[j][0] - (10.0 + 0.5 * levels[j])};
+    }
+  };
+  std::vector<RefinedFit> levels = ChordRefits(a, {10.0}, {0.01}, {0.0}, {100.0}, 4, evaluate);
+  EXPECT_TRUE(levels[1].failed);
+  EXPECT_EQ(levels[1].failure, "blows up");
+  EXPECT_TRUE(std::isnan(levels[1].values[0]));
+  EXPECT_FALSE(levels[1].converged);
+  EXPECT_FALSE(levels[0].failed);
+  EXPECT_EQ(levels[0].failure, "");
+  for (RefinedFit& level : levels) level.refined = "step";
+  levels[0].refined = levels[1].refined = "mesh";
+  const DiscretisationError d = CombineRefinements({10.0}, {0.01}, levels, {1.0, 0.75, 0.5}, {1.0, 0.5, 0.25}, 2, 1);
+  ASSERT_TRUE(d.estimated);
+  EXPECT_EQ(d.mesh[0].regime, ConvergenceRegime::kFailed);
+  EXPECT_TRUE(std::isnan(d.systematic[0]));
+  EXPECT_NE(d.step[0].regime, ConvergenceRegime::kFailed);
+  const std::string report = DiscretisationReport(d, {"x"}, {10.0}, {0.01});
+  EXPECT_NE(report.find("mesh unknown (a refit failed)"), std::string::npos) << report;
+  EXPECT_NE(report.find("(blows up)"), std::string::npos) << report;
+  EXPECT_EQ(DiscretisationJson(d, {"x"})["levels"][1]["failure"], "blows up");
+  EXPECT_TRUE(DiscretisationJson(d, {"x"})["levels"][0]["failure"].is_null());
+}
+
 TEST(DiscretisationTest, CombineAddsMeshAndStepInQuadrature) {
   std::vector<RefinedFit> levels(4);
   // Mesh: 10 + h^2 at h = 1, 2/3, 1/2; step: 11.1 - 0.1 dt at 1, 1/2, 1/4.

@@ -105,6 +105,28 @@ TEST(SimulationFitTest, PbdBridgeReproducesItsTarget) {
       << s.fit.BriefReport();
 }
 
+// Refits from a fit that stopped before converging would measure the
+// optimiser's remaining steps, not the discretisation: the estimate is not
+// made, the summary and the printed report say why, and nothing is simulated
+// for it.
+TEST(SimulationFitTest, AnUnconvergedFitGetsNoDiscretisationEstimate) {
+  std::vector<CreepCurve> curves = Curves(StretchModel::kSoftlabFem, 69e3, 0.02, 0.5, 0.01, 5);
+  curves.resize(1);
+  SimulationFitOptions options;
+  options.max_iterations = 1;
+  const SimulationFitSummary s = FitCreepFem(curves, options);
+  ASSERT_FALSE(s.fit.converged) << s.fit.termination;
+  EXPECT_FALSE(s.discretisation.estimated);
+  EXPECT_EQ(s.discretisation.not_estimated, kNotConvergedFit);
+  EXPECT_EQ(DiscretisationReport(s.discretisation, s.fit.names, s.fit.values, s.fit.sigmas),
+            std::string("discretisation not estimated: ") + kNotConvergedFit + "\n");
+  EXPECT_TRUE(DiscretisationJson(s.discretisation, s.fit.names).is_null());
+  // Not asked for: nothing printed.
+  options.discretisation = false;
+  EXPECT_EQ(DiscretisationReport(FitCreepFem(curves, options).discretisation, s.fit.names, s.fit.values, s.fit.sigmas),
+            "");
+}
+
 // The issue the estimate answers: a curve made by a finer body (resolution 12
 // at 1 ms, 0.02 mm noise) fitted at the defaults (resolution 4, 5 ms). The
 // statistical sigma alone is far too small; the total covers the truth, and

@@ -33,7 +33,7 @@ enum class ConvergenceRegime {
   kOscillating,  // the changes flip sign: no extrapolation
   kConverged,    // the changes are below the resolution of the refits
   kSensitivity,  // a body without a convergence theory: the largest change, no limit
-  kFailed,       // a refined run blows up: unknown
+  kFailed,       // a refit failed (it blew up or did not converge): unknown
 };
 const char* ConvergenceRegimeName(ConvergenceRegime regime);
 
@@ -57,6 +57,14 @@ struct ConvergenceEstimate {
 ConvergenceEstimate EstimateConvergence(const std::array<double, 3>& h, const std::array<double, 3>& values,
                                         double formal_order, double resolution);
 
+/// Why an asked-for estimate is not made: refits from an unconverged fit
+/// would measure the optimiser's remaining steps, not the discretisation.
+inline constexpr const char* kNotConvergedFit =
+    "the fit did not converge, and refits from it would measure the optimiser's remaining steps";
+
+/// A failed full refit's reason: "not converged in N iterations".
+std::string NotConverged(int iterations);
+
 /// One refinement of a fit: the fit repeated at a finer mesh or a smaller step.
 struct RefinedFit {
   std::string refined;          // "mesh" or "step"
@@ -65,7 +73,8 @@ struct RefinedFit {
   std::vector<double> values;   // the parameters refitted there
   int iterations{0};            // chord steps taken
   bool converged{false};        // the last step moved every parameter by less than the tolerance
-  bool failed{false};           // a run at this level blew up (values NaN)
+  bool failed{false};           // the refit failed (values NaN), for the reason in `failure`
+  std::string failure;          // "blows up", or "not converged in N iterations" for a full refit
   bool linearised{false};       // one chord step only, by choice (a sensitivity, not a refit)
   double size{1.0};             // the mesh size relative to the fit's (1 for a step level)
 };
@@ -73,6 +82,7 @@ struct RefinedFit {
 /// The discretisation error of a fit's parameters.
 struct DiscretisationError {
   bool estimated{false};
+  std::string not_estimated;          // asked for but not made: why (the fit did not converge)
   int resolution{0};                  // the fit's own mesh resolution (0 where none)
   double dt_s{0.0};                   // and step: the reported values are the fit at these
   std::vector<RefinedFit> levels;     // mesh levels first (finer, finest), then step levels
@@ -117,6 +127,7 @@ DiscretisationError CombineRefinements(const std::vector<double>& values, const 
 /// For a terminal, a line per parameter: the value, its statistical sigma,
 /// the systematic part (mesh and step, with the observed orders), the total
 /// and the extrapolated value; then a line with the refits and their cost.
+/// Not estimated: the line saying why, or nothing when it was not asked for.
 std::string DiscretisationReport(const DiscretisationError& error, const std::vector<std::string>& names,
                                  const std::vector<double>& values, const std::vector<double>& sigmas);
 
