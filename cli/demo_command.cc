@@ -658,6 +658,11 @@ void WriteReport(const Demo& demo) {
                         " (discretisation)"});
   }
   r.Table({"scale on the model", "stand-in robot (truth)", "identified"}, rows);
+  if (identified["discretisation"].is_null()) {
+    r.Paragraph("? : the discretisation error was not estimated, because the fit stopped before converging (" +
+                identified["termination"].get<std::string>() + "): refits from it would measure the optimiser's "
+                "remaining steps. With the small budget's 30 iterations it converges, and the error is estimated.");
+  }
   for (const Json& line : identified["not_identifiable"]) r.Paragraph("Not identifiable: " + line.get<std::string>());
   // Before: stage 5 (evolved on the model as given); after: the new run.
   auto gap_row = [&](const std::string& label, const std::string& summary_file) {

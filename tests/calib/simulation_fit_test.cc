@@ -58,6 +58,7 @@ std::vector<CreepCurve> Curves(StretchModel model, double youngs, double damping
 }
 
 TEST(SimulationFitTest, FemCreepRecoversModulusAndDampingJointly) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
   const double youngs = 69e3, damping = 0.02;
   std::vector<CreepCurve> curves = Curves(StretchModel::kFem, youngs, damping, 1.0, 0.01, 7);
   // Start the fit away from the truth: the first guess is the analytic one.
@@ -77,6 +78,7 @@ TEST(SimulationFitTest, FemCreepRecoversModulusAndDampingJointly) {
 // with, as the fem fit does (measured: 68989 Pa from 69000;
 // build/bench/calibrate_bench compares the two fits in one run).
 TEST(SimulationFitTest, SoftlabFemCreepFitGivesTheModulusOfFemCurves) {
+  SOFTLAB_SKIP_WHEN_SANITIZED();
   constexpr double kBodyAgreement = 0.01;  // relative, the goal
   const double youngs = 69e3, damping = 0.02;
   std::vector<CreepCurve> curves = Curves(StretchModel::kFem, youngs, damping, 1.0, 0.0, 3);
@@ -110,7 +112,7 @@ TEST(SimulationFitTest, PbdBridgeReproducesItsTarget) {
 // made, the summary and the printed report say why, and nothing is simulated
 // for it.
 TEST(SimulationFitTest, AnUnconvergedFitGetsNoDiscretisationEstimate) {
-  std::vector<CreepCurve> curves = Curves(StretchModel::kSoftlabFem, 69e3, 0.02, 0.5, 0.01, 5);
+  std::vector<CreepCurve> curves = Curves(StretchModel::kFem, 69e3, 0.02, 0.5, 0.01, 5);
   curves.resize(1);
   SimulationFitOptions options;
   options.max_iterations = 1;

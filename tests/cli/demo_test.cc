@@ -92,6 +92,10 @@ TEST_F(DemoTest, EveryStageRunsAndTheReportSaysWhatItShows) {
   const nlohmann::json fitted = nlohmann::json::parse(Read(*folder_ + "/7-identify/fitted/robot.json"));
   EXPECT_EQ(fitted["format"], "softlab.robot/1");
   EXPECT_EQ(fitted["identification"]["logs"].size(), 2u);
+  // The tiny budget's identification stops after 2 iterations: its
+  // discretisation error is not estimated (null), and the report says why.
+  const bool estimated = !fitted["identification"]["discretisation"].is_null();
+  EXPECT_EQ(html.find("the discretisation error was not estimated") == std::string::npos, estimated);
   const nlohmann::json after = nlohmann::json::parse(Read(*folder_ + "/7-identify/validate/summary.json"));
   EXPECT_GE(after["trials"].size(), 2u);
   for (const auto& trial : after["trials"]) EXPECT_NEAR(trial["time_lag_s"].get<double>(), 0.5, 0.02);

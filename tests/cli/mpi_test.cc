@@ -17,8 +17,11 @@ using softlab::testing::Outcome;
 using softlab::testing::ReadText;
 using softlab::testing::RunCommand;
 
-const std::string kEvolve = std::string(SOFTLAB_BIN) +
-                            " evolve --robot pneumatic --population 12 --elites 2 --seed 5 --quiet";
+const std::string kEvolveProblem = std::string(SOFTLAB_BIN) +
+                                   " evolve --robot pneumatic --population 12 --elites 2 --seed 5 --warmup-periods 0 "
+                                   "--quiet";
+// One scored gait period and no warm-up: what is tested is the ranks' sharing, not the gaits.
+const std::string kEvolve = kEvolveProblem + " --periods 1";
 
 // mpirun with N ranks; root needs Open MPI's explicit consent.
 std::string Mpirun(int ranks) {
@@ -70,9 +73,10 @@ TEST_F(MpiTest, BadUseIsAClearErrorAndEveryRankExits) {
   EXPECT_NE(unwritable.exit_code, 124) << "a rank hung";
   // Two ranks that do not run the same problem (here rank 1 scores more periods).
   const std::string prefix = std::string("timeout 300 mpirun --oversubscribe ") + (getuid() == 0 ? "--allow-run-as-root " : "");
-  const Outcome mismatch = RunCommand(prefix + "-np 1 " + kEvolve + " --threads 1 --mpi --generations 1 -o " + folder_ +
-                                      "/mismatch : -np 1 " + kEvolve + " --threads 1 --mpi --generations 1 --periods 3 -o " +
-                                      folder_ + "/mismatch");
+  const Outcome mismatch =
+      RunCommand(prefix + "-np 1 " + kEvolve + " --threads 1 --mpi --generations 1 -o " + folder_ + "/mismatch" +
+                 " : -np 1 " + kEvolveProblem + " --threads 1 --mpi --generations 1 --periods 3 -o " + folder_ +
+                 "/mismatch");
   EXPECT_NE(mismatch.exit_code, 0) << mismatch.out;
   EXPECT_NE(mismatch.out.find("rank 1 runs a different softlab version or problem than rank 0"), std::string::npos)
       << mismatch.out;
@@ -85,8 +89,9 @@ TEST(SlurmRecipeTest, SeedSweepAndItsCollection) {
   const std::string folder = softlab::testing::MakeTempFolder("seed_sweep");
   const std::string env = "cd " + std::string(SOFTLAB_SOURCE_DIR) + " && SLURM_CPUS_PER_TASK=1 SOFTLAB=" + SOFTLAB_BIN + " ";
   for (int seed : {1, 2}) {
-    const Outcome task = RunCommand(env + "SLURM_ARRAY_TASK_ID=" + std::to_string(seed) + " scripts/slurm/seeds.sbatch " +
-                                    folder + " --population 8 --generations 2 --elites 2");
+    const Outcome task =
+        RunCommand(env + "SLURM_ARRAY_TASK_ID=" + std::to_string(seed) + " scripts/slurm/seeds.sbatch " + folder +
+                   " --population 8 --generations 2 --elites 2 --periods 1 --warmup-periods 0");
     ASSERT_EQ(task.exit_code, 0) << task.out;
   }
   const Outcome collect = RunCommand(env + "scripts/slurm/collect-seeds " + folder);

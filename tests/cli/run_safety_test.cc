@@ -25,8 +25,11 @@ using softlab::testing::Outcome;
 using softlab::testing::ReadText;
 using softlab::testing::RunCommand;
 
+// One scored gait period and no warm-up: what is tested is the run's
+// checkpoints, not its gaits.
 const std::vector<std::string> kEvolve = {"evolve", "--robot", "pneumatic", "--population", "12", "--elites", "2",
-                                          "--seed", "3", "--threads", "2", "--quiet"};
+                                          "--seed", "3", "--threads", "2", "--periods", "1", "--warmup-periods", "0",
+                                          "--quiet"};
 
 // Starts softlab with `args`, its output to `log`; returns the pid.
 pid_t Start(std::vector<std::string> args, const std::string& log) {
@@ -67,27 +70,35 @@ std::vector<std::string> With(std::vector<std::string> args, const std::vector<s
   return args;
 }
 
-std::string Reference(const std::string& folder, int generations) {
+// The uninterrupted run of `generations` into folder/reference; its wall
+// time in `*seconds` when given.
+std::string Reference(const std::string& folder, int generations, double* seconds = nullptr) {
   const std::string dir = folder + "/reference";
+  const auto start = std::chrono::steady_clock::now();
   const int code =
       Wait(Start(With(kEvolve, {"--generations", std::to_string(generations), "-o", dir}), folder + "/reference.log"));
   EXPECT_EQ(code, 0) << ReadText(folder + "/reference.log");
+  if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return dir;
 }
 
 TEST(RunSafetyTest, KilledAtRandomMomentsAndResumedEqualsAnUninterruptedRun) {
   const std::string folder = softlab::testing::MakeTempFolder("kill_test");
-  const std::string reference = Reference(folder, 6);
+  double seconds = 0;
+  const std::string reference = Reference(folder, 6, &seconds);
   const std::string dir = folder + "/killed", log = folder + "/killed.log";
-  std::mt19937 random(11);  // the moments are random but the same in every run of the test
-  std::uniform_int_distribution<int> moment_ms(200, 2500);
+  // The moments are random but the same in every run of the test, as
+  // fractions of the whole run's time (so on any machine, and in the
+  // sanitized build, five kills leave most of the run to do).
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> moment(0.05, 0.3);
   int kills = 0;
   for (int attempt = 0; attempt < 5; ++attempt) {
     const bool resume = !ReadText(dir + "/checkpoint.json").empty();
     std::vector<std::string> args = With(kEvolve, {"--generations", "6", "-o", dir});
     if (resume) args.push_back("--resume");
     const pid_t pid = Start(args, log);
-    std::this_thread::sleep_for(std::chrono::milliseconds(moment_ms(random)));
+    std::this_thread::sleep_for(std::chrono::duration<double>(moment(random) * seconds));
     kill(pid, SIGKILL);
     const int code = Wait(pid);
     kills += code == 128 + SIGKILL ? 1 : 0;
