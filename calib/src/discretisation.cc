@@ -73,6 +73,7 @@ const char* ConvergenceRegimeName(ConvergenceRegime regime) {
     case ConvergenceRegime::kAsymptotic: return "asymptotic";
     case ConvergenceRegime::kOffOrder: return "off-order";
     case ConvergenceRegime::kOscillating: return "oscillating";
+    case ConvergenceRegime::kDiverging: return "diverging";
     case ConvergenceRegime::kConverged: return "converged";
     case ConvergenceRegime::kSensitivity: return "sensitivity";
     case ConvergenceRegime::kFailed: return "failed";
@@ -89,19 +90,34 @@ ConvergenceEstimate EstimateConvergence(const std::array<double, 3>& h, const st
   const bool last_vanishes = !converged && std::abs(d2) <= resolution;  // faster than any order tells
   const bool flips = !converged && !last_vanishes && d1 * d2 < 0;
   if (converged || last_vanishes || flips) {
-    // No monotone sequence to extrapolate: 3 x the largest change from the fit's value.
+    // No monotone sequence to extrapolate: 3 x the largest change from the
+    // fit's value. The limit: the finest value where the last change
+    // vanishes, nothing resolved where all do, none where they flip.
     out.regime = converged       ? ConvergenceRegime::kConverged
                  : last_vanishes ? ConvergenceRegime::kOffOrder
                                  : ConvergenceRegime::kOscillating;
     out.systematic = kSafetyOther * largest;
+    out.error = converged ? 0.0 : last_vanishes ? values[2] - values[0] : NAN;
     return out;
   }
+  // The limit extrapolated from the finer two values at order p.
+  const auto error_at = [&](double p) {
+    const double b = std::pow(h[1], p), c = std::pow(h[2], p);
+    return values[2] + d2 * c / (b - c) - values[0];
+  };
   // Solve ChangeRatio(p) = d1 / d2 (increasing in p) by bisection in log p.
   const double target = d1 / d2;
-  double lo = std::log(kMinOrder), hi = std::log(kMaxOrder);
   if (target <= ChangeRatio(h, kMinOrder)) {
-    hi = lo;
-  } else if (target >= ChangeRatio(h, kMaxOrder)) {
+    // The changes do not shrink as any positive order makes them: no limit,
+    // and 3 x the distance to where the lowest order used would put it
+    // (more than 3 x the largest change).
+    out.regime = ConvergenceRegime::kDiverging;
+    out.error = NAN;
+    out.systematic = kSafetyOther * std::abs(error_at(kLowestOrderUsed));
+    return out;
+  }
+  double lo = std::log(kMinOrder), hi = std::log(kMaxOrder);
+  if (target >= ChangeRatio(h, kMaxOrder)) {
     lo = hi;
   } else {
     for (int i = 0; i < 100; ++i) {
@@ -114,10 +130,7 @@ ConvergenceEstimate EstimateConvergence(const std::array<double, 3>& h, const st
   out.regime = asymptotic ? ConvergenceRegime::kAsymptotic : ConvergenceRegime::kOffOrder;
   // The smaller order extrapolates farther: an order above the formal one
   // is not trusted, one below it is used as observed (down to kLowestOrderUsed).
-  const double p = std::clamp(out.order, kLowestOrderUsed, formal_order);
-  const double b = std::pow(h[1], p), c = std::pow(h[2], p);
-  const double limit = values[2] + d2 * c / (b - c);
-  out.error = limit - values[0];
+  out.error = error_at(std::clamp(out.order, kLowestOrderUsed, formal_order));
   out.systematic = (out.order >= kLowestOrderUsed ? kSafetyAsymptotic : kSafetyOther) * std::abs(out.error);
   return out;
 }

@@ -54,24 +54,28 @@ StretchOptions WithParameters(StretchOptions setup, Which which, const double* p
 }
 
 // A refinement of the curves' discretisation: the mesh resolution times
-// `mesh`, the step times `step`.
+// `mesh` (and at least `more` cells across, so that resolution 1 still
+// gives three sizes: 1, 2, 3), the step times `step`.
 struct Refinement {
   double mesh{1.0};
   double step{1.0};
+  int more{0};
 };
-constexpr Refinement kRefinements[] = {{1.5, 1.0}, {2.0, 1.0}, {1.0, 0.5}, {1.0, 0.25}};
+constexpr Refinement kRefinements[] = {{1.5, 1.0, 1}, {2.0, 1.0, 2}, {1.0, 0.5, 0}, {1.0, 0.25, 0}};
 // Formal orders: linear tets' displacement in the mesh size; backward Euler in the step.
 constexpr double kFemMeshOrder = 2.0;
 constexpr double kStepOrder = 1.0;
 // Position-based dynamics has none: its parameters hold only at their settings.
 constexpr double kNoTheory = 0.0;
 
-int RefinedResolution(int resolution, double mesh) { return static_cast<int>(std::lround(resolution * mesh)); }
+int RefinedResolution(int resolution, Refinement refinement) {
+  return std::max(static_cast<int>(std::lround(resolution * refinement.mesh)), resolution + refinement.more);
+}
 
 // A curve's setup at a refinement.
 StretchOptions Refined(StretchOptions setup, Refinement refinement) {
   if (refinement.mesh != 1.0) {
-    const int resolution = RefinedResolution(setup.resolution, refinement.mesh);
+    const int resolution = RefinedResolution(setup.resolution, refinement);
     // Bullet's fem runs a fixed number of CG iterations: as many more as
     // the mesh is finer, so that the refit measures the mesh, not the solver.
     setup.solver_max_iterations =
@@ -179,6 +183,22 @@ class CurveResiduals : public ceres::CostFunction {
 SimulationFitSummary Fit(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options, Which which,
                          std::vector<double> p, const std::vector<double>& lower, const std::vector<double>& upper);
 
+// The estimate's finest sheet (kRefinements[1]) must be one StretchOptions
+// takes: refused before the fit simulates anything, not found out after it.
+void CheckRefinedResolutions(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options) {
+  if (!options.discretisation) return;
+  for (const CreepCurve& c : curves) {
+    const int finest = RefinedResolution(c.setup.resolution, kRefinements[1]);
+    if (finest <= kMaxSheetResolution) continue;
+    int largest = 1;
+    while (RefinedResolution(largest + 1, kRefinements[1]) <= kMaxSheetResolution) ++largest;
+    throw InputError("fit: " + c.label + ": the discretisation estimate refits resolution " +
+                     std::to_string(c.setup.resolution) + " at " + std::to_string(finest) + ", above " +
+                     std::to_string(kMaxSheetResolution) + " (at most " + std::to_string(largest) +
+                     " with the estimate)");
+  }
+}
+
 // The fit repeated at the refinements (calib/discretisation.h), from the
 // converged q with the Jacobian there.
 DiscretisationError EstimateDiscretisation(const std::vector<CreepCurve>& curves, Which which,
@@ -247,7 +267,7 @@ DiscretisationError EstimateDiscretisation(const std::vector<CreepCurve>& curves
       if (levels[l].failed) std::fill(levels[l].values.begin(), levels[l].values.end(), NAN);
     }
     levels[l].refined = kRefinements[l].mesh != 1.0 ? "mesh" : "step";
-    levels[l].resolution = RefinedResolution(own.resolution, kRefinements[l].mesh);
+    levels[l].resolution = RefinedResolution(own.resolution, kRefinements[l]);
     levels[l].dt_s = own.dt_s * kRefinements[l].step;
   }
   // Mesh sizes relative to the fit's: one over the resolution.
@@ -394,6 +414,7 @@ std::vector<double> Costs(const std::vector<CreepCurve>& curves, Which which,
 
 SimulationFitSummary FitCreepFem(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options) {
   if (curves.empty()) throw InputError("fit: no curves");
+  CheckRefinedResolutions(curves, options);
   std::vector<double> guess = {0.0, 0.0};
   for (const CreepCurve& c : curves) {
     const std::vector<double> g = CreepFirstGuess(c);
@@ -415,6 +436,7 @@ SimulationFitSummary FitCreepFem(const std::vector<CreepCurve>& curves, const Si
 }
 
 SimulationFitSummary FitPbdBridge(const std::vector<CreepCurve>& curves, const SimulationFitOptions& options) {
+  CheckRefinedResolutions(curves, options);
   return Fit(curves, options, Which::kPbd, {0.5, 0.01}, {1e-3, 0.0}, {1.0, 1.0});
 }
 

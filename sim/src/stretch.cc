@@ -69,8 +69,8 @@ bool StretchOptions::IsValid(std::string* error) const {
         << " s)";
   } else if (duration_s / dt_s > 1e7) {
     why << "duration / dt is " << duration_s / dt_s << " steps (at most 1e7)";
-  } else if (resolution < 1 || resolution > 64) {
-    why << "resolution must be 1 to 64 cells across the width (got " << resolution << ")";
+  } else if (resolution < 1 || resolution > kMaxSheetResolution) {
+    why << "resolution must be 1 to " << kMaxSheetResolution << " cells across the width (got " << resolution << ")";
   } else if (!(settle_tolerance > 0) || !(settle_window_s > 0)) {
     why << "settle tolerance and window must be positive (got " << settle_tolerance << ", "
         << settle_window_s << " s)";

@@ -66,14 +66,38 @@ TEST(DiscretisationTest, OscillatingConvergedAndVanishingSequences) {
   const ConvergenceEstimate flip = EstimateConvergence(h, {1.0, 1.2, 1.1}, 2.0, 1e-6);
   EXPECT_EQ(flip.regime, ConvergenceRegime::kOscillating);
   EXPECT_TRUE(std::isnan(flip.order));
-  EXPECT_DOUBLE_EQ(flip.error, 0.0);
+  EXPECT_TRUE(std::isnan(flip.error)) << "no limit";
   EXPECT_NEAR(flip.systematic, 3.0 * 0.2, 1e-12);
   const ConvergenceEstimate still = EstimateConvergence(h, {1.0, 1.0 + 1e-7, 1.0 - 1e-7}, 2.0, 1e-6);
   EXPECT_EQ(still.regime, ConvergenceRegime::kConverged);
+  EXPECT_DOUBLE_EQ(still.error, 0.0) << "nothing resolved";
   EXPECT_NEAR(still.systematic, 3e-7, 1e-12);
   const ConvergenceEstimate vanish = EstimateConvergence(h, {1.0, 1.1, 1.1 + 1e-8}, 2.0, 1e-6);
   EXPECT_EQ(vanish.regime, ConvergenceRegime::kOffOrder);
+  EXPECT_NEAR(vanish.error, 0.1 + 1e-8, 1e-12) << "the finest value is the limit";
   EXPECT_NEAR(vanish.systematic, 3.0 * (0.1 + 1e-8), 1e-12);
+}
+
+// Changes that grow (or do not shrink) have no order and no limit; the
+// systematic part is 3 x the distance to the limit at order 0.25, more than
+// 3 x the largest change.
+TEST(DiscretisationTest, ADivergingSequenceHasNoOrderAndNoLimit) {
+  const std::array<double, 3> h = {1.0, 0.5, 0.25};
+  for (const std::array<double, 3>& v : {std::array<double, 3>{1.0, 2.0, 3.0}, std::array<double, 3>{1.0, 1.5, 2.5}}) {
+    const ConvergenceEstimate e = EstimateConvergence(h, v, 1.0, 1e-6);
+    EXPECT_EQ(e.regime, ConvergenceRegime::kDiverging);
+    EXPECT_EQ(std::string(ConvergenceRegimeName(e.regime)), "diverging");
+    EXPECT_TRUE(std::isnan(e.order));
+    EXPECT_TRUE(std::isnan(e.error));
+    const double b = std::pow(0.5, 0.25), c = std::pow(0.25, 0.25);
+    EXPECT_NEAR(e.systematic, 3.0 * (v[2] + (v[2] - v[1]) * c / (b - c) - v[0]), kLimitTolerance);
+    EXPECT_GT(e.systematic, 3.0 * (v[2] - v[0]));
+  }
+  // The mesh's sizes: the changes of order 0.01 still shrink a little (the
+  // edge), a sequence whose changes grow with the finer size's smaller step does not.
+  const std::array<double, 3> mesh = {1.0, 2.0 / 3.0, 0.5};
+  EXPECT_EQ(EstimateConvergence(mesh, Sequence(0.0, 1.0, 0.02, mesh), 2.0, 1e-12).regime, ConvergenceRegime::kOffOrder);
+  EXPECT_EQ(EstimateConvergence(mesh, {1.0, 2.0, 3.0}, 2.0, 1e-12).regime, ConvergenceRegime::kDiverging);
 }
 
 // Residuals linear in the parameters, r_L = A p - b_L: the chord step with
@@ -154,6 +178,16 @@ TEST(DiscretisationTest, CombineAddsMeshAndStepInQuadrature) {
   EXPECT_NEAR(d.systematic[0], std::hypot(1.25 * 1.0, 1.25 * 0.1), 1e-9);
   EXPECT_NEAR(d.total[0], std::hypot(0.01, d.systematic[0]), 1e-12);
   EXPECT_NEAR(d.extrapolated[0], 11.0 - 1.0 + 0.1, 1e-9);
+  // A part with no limit (the step's changes flip sign): nothing extrapolated.
+  levels = d.levels;
+  levels[3].values = {11.04};
+  const DiscretisationError flip =
+      CombineRefinements({11.0}, {0.01}, levels, {1.0, 2.0 / 3.0, 0.5}, {1.0, 0.5, 0.25}, 2.0, 1.0);
+  EXPECT_EQ(flip.step[0].regime, ConvergenceRegime::kOscillating);
+  EXPECT_NEAR(flip.systematic[0], std::hypot(1.25 * 1.0, 3.0 * 0.05), 1e-9);
+  EXPECT_TRUE(std::isnan(flip.extrapolated[0]));
+  EXPECT_TRUE(DiscretisationJson(flip, {"x"})["parameters"]["x"]["extrapolated"].is_null());
+  EXPECT_EQ(DiscretisationReport(flip, {"x"}, {11.0}, {0.01}).find("extrapolated"), std::string::npos);
 }
 
 }  // namespace

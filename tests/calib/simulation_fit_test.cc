@@ -10,6 +10,7 @@
 #include <random>
 
 #include "common/sanitized.h"
+#include "softlab/core/error.h"
 #include "softlab/sim/stretch.h"
 
 namespace softlab {
@@ -127,6 +128,29 @@ TEST(SimulationFitTest, AnUnconvergedFitGetsNoDiscretisationEstimate) {
   options.discretisation = false;
   EXPECT_EQ(DiscretisationReport(FitCreepFem(curves, options).discretisation, s.fit.names, s.fit.values, s.fit.sigmas),
             "");
+}
+
+// The estimate's meshes are three sizes even from one cell across (1, 2,
+// 3), and one too fine for the sheet is refused before the fit, naming the
+// curve and the largest resolution the estimate takes.
+TEST(SimulationFitTest, TheEstimatesMeshesAreThreeSizesTheSheetTakes) {
+  std::vector<CreepCurve> curves = Curves(StretchModel::kSoftlabFem, 69e3, 0.02, 0.5, 0.0, 7);
+  curves.resize(1);
+  curves[0].setup.resolution = 40;
+  try {
+    FitCreepFem(curves, {});
+    ADD_FAILURE() << "resolution 40 is refitted at 80";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "fit: " + curves[0].label +
+                                         ": the discretisation estimate refits resolution 40 at 80, above 64 (at "
+                                         "most 32 with the estimate)");
+  }
+  curves[0].setup.resolution = 1;
+  const SimulationFitSummary s = FitCreepFem(curves, {});
+  ASSERT_TRUE(s.discretisation.estimated) << s.fit.termination;
+  EXPECT_EQ(s.discretisation.levels[0].resolution, 2);
+  EXPECT_EQ(s.discretisation.levels[1].resolution, 3);
+  EXPECT_DOUBLE_EQ(s.discretisation.levels[1].size, 1.0 / 3.0);
 }
 
 // The issue the estimate answers: a curve made by a finer body (resolution 12

@@ -31,6 +31,7 @@ enum class ConvergenceRegime {
   kAsymptotic,   // monotone, observed order within half the formal order of it
   kOffOrder,     // monotone, but the order is far from the formal one (or the last change vanishes)
   kOscillating,  // the changes flip sign: no extrapolation
+  kDiverging,    // monotone, but the changes do not shrink: no extrapolation
   kConverged,    // the changes are below the resolution of the refits
   kSensitivity,  // a body without a convergence theory: the largest change, no limit
   kFailed,       // a refit failed (it blew up or did not converge): unknown
@@ -38,7 +39,7 @@ enum class ConvergenceRegime {
 const char* ConvergenceRegimeName(ConvergenceRegime regime);
 
 struct ConvergenceEstimate {
-  double error{0.0};       // signed: the extrapolated limit minus the coarsest value
+  double error{0.0};       // signed: the extrapolated limit minus the coarsest value (NaN: no limit)
   double order{NAN};       // observed order (NaN where it cannot be estimated)
   double systematic{0.0};  // the coarsest value's uncertainty: safety factor x |error|
   ConvergenceRegime regime{ConvergenceRegime::kConverged};
@@ -53,7 +54,11 @@ struct ConvergenceEstimate {
 /// and the safety factor is 1.25, or 3 where the order was raised to 0.25;
 /// its regime is asymptotic where the order is within half the formal order
 /// of it, else off-order. Oscillating, converged, or a last change below the
-/// resolution: no limit, and 3 x the largest change from the coarsest value.
+/// resolution: 3 x the largest change from the coarsest value, with the
+/// finest value as the limit where the last change vanishes, none where the
+/// changes flip sign, and 0 where all are below the resolution. Changes that
+/// do not shrink (as for an order below 0.01): diverging, no limit, and 3 x
+/// the distance to the limit at order 0.25.
 ConvergenceEstimate EstimateConvergence(const std::array<double, 3>& h, const std::array<double, 3>& values,
                                         double formal_order, double resolution);
 
@@ -89,7 +94,7 @@ struct DiscretisationError {
   std::vector<ConvergenceEstimate> mesh, step;  // per parameter
   std::vector<double> systematic;     // per parameter: hypot(mesh, step) systematic parts
   std::vector<double> total;          // per parameter: hypot(statistical sigma, systematic)
-  std::vector<double> extrapolated;   // per parameter: value + mesh error + step error
+  std::vector<double> extrapolated;   // per parameter: value + mesh error + step error (NaN: no limit)
   int simulations{0};                 // simulations the estimate took
   double wall_seconds{0.0};
 };

@@ -64,6 +64,9 @@ struct StretchOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// The finest sheet StretchOptions takes: cells across the width.
+constexpr int kMaxSheetResolution = 64;
+
 /// Cells of the sheet mesh for a specimen and a resolution (cells across the width).
 BoxCells SheetCells(const SpecimenSize& specimen, int resolution);
 
