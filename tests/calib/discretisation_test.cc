@@ -93,8 +93,9 @@ TEST(DiscretisationTest, ADivergingSequenceHasNoOrderAndNoLimit) {
     EXPECT_NEAR(e.systematic, 3.0 * (v[2] + (v[2] - v[1]) * c / (b - c) - v[0]), kLimitTolerance);
     EXPECT_GT(e.systematic, 3.0 * (v[2] - v[0]));
   }
-  // The mesh's sizes: the changes of order 0.01 still shrink a little (the
-  // edge), a sequence whose changes grow with the finer size's smaller step does not.
+  // The mesh's sizes: changes of order 0.02, just above the order search's
+  // floor (0.01), still shrink (off-order); equal changes over the finer
+  // level's smaller step in h do not.
   const std::array<double, 3> mesh = {1.0, 2.0 / 3.0, 0.5};
   EXPECT_EQ(EstimateConvergence(mesh, Sequence(0.0, 1.0, 0.02, mesh), 2.0, 1e-12).regime, ConvergenceRegime::kOffOrder);
   EXPECT_EQ(EstimateConvergence(mesh, {1.0, 2.0, 3.0}, 2.0, 1e-12).regime, ConvergenceRegime::kDiverging);
