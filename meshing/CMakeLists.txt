@@ -6,6 +6,7 @@ softlab_add_module(meshing
   src/surface_io.cc
   src/surface_check.cc
   src/tet_mesh.cc
+  src/embedding.cc
   src/quality.cc
   src/features.cc
   src/tet_io.cc

@@ -1,5 +1,7 @@
 #include "softlab/meshing/tet_io.h"
 
+#include "softlab/meshing/embedding.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cctype>
@@ -71,7 +73,7 @@ std::string TetText(const TetMesh& mesh, const TetWriteOptions& options) {
   for (int v = 0; v < mesh.V.rows(); ++v) out += "v " + Point(mesh, v, options.metres_per_unit) + "\n";
   for (int t = 0; t < mesh.T.rows(); ++t) out += "t " + Row(mesh.T, t, 0) + "\n";
   if (options.render != nullptr) {
-    const Embedding embedding = EmbedPoints(mesh, options.render->V);
+    const TetCoordinates embedding = LocateInTets(mesh, options.render->V);
     for (int p = 0; p < embedding.tet.size(); ++p) {
       out += "l " + std::to_string(embedding.tet(p));
       for (int c = 0; c < 4; ++c) out += " " + FormatNumber(embedding.weights(p, c));
@@ -317,15 +319,6 @@ TetMesh ReadGmsh(const std::string& path, const std::string& text, double scale)
   return builder.Finish();
 }
 
-// Barycentric coordinates of p in tet t (sum to 1).
-Eigen::Vector4d Barycentric(const TetMesh& mesh, int t, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d a = mesh.V.row(mesh.T(t, 0));
-  Eigen::Matrix3d edges;
-  for (int c = 0; c < 3; ++c) edges.col(c) = mesh.V.row(mesh.T(t, c + 1)).transpose() - a;
-  const Eigen::Vector3d w = edges.partialPivLu().solve(p - a);
-  return Eigen::Vector4d(1.0 - w.sum(), w(0), w(1), w(2));
-}
-
 }  // namespace
 
 TetFormat ParseTetFormat(const std::string& name) {
@@ -350,63 +343,6 @@ TetFormat TetFormatOfPath(const std::string& path) {
   }
   throw InputError(path + ": unknown tet-mesh extension '." + extension +
                    "' (expected .node, .tet, .mesh, .vtk or .msh, or give the format)");
-}
-
-Embedding EmbedPoints(const TetMesh& mesh, const Eigen::MatrixX3d& points) {
-  // Uniform grid of tet bounding boxes, about one tet per cell.
-  const Eigen::RowVector3d low = mesh.V.colwise().minCoeff(), high = mesh.V.colwise().maxCoeff();
-  const double volume = std::max((high - low).prod(), 1e-30);
-  const double cell = std::cbrt(volume / std::max<long>(1, mesh.T.rows())) * 2.0;
-  Eigen::Array3i dims = ((high - low) / cell).array().ceil().cast<int>().max(1).transpose();
-  auto cell_of = [&](const Eigen::Vector3d& p) {
-    Eigen::Array3i c = ((p.transpose() - low) / cell).array().floor().cast<int>().transpose();
-    return c.max(0).min(dims - 1).eval();
-  };
-  auto key = [&](const Eigen::Array3i& c) { return (static_cast<long>(c(2)) * dims(1) + c(1)) * dims(0) + c(0); };
-  std::unordered_map<long, std::vector<int>> grid;
-  for (int t = 0; t < mesh.T.rows(); ++t) {
-    Eigen::Vector3d tlow = mesh.V.row(mesh.T(t, 0)), thigh = tlow;
-    for (int c = 1; c < 4; ++c) {
-      tlow = tlow.cwiseMin(mesh.V.row(mesh.T(t, c)).transpose());
-      thigh = thigh.cwiseMax(mesh.V.row(mesh.T(t, c)).transpose());
-    }
-    const Eigen::Array3i a = cell_of(tlow), b = cell_of(thigh);
-    for (int z = a(2); z <= b(2); ++z)
-      for (int y = a(1); y <= b(1); ++y)
-        for (int x = a(0); x <= b(0); ++x) grid[key({x, y, z})].push_back(t);
-  }
-  Embedding embedding;
-  embedding.tet.resize(points.rows());
-  embedding.weights.resize(points.rows(), 4);
-  for (int p = 0; p < points.rows(); ++p) {
-    const Eigen::Vector3d point = points.row(p);
-    const Eigen::Array3i center = cell_of(point);
-    int best = -1;
-    double best_score = -std::numeric_limits<double>::infinity();
-    Eigen::Vector4d best_weights = Eigen::Vector4d::Zero();
-    // Search rings of cells outward until a containing tet or some candidates are found.
-    const int max_ring = dims.maxCoeff();
-    for (int ring = 0; ring <= max_ring && (best < 0 || best_score < 0) && (ring <= 1 || best < 0); ++ring) {
-      for (int z = center(2) - ring; z <= center(2) + ring; ++z)
-        for (int y = center(1) - ring; y <= center(1) + ring; ++y)
-          for (int x = center(0) - ring; x <= center(0) + ring; ++x) {
-            if (std::max({std::abs(x - center(0)), std::abs(y - center(1)), std::abs(z - center(2))}) != ring) continue;
-            const auto found = grid.find(key({x, y, z}));
-            if (x < 0 || y < 0 || z < 0 || x >= dims(0) || y >= dims(1) || z >= dims(2) || found == grid.end()) continue;
-            for (int t : found->second) {
-              const Eigen::Vector4d w = Barycentric(mesh, t, point);
-              if (w.minCoeff() > best_score) {
-                best_score = w.minCoeff();
-                best = t;
-                best_weights = w;
-              }
-            }
-          }
-    }
-    embedding.tet(p) = best;
-    embedding.weights.row(p) = best_weights.transpose();
-  }
-  return embedding;
 }
 
 void WriteTetMesh(const TetMesh& mesh, const std::string& path, TetFormat format,

@@ -125,9 +125,6 @@ Eigen::MatrixX3i BoundaryFaces(const Eigen::MatrixX4i& T) {
   return F;
 }
 
-namespace {
-
-// The point of triangle abc nearest p (Ericson, Real-Time Collision Detection, 5.1.5).
 Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                        const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
@@ -148,6 +145,8 @@ Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Ve
   const double denominator = 1.0 / (va + vb + vc);
   return a + ab * (vb * denominator) + ac * (vc * denominator);
 }
+
+namespace {
 
 // Smallest dihedral angle of tet t (degrees).
 double MinDihedral(const TetMesh& mesh, int t) {

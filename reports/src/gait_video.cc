@@ -214,10 +214,9 @@ void WriteSoftGaitVideo(const SoftRobotModel& model, const SoftSamples& samples,
                 const Eigen::MatrixX3d& x = samples.nodes[s];
                 DrawSurface(x, model.surface, side, 0, 2, 1, -1.0, image);
                 DrawSurface(x, model.surface, top, 0, 1, 2, 1.0, image);
-                // Muscles between their anchors' centroids, grey when cold, red when hot.
+                // Muscles between their embedded ends, grey when cold, red when hot.
                 for (size_t m = 0; m < model.muscles.size(); ++m) {
-                  const Eigen::Vector3d a = MassCentroid(x, model.node_mass_kg, model.muscles[m].nodes_a);
-                  const Eigen::Vector3d b = MassCentroid(x, model.node_mass_kg, model.muscles[m].nodes_b);
+                  const Eigen::Vector3d a = model.muscles[m].a.At(x), b = model.muscles[m].b.At(x);
                   const double h = samples.heat[s][m];
                   const Bgr colour{150 * (1 - h) + 30 * h, 150 * (1 - h) + 30 * h, 150 * (1 - h) + 230 * h};
                   image->Line(side.ToPixel(a.x(), a.z()), side.ToPixel(b.x(), b.z()), colour, 2, true);

@@ -29,16 +29,6 @@ bool SmaParameters::IsValid(std::string* error) const {
   return why.str().empty();
 }
 
-Eigen::Vector3d MassCentroid(const Eigen::MatrixX3d& x, const std::vector<double>& mass, const std::vector<int>& nodes) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  double total = 0.0;
-  for (int n : nodes) {
-    sum += mass[n] * x.row(n).transpose();
-    total += mass[n];
-  }
-  return sum / total;
-}
-
 double SoftRobotModel::total_mass_kg() const {
   double total = 0.0;
   for (double m : node_mass_kg) total += m;
@@ -47,29 +37,54 @@ double SoftRobotModel::total_mass_kg() const {
 
 namespace {
 
-// The nodes inside the box field {"min_m": [x, y, z], "max_m": [x, y, z]}.
-std::vector<int> NodesInBox(const TetMesh& mesh, const JsonField& box) {
+std::string Mm(const Eigen::Vector3d& p) {
+  std::ostringstream out;
+  out << "(" << p.x() * 1e3 << ", " << p.y() * 1e3 << ", " << p.z() * 1e3 << ") mm";
+  return out.str();
+}
+
+// The point field "point_m": [x, y, z], embedded in the tet holding it;
+// `what` names it ("marker 'HEAD'") in the error if it is outside the body.
+Embedding PointIn(const TetMesh& mesh, double mean_edge_m, const JsonField& field, const std::string& what) {
+  const std::vector<double> p = field.Numbers(3);
+  const Eigen::Vector3d point(p[0], p[1], p[2]);
+  Embedding e = EmbedPoint(mesh, point);
+  if (e.empty() || e.outside_m > kEmbedTolerance * mean_edge_m) {
+    std::ostringstream why;
+    why << what << " at " << Mm(point) << " is " << e.outside_m * 1e3 << " mm outside the body (the mesh spans "
+        << DescribeExtentMm(mesh) << ")";
+    field.Fail(why.str());
+  }
+  return e;
+}
+
+// The body's mean over the box field {"min_m": [x, y, z], "max_m": [x, y, z]}.
+Embedding BoxMeanIn(const TetMesh& mesh, const JsonField& box, const std::string& what) {
   const std::vector<double> low = box["min_m"].Numbers(3), high = box["max_m"].Numbers(3);
   for (int k = 0; k < 3; ++k) {
     if (!(low[k] <= high[k])) box.Fail("min_m must not exceed max_m on any axis");
   }
-  std::vector<int> nodes;
-  for (int n = 0; n < mesh.V.rows(); ++n) {
-    bool inside = true;
-    for (int k = 0; k < 3; ++k) inside = inside && mesh.V(n, k) >= low[k] && mesh.V(n, k) <= high[k];
-    if (inside) nodes.push_back(n);
+  const Eigen::Vector3d lo(low[0], low[1], low[2]), hi(high[0], high[1], high[2]);
+  Embedding e = EmbedBoxMean(mesh, lo, hi);
+  if (e.empty()) {
+    box.Fail(what + ": the box " + Mm(lo) + " to " + Mm(hi) + " holds no part of the body (the mesh spans " +
+             DescribeExtentMm(mesh) + ")");
   }
-  if (nodes.empty()) {
-    std::ostringstream what;
-    what << "no mesh node inside the box [" << low[0] * 1e3 << ", " << low[1] * 1e3 << ", " << low[2] * 1e3
-         << "] to [" << high[0] * 1e3 << ", " << high[1] * 1e3 << ", " << high[2] * 1e3
-         << "] mm (the mesh spans x " << mesh.V.col(0).minCoeff() * 1e3 << " to " << mesh.V.col(0).maxCoeff() * 1e3
-         << " mm)";
-    box.Fail(what.str());
-  }
-  return nodes;
+  return e;
 }
 
+// A wire end: a box ({"min_m", "max_m"}, the body's mean over it) or a point ({"point_m"}).
+Embedding WireEnd(const TetMesh& mesh, double mean_edge_m, const JsonField& end, const std::string& what) {
+  if (end.Has("point_m")) return PointIn(mesh, mean_edge_m, end["point_m"], what);
+  return BoxMeanIn(mesh, end, what);
+}
+
+double MeanEdge(const TetMesh& mesh) {
+  const std::vector<std::pair<int, int>> edges = TetEdges(mesh.T);
+  double sum = 0.0;
+  for (const auto& [a, b] : edges) sum += (mesh.V.row(a) - mesh.V.row(b)).norm();
+  return edges.empty() ? 0.0 : sum / static_cast<double>(edges.size());
+}
 
 SoftMaterial ParseSoftMaterial(const JsonField& field) {
   SoftMaterial m;
@@ -152,6 +167,7 @@ SoftRobotModel ParseSoftRobotJson(const std::string& text, const std::string& pa
   model.friction = root.Has("ground") ? root["ground"]["friction"].NonNegativeNumber() : model.friction;
 
   // Muscles and their groups; regions are in the mesh's coordinates (m).
+  const double mean_edge = MeanEdge(model.mesh);
   const JsonField muscles = root["muscles"];
   if (muscles.size() == 0) muscles.Fail("a soft robot needs at least one muscle");
   std::map<std::string, int> group_index;
@@ -163,17 +179,13 @@ SoftRobotModel ParseSoftRobotJson(const std::string& text, const std::string& pa
       if (other.name == muscle.name) entry["name"].Fail("muscle '" + muscle.name + "' is named twice");
     }
     muscle.group = entry.StringOr("group", muscle.name);
-    muscle.nodes_a = NodesInBox(model.mesh, entry["a"]);
-    muscle.nodes_b = NodesInBox(model.mesh, entry["b"]);
-    for (int n : muscle.nodes_a) {
-      if (std::find(muscle.nodes_b.begin(), muscle.nodes_b.end(), n) != muscle.nodes_b.end()) {
-        entry["b"].Fail("node " + std::to_string(n) + " is in both anchors of muscle '" + muscle.name + "'");
-      }
+    muscle.a = WireEnd(model.mesh, mean_edge, entry["a"], "end a of muscle '" + muscle.name + "'");
+    muscle.b = WireEnd(model.mesh, mean_edge, entry["b"], "end b of muscle '" + muscle.name + "'");
+    muscle.rest_length_m = (muscle.b.rest_m - muscle.a.rest_m).norm();
+    if (!(muscle.rest_length_m > 1e-4)) {
+      entry.Fail("the ends of muscle '" + muscle.name + "' coincide (" + Mm(muscle.a.rest_m) + " and " +
+                 Mm(muscle.b.rest_m) + ")");
     }
-    muscle.rest_length_m = (MassCentroid(model.mesh.V, model.node_mass_kg, muscle.nodes_b) -
-                            MassCentroid(model.mesh.V, model.node_mass_kg, muscle.nodes_a))
-                               .norm();
-    if (!(muscle.rest_length_m > 1e-4)) entry.Fail("the anchors of muscle '" + muscle.name + "' coincide");
     auto [it, added] = group_index.emplace(muscle.group, static_cast<int>(model.groups.size()));
     if (added) model.groups.emplace_back();
     model.groups[it->second].push_back(static_cast<int>(model.muscles.size()));
@@ -184,17 +196,23 @@ SoftRobotModel ParseSoftRobotJson(const std::string& text, const std::string& pa
     const JsonField markers = root["markers"];
     for (size_t i = 0; i < markers.size(); ++i) {
       const JsonField entry = markers.At(i);
-      const std::vector<double> p = entry["point_m"].Numbers(3);
-      SoftMarker marker{entry["name"].String(), 0};
-      (model.mesh.V.rowwise() - Eigen::RowVector3d(p[0], p[1], p[2])).rowwise().squaredNorm().minCoeff(&marker.node);
+      SoftMarker marker;
+      marker.name = entry["name"].String();
+      marker.at = PointIn(model.mesh, mean_edge, entry["point_m"], "marker '" + marker.name + "'");
       model.markers.push_back(marker);
     }
   }
-  model.leading_edge = NodesInBox(model.mesh, root["leading_edge"]);
+  model.leading_edge = BoxMeanIn(model.mesh, root["leading_edge"], "the leading edge");
   model.controller = root.Has("controller") ? json["controller"] : Json::object();
 
-  // Rest on the ground: the lowest node at z = 0.
+  // Rest on the ground: the lowest node at z = 0 (the embeddings' weights
+  // hold; their rest points move with the mesh).
   model.mesh.V.col(2).array() -= model.mesh.V.col(2).minCoeff();
+  for (SoftMuscle& muscle : model.muscles) {
+    for (Embedding* end : {&muscle.a, &muscle.b}) end->rest_m = end->At(model.mesh.V);
+  }
+  for (SoftMarker& marker : model.markers) marker.at.rest_m = marker.at.At(model.mesh.V);
+  model.leading_edge.rest_m = model.leading_edge.At(model.mesh.V);
   model.surface = BoundaryFaces(model.mesh.T);
   return model;
 }
@@ -333,7 +351,9 @@ Json Box(const Eigen::Vector3d& low, const Eigen::Vector3d& high) {
 
 Json CaterpillarRobotJson(const CaterpillarShape& s, const std::string& mesh_file) {
   CheckShape(s);
-  const double tol = 1e-6;  // nodes on the box faces count as inside
+  // The anchors are the body's means over their boxes, so the boxes are the
+  // anchors exactly; the leading edge's box reaches past the front face.
+  const double tol = 1e-6;
   const double length = SegmentStart(s, s.segments - 1) + s.segment_length_m;
   Json muscles = Json::array();
   for (int g = 0; g + 1 < s.segments; ++g) {
@@ -346,12 +366,12 @@ Json CaterpillarRobotJson(const CaterpillarShape& s, const std::string& mesh_fil
         const double y_outer = y_sign * s.width_m / 2, y_inner = y_sign * (s.width_m / 2 - s.anchor_size_m);
         const double z_low = std::string(level) == "top" ? s.height_m - s.anchor_size_m : 0.0;
         const double z_high = std::string(level) == "top" ? s.height_m : s.anchor_size_m;
-        const double y_low = std::min(y_outer, y_inner) - tol, y_high = std::max(y_outer, y_inner) + tol;
+        const double y_low = std::min(y_outer, y_inner), y_high = std::max(y_outer, y_inner);
         muscles.push_back(
             {{"name", group + "_" + level + "_" + side},
              {"group", group},
-             {"a", Box({back_face - s.anchor_depth_m - tol, y_low, z_low - tol}, {back_face + tol, y_high, z_high + tol})},
-             {"b", Box({front_face - tol, y_low, z_low - tol}, {front_face + s.anchor_depth_m + tol, y_high, z_high + tol})}});
+             {"a", Box({back_face - s.anchor_depth_m, y_low, z_low}, {back_face, y_high, z_high})},
+             {"b", Box({front_face, y_low, z_low}, {front_face + s.anchor_depth_m, y_high, z_high})}});
       }
     }
   }

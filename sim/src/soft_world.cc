@@ -226,20 +226,14 @@ struct SoftRobotWorld::Impl {
 
   Impl(const SoftRobotModel& m, const SoftSimOptions& o) : model(m), options(o) {}
 
-  // Mass-weighted centroid of a node group; its mass in *mass.
-  Eigen::Vector3d Centroid(const std::vector<int>& nodes, double* mass) const {
-    Eigen::Vector3d x = Eigen::Vector3d::Zero();
-    *mass = 0.0;
-    for (int n : nodes) {
-      x += model.node_mass_kg[n] * X(n);
-      *mass += model.node_mass_kg[n];
-    }
-    return x / *mass;
+  // An embedded point of the body now.
+  Eigen::Vector3d At(const Embedding& e) const {
+    return e.Evaluate([&](int n) { return X(n); });
   }
 
   // Heat lags, then each hot wire: a spring whose pull rises to max_force_n
   // x h over sma.ramp of its contraction past its heated rest length,
-  // spread over its anchors by mass. Both FEM bodies take the wires into
+  // spread over its ends by their shape-function weights. Both FEM bodies take the wires into
   // their implicit steps: softlab-fem as tendons, Bullet's as a WireForce.
   std::vector<FemTendon> tendons;  // this step's wires, FEM bodies
   void HeatAndPull() {
@@ -253,13 +247,10 @@ struct SoftRobotWorld::Impl {
     if (tendons.empty()) {
       for (const SoftMuscle& muscle : model.muscles) {
         FemTendon t;
-        t.nodes_a = muscle.nodes_a;
-        t.nodes_b = muscle.nodes_b;
-        double ma = 0, mb = 0;
-        for (int n : muscle.nodes_a) ma += model.node_mass_kg[n];
-        for (int n : muscle.nodes_b) mb += model.node_mass_kg[n];
-        for (int n : muscle.nodes_a) t.weights_a.push_back(model.node_mass_kg[n] / ma);
-        for (int n : muscle.nodes_b) t.weights_b.push_back(model.node_mass_kg[n] / mb);
+        t.nodes_a = muscle.a.nodes;
+        t.nodes_b = muscle.b.nodes;
+        t.weights_a = muscle.a.weights;
+        t.weights_b = muscle.b.weights;
         t.stiffness_n_m = p.max_force_n / (p.ramp * p.strain * muscle.rest_length_m);
         tendons.push_back(std::move(t));
       }
@@ -271,15 +262,14 @@ struct SoftRobotWorld::Impl {
     if (own || reduced) return;
     // Bullet's FEM body: the tension at the step's start, as reported.
     for (size_t i = 0; i < model.muscles.size(); ++i) {
-      double ma = 0, mb = 0;
-      const SoftMuscle& muscle = model.muscles[i];
-      tension[i] = tendons[i].Tension((Centroid(muscle.nodes_b, &mb) - Centroid(muscle.nodes_a, &ma)).norm());
+      tension[i] = tendons[i].Tension((At(model.muscles[i].b) - At(model.muscles[i].a)).norm());
     }
   }
 
-  // The position-based body's wires: links between every node of one anchor
-  // group and every node of the other, solved with the body's own links;
-  // heat shortens their rest lengths by strain x h.
+  // The position-based body's wires: links between every node carrying
+  // weight in one end and every such node of the other (Bullet's links join
+  // nodes), solved with the body's own links; heat shortens their rest
+  // lengths by strain x h.
   std::vector<std::vector<int>> wire_links;  // per muscle, indices into body->m_links
   std::vector<std::vector<double>> wire_rest;  // their rest lengths when cold (m)
 
@@ -291,8 +281,9 @@ struct SoftRobotWorld::Impl {
     for (const SoftMuscle& muscle : model.muscles) {
       wire_links.emplace_back();
       wire_rest.emplace_back();
-      for (int a : muscle.nodes_a) {
-        for (int b : muscle.nodes_b) {
+      for (int a : muscle.a.nodes) {
+        for (int b : muscle.b.nodes) {
+          if (a == b) continue;
           body->appendLink(a, b, wire, false);
           wire_links.back().push_back(body->m_links.size() - 1);
           wire_rest.back().push_back(body->m_links[body->m_links.size() - 1].m_rl);
@@ -423,8 +414,7 @@ int SoftRobotWorld::num_nodes() const { return impl_->model.num_nodes(); }
 
 double SoftRobotWorld::MuscleLength(int m) const {
   const SoftMuscle& muscle = impl_->model.muscles.at(m);
-  double ma = 0, mb = 0;
-  return (impl_->Centroid(muscle.nodes_b, &mb) - impl_->Centroid(muscle.nodes_a, &ma)).norm();
+  return (impl_->At(muscle.b) - impl_->At(muscle.a)).norm();
 }
 
 double SoftRobotWorld::MuscleHeat(int m) const { return impl_->heat.at(m); }
@@ -447,15 +437,9 @@ Eigen::Vector3d SoftRobotWorld::CenterOfMass() const {
   return sum / mass;
 }
 
-double SoftRobotWorld::LeadingEdgeX() const {
-  double sum = 0.0;
-  for (int n : impl_->model.leading_edge) sum += impl_->X(n).x();
-  return sum / static_cast<double>(impl_->model.leading_edge.size());
-}
+double SoftRobotWorld::LeadingEdgeX() const { return impl_->At(impl_->model.leading_edge).x(); }
 
-Eigen::Vector3d SoftRobotWorld::MarkerPosition(int k) const {
-  return impl_->X(impl_->model.markers.at(k).node);
-}
+Eigen::Vector3d SoftRobotWorld::MarkerPosition(int k) const { return impl_->At(impl_->model.markers.at(k).at); }
 
 std::string SoftRobotWorld::CheckHealth() const {
   const Impl& w = *impl_;

@@ -20,6 +20,7 @@
 #include "meshing/procedural.h"
 #include "common/temp_folder.h"
 #include "softlab/core/error.h"
+#include "softlab/meshing/embedding.h"
 #include "softlab/meshing/quality.h"
 #include "softlab/meshing/tet_mesher.h"
 
@@ -68,7 +69,7 @@ TEST(TetIoTest, WrittenMeshesArePositiveWithoutUnusedVertices) {
 TEST(TetIoTest, TetEmbedsRenderVerticesBarycentrically) {
   const SurfaceMesh surface = testing::Cylinder(0.01, 0.04, 24);
   const TetMesh& mesh = Cylinder();
-  const Embedding embedding = EmbedPoints(mesh, surface.V);
+  const TetCoordinates embedding = LocateInTets(mesh, surface.V);
   for (int p = 0; p < surface.V.rows(); ++p) {
     ASSERT_GE(embedding.tet(p), 0);
     EXPECT_NEAR(embedding.weights.row(p).sum(), 1.0, 1e-12);

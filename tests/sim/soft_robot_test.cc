@@ -17,6 +17,8 @@
 #include "common/sanitized.h"
 #include "common/temp_folder.h"
 #include "softlab/core/io.h"
+#include "softlab/meshing/tet_io.h"
+#include "softlab/meshing/tet_mesher.h"
 #include "softlab/sim/peristaltic_wave.h"
 #include "softlab/sim/soft_world.h"
 
@@ -96,19 +98,78 @@ std::string EditedRobot(const std::string& tag, const std::function<void(Json*)>
   return path;
 }
 
-TEST(SoftRobotFileTest, AnAnchorRegionWithoutNodesIsAnError) {
+// `call` throws an InputError whose message contains `expected`.
+void ExpectInputError(const std::function<void()>& call, const std::string& expected) {
+  const std::string message = testing::InputErrorOf(call);
+  EXPECT_NE(message.find(expected), std::string::npos) << message;
+}
+
+TEST(SoftRobotFileTest, AnAnchorBoxOutsideTheBodyIsAnError) {
   const std::string path = EditedRobot("anchor", [](Json* json) {
     (*json)["muscles"][3]["b"]["min_m"] = {0.5, 0.5, 0.5};
     (*json)["muscles"][3]["b"]["max_m"] = {0.6, 0.6, 0.6};
   });
-  try {
-    ReadSoftRobotFile(path);
-    FAIL() << "accepted an empty anchor";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ": /muscles/3/b: no mesh node inside the box [500, 500, 500] to "
-                                                "[600, 600, 600] mm"),
-              std::string::npos)
-        << e.what();
+  ExpectInputError([&] { ReadSoftRobotFile(path); },
+                   path + ": /muscles/3/b: end b of muscle 'gap1_bottom_right': the box (500, 500, 500) mm to (600, "
+                          "600, 600) mm holds no part of the body (the mesh spans [0, 140] x [-10, 10] x [0, 16] mm)");
+}
+
+TEST(SoftRobotFileTest, AWirePointOutsideTheBodyIsAnError) {
+  const std::string path = EditedRobot("wire_point", [](Json* json) {
+    (*json)["muscles"][0]["a"] = {{"point_m", {0.018, 0.0, 0.020}}};
+  });
+  ExpectInputError([&] { ReadSoftRobotFile(path); },
+                   path + ": /muscles/0/a/point_m: end a of muscle 'gap1_top_left' at (18, 0, 20) mm is 4 mm "
+                          "outside the body (the mesh spans [0, 140] x [-10, 10] x [0, 16] mm)");
+}
+
+TEST(SoftRobotFileTest, AMarkerOutsideTheBodyIsAnError) {
+  const std::string path = EditedRobot("marker", [](Json* json) {
+    (*json)["markers"][2]["point_m"] = {0.025, 0.008, 0.0085};  // in the gap, 4 mm beside the neck
+  });
+  ExpectInputError([&] { ReadSoftRobotFile(path); },
+                   path + ": /markers/2/point_m: marker 'S3' at (25, 8, 8.5) mm is 4 mm outside the body");
+}
+
+// The caterpillar's surface meshed at `size_m`, with the bundled robot file's
+// muscles, markers and leading edge.
+SoftRobotModel CaterpillarMeshedAt(double size_m) {
+  MeshingOptions options;
+  options.size_m = size_m;
+  const TetMesh mesh = MeshSurface(MakeCaterpillarSurface(CaterpillarShape()), options);
+  const std::string folder = testing::MakeTempFolder("caterpillar_mesh");
+  WriteTetMesh(mesh, folder + "/caterpillar.vtk");
+  Json json = ParseJsonText(ReadFileBytes(kRobot), kRobot);
+  json["mesh"] = folder + "/caterpillar.vtk";
+  return ParseSoftRobotJson(json.dump(), folder + "/robot.json");
+}
+
+TEST(SoftRobotFileTest, WiresMarkersAndTheLeadingEdgeAreTheFilesOnEveryMesh) {
+  // The anchor boxes' centres are 14 mm apart along x (the 10 mm gap and
+  // half of each 4 mm anchor); their means are the boxes' centroids on any
+  // mesh, as are the markers' points and the leading edge's slab mean.
+  const CaterpillarShape s;
+  const double wire = s.gap_m + s.anchor_depth_m;
+  const double length = s.segments * s.segment_length_m + (s.segments - 1) * s.gap_m;
+  const std::vector<SoftRobotModel> models = {Caterpillar(), CaterpillarMeshedAt(0.004), CaterpillarMeshedAt(0.003)};
+  EXPECT_NE(models[0].num_nodes(), models[1].num_nodes());
+  EXPECT_NE(models[1].num_nodes(), models[2].num_nodes());
+  for (const SoftRobotModel& model : models) {
+    SCOPED_TRACE(std::to_string(model.num_nodes()) + " nodes");
+    for (const SoftMuscle& muscle : model.muscles) {
+      const Eigen::Vector3d d = muscle.b.rest_m - muscle.a.rest_m;
+      EXPECT_NEAR(muscle.rest_length_m, wire, 1e-9) << muscle.name;
+      EXPECT_LT(std::acos(std::min(1.0, d.x() / d.norm())), 1e-6) << muscle.name;  // along +x (rad)
+      // The bottom anchors' centre is half an anchor above the ground.
+      const double z = muscle.name.find("bottom") != std::string::npos ? s.anchor_size_m / 2
+                                                                       : s.height_m - s.anchor_size_m / 2;
+      EXPECT_NEAR(muscle.a.rest_m.z(), z, 1e-9) << muscle.name;
+      EXPECT_NEAR(muscle.a.volume_m3, s.anchor_depth_m * s.anchor_size_m * s.anchor_size_m, 1e-15) << muscle.name;
+    }
+    for (const SoftMarker& marker : model.markers) EXPECT_EQ(marker.at.outside_m, 0.0) << marker.name;
+    EXPECT_NEAR(model.markers[0].at.rest_m.x(), s.segment_length_m / 2, 1e-12);
+    EXPECT_NEAR(model.markers[0].at.rest_m.z(), s.height_m, 1e-12);
+    EXPECT_NEAR(model.leading_edge.rest_m.x(), length - 0.0005, 1e-9);  // the mean of the front 1 mm
   }
 }
 

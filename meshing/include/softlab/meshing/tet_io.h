@@ -20,16 +20,6 @@ TetFormat ParseTetFormat(const std::string& name);
 /// From the extension: .node (and .ele), .tet, .mesh, .vtk, .msh.
 TetFormat TetFormatOfPath(const std::string& path);
 
-/// Barycentric embedding of render-mesh vertices in tets (the .tet `l` lines).
-struct Embedding {
-  Eigen::VectorXi tet;       // #P containing (or nearest) tet per point
-  Eigen::MatrixX4d weights;  // #P by 4 barycentric coordinates, summing to 1
-};
-
-/// Embeds each point (#P by 3, m) in the tet that contains it, or for a point
-/// outside every tet, the tet whose barycentric coordinates are least negative.
-Embedding EmbedPoints(const TetMesh& mesh, const Eigen::MatrixX3d& points);
-
 struct TetWriteOptions {
   double metres_per_unit{1.0};           // coordinates written as V / metres_per_unit
   const SurfaceMesh* render{nullptr};    // .tet: add `l` lines for these vertices

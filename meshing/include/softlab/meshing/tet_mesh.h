@@ -74,6 +74,11 @@ double TetVolume(const TetMesh& mesh, int t);
 /// quarter of each tet's mass to each of its nodes.
 std::vector<double> LumpedNodeMasses(const TetMesh& mesh, double density_kg_m3);
 
+/// The point of the triangle (a, b, c) nearest p (Ericson, Real-Time
+/// Collision Detection, 5.1.5: by the Voronoi region p is in).
+Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                       const Eigen::Vector3d& c);
+
 /// The unique undirected edges of the tets, each as (a, b) with a < b, sorted.
 std::vector<std::pair<int, int>> TetEdges(const Eigen::MatrixX4i& T);
 

@@ -12,11 +12,17 @@
 #include <vector>
 
 #include "softlab/core/json.h"
+#include "softlab/meshing/embedding.h"
 #include "softlab/meshing/surface_io.h"
 #include "softlab/meshing/tet_mesh.h"
 #include "softlab/sim/robot.h"
 
 namespace softlab {
+
+/// A marker or wire point farther outside the mesh than this fraction of its
+/// mean edge is refused; closer (a point on a curved surface the mesh's
+/// facets cut), it is embedded at the nearest point of the body.
+constexpr double kEmbedTolerance = 0.1;
 
 /// The silicone, and the position-based model's calibrated stand-in for it.
 struct SoftMaterial {
@@ -31,18 +37,22 @@ struct SoftMaterial {
 };
 
 /// A shape-memory-alloy wire (after Flexinol-type NiTi wire) between two
-/// anchor node groups. Its heat h in [0, 1] follows the command with
+/// anchors embedded in the body (embedding.h): each end is the body's mean
+/// over a box, or a point. Its heat h in [0, 1] follows the command with
 /// first-order lags: dh/dt = (1 - h) / heating_s while on, -h / cooling_s
 /// while off (integrated exactly per step). Heated, its rest length shortens
 /// to L0 (1 - strain h). How it acts depends on the body (docs/robots.md):
-///   pbd: links from every node of one anchor to every node of the other,
+///   softlab-fem, reduced and Bullet's fem: a pull of max_force_n h along the
+///        line between the two embedded ends while the wire is longer than
+///        its rest length, spread by the ends' shape-function weights (a
+///        uniform body force over a box); it never pushes.
+///   pbd: Bullet's links join nodes, so the wire is links from every node
+///        carrying weight in one anchor to every such node of the other,
 ///        solved with the body's links at the material's pbd stiffness, rest
 ///        lengths set each step; links are two-sided, so a wire pushed
 ///        shorter than its rest length pushes back, and a position-based
-///        body has no forces, so no force limit applies.
-///   fem: a pull of max_force_n h along the line between the anchors'
-///        centroids while the wire is longer than its rest length, spread
-///        over the anchor nodes by mass; it never pushes.
+///        body has no forces, so no force limit applies. These nodes are
+///        the mesh's, so the pbd wire alone depends on the tets.
 struct SmaParameters {
   double strain{0.04};         // recoverable contraction (fraction of L0)
   // fem: pull of the fully heated wire (N). The bundled neck (6 x 8 mm, 10 mm,
@@ -65,14 +75,13 @@ struct SmaParameters {
 struct SoftMuscle {
   std::string name;
   std::string group;          // muscles of one group span the same gap and feed each other's controller
-  std::vector<int> nodes_a;   // anchor node groups (indices into the mesh), non-empty
-  std::vector<int> nodes_b;
-  double rest_length_m{0.0};  // distance between the groups' mass-weighted centroids at rest
+  Embedding a, b;             // the wire's ends, embedded in the mesh
+  double rest_length_m{0.0};  // |b - a| at rest: the robot file's geometry on any mesh
 };
 
 struct SoftMarker {
   std::string name;
-  int node{-1};  // the mesh node nearest the marker's point
+  Embedding at;  // the marker's point, barycentric in the tet holding it
 };
 
 struct SoftRobotModel {
@@ -90,21 +99,18 @@ struct SoftRobotModel {
   std::vector<SoftMuscle> muscles;
   std::vector<std::vector<int>> groups;  // muscle indices per group, in file order
   std::vector<SoftMarker> markers;
-  std::vector<int> leading_edge;      // nodes whose mean x is the robot's front
+  Embedding leading_edge;             // the body's mean over the leading-edge box: its x is the robot's front
   Json controller;                    // the "controller" block, read by evolve/
 
   double total_mass_kg() const;
   int num_nodes() const { return static_cast<int>(mesh.V.rows()); }
 };
 
-/// Mass-weighted centroid (m) of `nodes` at positions x (#V by 3) with
-/// masses `mass` (#V): the point a muscle pulls on. `nodes` is non-empty.
-Eigen::Vector3d MassCentroid(const Eigen::MatrixX3d& x, const std::vector<double>& mass, const std::vector<int>& nodes);
-
 /// Reads a soft-robot file and its mesh (path relative to the file). Throws
 /// InputError "path: /pointer: what" on a malformed file, a mesh that cannot
-/// be read, an anchor or edge region holding no mesh node, or a group whose
-/// muscles share an anchor node.
+/// be read, an anchor or leading-edge box that holds no part of the body, a
+/// wire end or a marker outside the body (more than kEmbedTolerance of the
+/// mesh's mean edge), or a wire whose two ends coincide.
 SoftRobotModel ReadSoftRobotFile(const std::string& path);
 
 /// ReadSoftRobotFile on text already in memory; `origin` names it in errors,

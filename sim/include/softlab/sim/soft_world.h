@@ -70,15 +70,15 @@ class SoftRobotWorld {
   long steps() const;
   int num_nodes() const;
 
-  double MuscleLength(int m) const;   // centroid distance of its anchors (m)
+  double MuscleLength(int m) const;   // distance of its embedded ends (m)
   double MuscleHeat(int m) const;     // in [0, 1]
   double MuscleTension(int m) const;  // applied in the last step (N)
   bool MuscleOn(int m) const;
 
   Eigen::MatrixX3d NodePositions() const;  // #V by 3 (m)
   Eigen::Vector3d CenterOfMass() const;
-  double LeadingEdgeX() const;             // mean x of the leading-edge nodes (m)
-  Eigen::Vector3d MarkerPosition(int k) const;
+  double LeadingEdgeX() const;             // x of the body's mean over the leading-edge box (m)
+  Eigen::Vector3d MarkerPosition(int k) const;  // the embedded marker point (m)
 
   /// "" while healthy; else what blew up, with the node and the time: a
   /// non-finite position, a node faster than max_speed_m_s, a node 5 mm
