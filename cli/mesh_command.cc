@@ -8,6 +8,7 @@
 #include "softlab/core/units.h"
 #include "softlab/meshing/quality.h"
 #include "softlab/meshing/repair.h"
+#include "softlab/meshing/size_field.h"
 #include "softlab/meshing/surface_check.h"
 #include "softlab/meshing/tet_io.h"
 #include "softlab/meshing/tet_mesher.h"
@@ -56,6 +57,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     std::string wrap_alpha{"0"}, wrap_offset{"0"};
     std::string report;
     std::string min_feature_length{"0"};
+    std::vector<std::string> refine;
     MeshingOptions meshing;
     bool no_features{false}, perturb{false}, no_exude{false}, no_embed{false}, no_peel{false}, no_improve{false};
   };
@@ -65,6 +67,13 @@ CommandRunner AddMeshCommand(CLI::App* app) {
                       "tet mesh: .node (+ .ele, .face), .tet, .mesh, .vtk or .msh")
       ->required();
   command->add_option("--size", args->size, "target element size (m, cm, mm); 0 = min(bounding diagonal / 20, volume / (2 area))")
+      ->capture_default_str();
+  command->add_option("--refine", args->refine,
+                      "finer near a region, repeatable: box:X0,Y0,Z0,X1,Y1,Z1:SIZE[:GRADING] or "
+                      "plane:AXIS=VALUE:SIZE[:GRADING] (coordinates in --units; the size grows by GRADING, "
+                      "default 0.5, per unit distance from the region, up to --size)");
+  command->add_option("--max-tets", args->meshing.max_tets,
+                      "refuse, before meshing, a size field expected to need more tets than this")
       ->capture_default_str();
   command->add_option("--units", args->units, "what the input's numbers mean: m, cm, mm, um")
       ->capture_default_str();
@@ -133,6 +142,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     meshing.exude = !args->no_exude;
     meshing.peel = !args->no_peel;
     meshing.improve = !args->no_improve;
+    for (const std::string& spec : args->refine) meshing.refine.push_back(ParseSizeRegion(spec, in_unit, "--refine"));
     std::string error;
     if (!meshing.IsValid(&error)) throw InputError("mesh: " + error);
     RepairOptions repair;
@@ -150,6 +160,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     const SurfaceMesh surface = PrepareSurface(args->input, input, repair_asked, repair);
     MeshingSummary summary;
     const TetMesh mesh = MeshSurface(surface, meshing, &summary);
+    for (const SizeRegion& region : meshing.refine) std::cout << "refine: " << region.Describe() << "\n";
     TetQuality quality = MeasureQuality(mesh, EnclosedVolume(surface));
     quality.seconds = summary.seconds;
 

@@ -7,6 +7,7 @@ softlab_add_module(meshing
   src/surface_check.cc
   src/tet_mesh.cc
   src/embedding.cc
+  src/size_field.cc
   src/quality.cc
   src/features.cc
   src/tet_io.cc

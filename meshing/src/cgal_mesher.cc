@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -52,6 +53,20 @@ constexpr double kPeelBoundDeg = 15.0;
 constexpr double kImproveBoundDeg = 15.0;
 constexpr int kImprovePasses = 5;
 
+// A size for CGAL's criteria: min(base, scale x SizeAt(regions)), or the
+// base alone when scale is 0 or there are no regions.
+struct SizeField {
+  double base_m;
+  const std::vector<SizeRegion>* regions;
+  double scale;
+  template <typename BarePoint, typename Index>
+  double operator()(const BarePoint& p, int, const Index&) const {
+    if (scale == 0 || regions->empty()) return base_m;
+    const Eigen::Vector3d x(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+    return std::min(base_m, scale * SizeAt(std::numeric_limits<double>::infinity(), *regions, x));
+  }
+};
+
 }  // namespace
 
 double DefaultMeshSize(const SurfaceMesh& surface) {
@@ -87,6 +102,12 @@ bool MeshingOptions::IsValid(std::string* error) const {
     why << "radius-edge ratio must be at least 1 (got " << radius_edge_ratio << ")";
   } else if (odt && lloyd) {
     why << "choose ODT or Lloyd smoothing, not both";
+  } else if (!(max_tets > 0)) {
+    why << "the tet limit must be positive (got " << max_tets << ")";
+  }
+  for (const SizeRegion& region : refine) {
+    std::string bad;
+    if (why.str().empty() && !region.IsValid(&bad)) why << "refinement " << region.Describe() << ": " << bad;
   }
   if (error != nullptr) *error = why.str();
   return why.str().empty();
@@ -118,6 +139,13 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
 
   s.size_m = options.size_m > 0 ? options.size_m : DefaultMeshSize(surface);
   s.facet_distance_m = options.facet_distance_m > 0 ? options.facet_distance_m : s.size_m / kDefaultDistanceDivisor;
+  s.estimated_tets = EstimateTetCount(surface, s.size_m, options.refine);
+  if (s.estimated_tets > options.max_tets) {
+    std::ostringstream why;
+    why << "mesh: the size field needs about " << std::llround(s.estimated_tets) << " tets, above the limit of "
+        << std::llround(options.max_tets) << " (raise --max-tets, or coarsen --size or --refine)";
+    throw InputError(why.str());
+  }
 
   // The features to protect, and the surface's patches between them (each
   // face's, from 1) set before the domain copies the surface, as CGAL's own
@@ -147,21 +175,30 @@ TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, M
   Domain domain(polyhedron, &random);
   if (!polylines.empty()) domain.add_features_with_context(polylines.begin(), polylines.end());
 
-  using namespace CGAL::parameters;
-  const Criteria criteria(edge_size = s.size_m, facet_angle = options.facet_angle_deg,
-                          facet_size = s.size_m, facet_distance = s.facet_distance_m,
-                          cell_radius_edge_ratio = options.radius_edge_ratio, cell_size = s.size_m);
-  const Complex complex = CGAL::make_mesh_3<Complex>(
-      domain, criteria, features(domain),
-      options.lloyd ? CGAL::parameters::lloyd() : CGAL::parameters::no_lloyd(),
-      options.odt ? CGAL::parameters::odt() : CGAL::parameters::no_odt(),
-      // No time limit (0): left unset, CGAL stops perturbation and exudation
-      // after as long as the refinement took, so a busy machine got another mesh.
-      options.perturb ? CGAL::parameters::perturb(time_limit = 0, sliver_bound = options.sliver_bound_deg)
-                      : CGAL::parameters::no_perturb(),
-      options.exude
-          ? CGAL::parameters::exude(time_limit = 0, sliver_bound = std::max(options.sliver_bound_deg, kExudeBoundDeg))
-          : CGAL::parameters::no_exude());
+  // The size field: the base size, finer near the --refine regions; the
+  // facet distance follows the local size unless it was given. Without
+  // regions CGAL gets the plain numbers.
+  const SizeField size{s.size_m, &options.refine, 1.0};
+  const SizeField distance{s.facet_distance_m, &options.refine,
+                           options.facet_distance_m > 0 ? 0.0 : 1.0 / kDefaultDistanceDivisor};
+  const auto mesh_with = [&](const auto& size_arg, const auto& distance_arg) {
+    using namespace CGAL::parameters;
+    const Criteria criteria(edge_size = size_arg, facet_angle = options.facet_angle_deg, facet_size = size_arg,
+                            facet_distance = distance_arg, cell_radius_edge_ratio = options.radius_edge_ratio,
+                            cell_size = size_arg);
+    return CGAL::make_mesh_3<Complex>(
+        domain, criteria, features(domain),
+        options.lloyd ? CGAL::parameters::lloyd() : CGAL::parameters::no_lloyd(),
+        options.odt ? CGAL::parameters::odt() : CGAL::parameters::no_odt(),
+        // No time limit (0): left unset, CGAL stops perturbation and exudation
+        // after as long as the refinement took, so a busy machine got another mesh.
+        options.perturb ? CGAL::parameters::perturb(time_limit = 0, sliver_bound = options.sliver_bound_deg)
+                        : CGAL::parameters::no_perturb(),
+        options.exude
+            ? CGAL::parameters::exude(time_limit = 0, sliver_bound = std::max(options.sliver_bound_deg, kExudeBoundDeg))
+            : CGAL::parameters::no_exude());
+  };
+  const Complex complex = options.refine.empty() ? mesh_with(s.size_m, s.facet_distance_m) : mesh_with(size, distance);
 
   s.feature_edges = static_cast<int>(complex.number_of_edges_in_complex());
 

@@ -210,6 +210,32 @@ TEST(CliMeshTest, MeshesAnObjWithReportAndUnits) {
   std::system(("rm -rf " + folder).c_str());
 }
 
+TEST(CliMeshTest, RefineGradesTheMeshAndRefusesBadOrHugeFieldsWithoutOutput) {
+  const std::string folder = TempFolder();
+  softlab::testing::WriteObj(softlab::testing::Box(50, 20, 10), folder + "/box.obj");
+  const std::string mesh = "mesh " + folder + "/box.obj --units mm --size 5mm -o " + folder + "/";
+  const Outcome uniform = Softlab(mesh + "uniform.vtk --report " + folder + "/u.json");
+  const Outcome graded = Softlab(mesh + "graded.vtk --refine plane:z=0:1mm:0.5 --refine box:0,0,0,5,20,10:1mm "
+                                 "--report " + folder + "/g.json");
+  ASSERT_EQ(graded.exit_code, 0) << graded.out;
+  EXPECT_NE(graded.out.find("refine: plane z = 0 mm, 1 mm, grading 0.5\nrefine: box [0, 0, 0] to [5, 20, 10] mm, "
+                            "1 mm, grading 0.5\n"),
+            std::string::npos)
+      << graded.out;
+  const int uniform_tets = nlohmann::json::parse(ReadText(folder + "/u.json"))["tets"].get<int>();
+  EXPECT_GT(nlohmann::json::parse(ReadText(folder + "/g.json"))["tets"].get<int>(), 4 * uniform_tets);
+  for (const auto& [flags, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"--refine plane:q=0:1mm", "--refine: 'plane:q=0:1mm': a plane is AXIS=VALUE, AXIS one of x, y, z"},
+           {"--refine box:0,0,0,50,20,10:0.05mm",
+            "mesh: the size field needs about 44444444"},
+       }) {
+    const Outcome run = Softlab(mesh + "bad.vtk " + flags);
+    EXPECT_EQ(run.exit_code, 1) << run.out;
+    EXPECT_NE(run.out.find(expected), std::string::npos) << run.out;
+    EXPECT_FALSE(Exists(folder + "/bad.vtk")) << flags;
+  }
+}
+
 TEST(CliMeshTest, BrokenSurfacesFailClearlyWithoutOutput) {
   const std::string folder = TempFolder();
   softlab::testing::WriteObj(softlab::testing::Box(1, 1, 1, 0, 2), folder + "/open.obj");

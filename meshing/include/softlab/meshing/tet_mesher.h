@@ -2,14 +2,16 @@
 // Tetrahedral meshing of a closed surface with CGAL's 3D mesh generator
 // (Mesh_3): the polyhedral domain with its sharp features protected (the
 // creases of features.h, at least a tenth of the body long), sizing
-// from one length, and the optimisers. Sequential, with a fixed random seed:
+// from one length or a size field (size_field.h), and the optimisers. Sequential, with a fixed random seed:
 // the same input and options give the same mesh in a fresh process (as each
 // `softlab mesh` is). CGAL orders some of its work by memory address, so a
 // second call in the same process may give a different, equally valid mesh.
 // The surface must pass CheckSurface.
 
 #include <string>
+#include <vector>
 
+#include "softlab/meshing/size_field.h"
 #include "softlab/meshing/surface_io.h"
 #include "softlab/meshing/tet_mesh.h"
 
@@ -33,13 +35,17 @@ struct MeshingOptions {
   bool improve{true};               // then move the vertices of tets under 15 degrees (ImproveSlivers; on the
                                     // surface for boundary vertices, those on protected features kept)
   unsigned seed{0};                 // CGAL random seed
+  std::vector<SizeRegion> refine;   // finer near these regions (size_field.h); size_m is the base size
+                                    // away from them, and the facet distance follows the local size
+  double max_tets{4e6};             // refused before meshing when EstimateTetCount exceeds this
 
   /// True if usable; otherwise false with the reason.
   bool IsValid(std::string* error) const;
 };
 
 struct MeshingSummary {
-  double size_m{0.0};            // the sizes actually used
+  double size_m{0.0};            // the sizes actually used (the base size, with --refine)
+  double estimated_tets{0.0};    // EstimateTetCount, before meshing
   double facet_distance_m{0.0};
   int feature_edges{0};          // mesh edges on protected features
   double min_feature_length_m{0.0};
@@ -64,7 +70,8 @@ double DefaultMeshSize(const SurfaceMesh& surface);
 double DefaultMinFeatureLength(const SurfaceMesh& surface, double size_m);
 
 /// Meshes the inside of `surface` (closed, manifold, outward). Throws
-/// InputError if the options are invalid, if the surface is open,
+/// InputError if the options are invalid, if the size field's estimated tet
+/// count is above options.max_tets (quoting the estimate), if the surface is open,
 /// non-manifold, degenerate or inward (checked here too: CGAL would crash), or
 /// if CGAL produces no tets. Self-intersections are the caller's to check.
 TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options,
