@@ -57,7 +57,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     std::string wrap_alpha{"0"}, wrap_offset{"0"};
     std::string report;
     std::string min_feature_length{"0"};
-    std::vector<std::string> refine;
+    std::vector<std::string> refine, mirror;
     MeshingOptions meshing;
     bool no_features{false}, perturb{false}, no_exude{false}, no_embed{false}, no_peel{false}, no_improve{false};
   };
@@ -72,6 +72,9 @@ CommandRunner AddMeshCommand(CLI::App* app) {
                       "finer near a region, repeatable: box:X0,Y0,Z0,X1,Y1,Z1:SIZE[:GRADING] or "
                       "plane:AXIS=VALUE:SIZE[:GRADING] (coordinates in --units; the size grows by GRADING, "
                       "default 0.5, per unit distance from the region, up to --size)");
+  command->add_option("--mirror", args->mirror,
+                      "a symmetry plane of the surface, AXIS=VALUE in --units, repeatable: the part below every "
+                      "plane is meshed and reflected, so the mesh is as symmetric as the body");
   command->add_option("--max-tets", args->meshing.max_tets,
                       "refuse, before meshing, a size field expected to need more tets than this")
       ->capture_default_str();
@@ -143,6 +146,7 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     meshing.peel = !args->no_peel;
     meshing.improve = !args->no_improve;
     for (const std::string& spec : args->refine) meshing.refine.push_back(ParseSizeRegion(spec, in_unit, "--refine"));
+    for (const std::string& spec : args->mirror) meshing.mirror.push_back(ParseAxisPlane(spec, in_unit, "--mirror"));
     std::string error;
     if (!meshing.IsValid(&error)) throw InputError("mesh: " + error);
     RepairOptions repair;
@@ -161,6 +165,10 @@ CommandRunner AddMeshCommand(CLI::App* app) {
     MeshingSummary summary;
     const TetMesh mesh = MeshSurface(surface, meshing, &summary);
     for (const SizeRegion& region : meshing.refine) std::cout << "refine: " << region.Describe() << "\n";
+    for (const AxisPlane& plane : meshing.mirror) {
+      std::cout << "mirror: the part below " << "xyz"[plane.axis] << " = " << FormatNumber(plane.value_m * 1e3)
+                << " mm meshed and reflected\n";
+    }
     TetQuality quality = MeasureQuality(mesh, EnclosedVolume(surface));
     quality.seconds = summary.seconds;
 

@@ -23,6 +23,7 @@
 #include "softlab/core/error.h"
 #include "softlab/meshing/features.h"
 #include "softlab/meshing/quality.h"
+#include "softlab/meshing/repair.h"
 #include "softlab/meshing/surface_check.h"
 #include "softlab/meshing/tet_mesher.h"
 
@@ -102,6 +103,8 @@ bool MeshingOptions::IsValid(std::string* error) const {
     why << "radius-edge ratio must be at least 1 (got " << radius_edge_ratio << ")";
   } else if (odt && lloyd) {
     why << "choose ODT or Lloyd smoothing, not both";
+  } else if (mirror.size() > 3) {
+    why << "at most three mirror planes (got " << mirror.size() << ")";
   } else if (!(max_tets > 0)) {
     why << "the tet limit must be positive (got " << max_tets << ")";
   }
@@ -113,9 +116,43 @@ bool MeshingOptions::IsValid(std::string* error) const {
   return why.str().empty();
 }
 
+namespace {
+
+// The part below every mirror plane meshed, then reflected in each plane,
+// the last first; refused unless the result has the surface's volume and
+// extent within 1%.
+TetMesh MeshMirrored(const SurfaceMesh& surface, const MeshingOptions& options, MeshingSummary* summary) {
+  SurfaceMesh part = surface;
+  for (const AxisPlane& plane : options.mirror) part = ClipSurfaceBelow(part, plane.axis, plane.value_m);
+  MeshingOptions each = options;
+  each.mirror.clear();
+  each.max_tets = options.max_tets / std::pow(2.0, static_cast<double>(options.mirror.size()));
+  if (each.size_m == 0) each.size_m = DefaultMeshSize(surface);
+  TetMesh mesh = MeshSurface(part, each, summary);
+  for (auto plane = options.mirror.rbegin(); plane != options.mirror.rend(); ++plane) {
+    mesh = MirrorTetMesh(mesh, plane->axis, plane->value_m, 1e-6 * each.size_m);
+  }
+  const double volume = MeasureQuality(mesh, 0.0).mesh_volume_m3, expected = std::abs(EnclosedVolume(surface));
+  const Eigen::RowVector3d diagonal = surface.V.colwise().maxCoeff() - surface.V.colwise().minCoeff();
+  const double extent = ((mesh.V.colwise().minCoeff() - surface.V.colwise().minCoeff()).cwiseAbs() +
+                         (mesh.V.colwise().maxCoeff() - surface.V.colwise().maxCoeff()).cwiseAbs())
+                            .maxCoeff();
+  if (std::abs(volume - expected) > 0.01 * expected || extent > 0.01 * diagonal.norm()) {
+    std::ostringstream why;
+    why << "mesh: the surface is not symmetric about the mirror planes: the mirrored mesh's volume is "
+        << volume * 1e6 << " cm^3 against the surface's " << expected * 1e6 << " cm^3, its extent off by "
+        << extent * 1e3 << " mm";
+    throw InputError(why.str());
+  }
+  return mesh;
+}
+
+}  // namespace
+
 TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options, MeshingSummary* summary) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("mesh: " + error);
+  if (!options.mirror.empty()) return MeshMirrored(surface, options, summary);
   // CGAL crashes on open or non-manifold input: never hand it one.
   const SurfaceDefects defects = CheckSurface(surface, /*count_self_intersections=*/false);
   if (!defects.ok()) throw InputError("mesh: cannot mesh: " + defects.Describe());

@@ -2,6 +2,7 @@
 // surface repair. One of the two translation units that include CGAL.
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/clip.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
@@ -13,6 +14,8 @@
 #include <CGAL/alpha_wrap_3.h>
 
 #include <array>
+#include <map>
+#include <sstream>
 #include <vector>
 
 #include "softlab/core/error.h"
@@ -133,6 +136,69 @@ SurfaceMesh RepairSurface(const SurfaceMesh& surface, const RepairOptions& optio
   }
   mesh.collect_garbage();
   return FromMesh(mesh);
+}
+
+SurfaceMesh ClipSurfaceBelow(const SurfaceMesh& surface, int axis, double value_m) {
+  std::ostringstream plane;
+  plane << "the plane " << "xyz"[axis] << " = " << value_m * 1e3 << " mm";
+  const double low = surface.V.col(axis).minCoeff(), high = surface.V.col(axis).maxCoeff();
+  if (!(value_m > low && value_m < high)) {
+    std::ostringstream why;
+    why << "mesh: " << plane.str() << " does not cut the surface (it spans " << low * 1e3 << " to " << high * 1e3
+        << " mm)";
+    throw InputError(why.str());
+  }
+  Mesh mesh = ToMesh(surface);
+  Kernel::Vector_3 normal(axis == 0 ? 1 : 0, axis == 1 ? 1 : 0, axis == 2 ? 1 : 0);
+  const Kernel::Plane_3 cut(normal.x(), normal.y(), normal.z(), -value_m);  // keeps its negative side
+  if (!PMP::clip(mesh, cut, CGAL::parameters::clip_volume(true)) || mesh.number_of_faces() == 0) {
+    throw InputError("mesh: could not cut the surface with " + plane.str());
+  }
+  mesh.collect_garbage();
+  SurfaceMesh cut_surface = FromMesh(mesh);
+  // The cut's vertices exactly on the plane, so the mirrored halves share
+  // them; where the plane meets an earlier cut's vertices CGAL leaves copies
+  // of them, welded here with the triangles between copies dropped.
+  const double tolerance = 1e-9 * Diagonal(surface);
+  for (int v = 0; v < cut_surface.V.rows(); ++v) {
+    if (std::abs(cut_surface.V(v, axis) - value_m) <= tolerance) cut_surface.V(v, axis) = value_m;
+  }
+  // Welded within the tolerance: a hash grid of cells of that size, each
+  // vertex matched against the kept ones in its cell and the 26 around it.
+  std::map<std::array<long, 3>, std::vector<int>> grid;
+  std::vector<int> weld(cut_surface.V.rows());
+  std::vector<Eigen::Vector3d> kept;
+  for (int v = 0; v < cut_surface.V.rows(); ++v) {
+    const Eigen::Vector3d p = cut_surface.V.row(v).transpose();
+    std::array<long, 3> cell;
+    for (int k = 0; k < 3; ++k) cell[k] = static_cast<long>(std::floor(p[k] / tolerance));
+    int match = -1;
+    for (int n = 0; n < 27 && match < 0; ++n) {
+      const std::array<long, 3> near = {cell[0] + n % 3 - 1, cell[1] + n / 3 % 3 - 1, cell[2] + n / 9 - 1};
+      const auto found = grid.find(near);
+      if (found == grid.end()) continue;
+      for (int k : found->second) {
+        if ((kept[k] - p).norm() <= tolerance) match = k;
+      }
+    }
+    if (match < 0) {
+      match = static_cast<int>(kept.size());
+      kept.push_back(p);
+      grid[cell].push_back(match);
+    }
+    weld[v] = match;
+  }
+  SurfaceMesh half;
+  half.V.resize(static_cast<int>(kept.size()), 3);
+  for (size_t v = 0; v < kept.size(); ++v) half.V.row(v) = kept[v].transpose();
+  std::vector<Eigen::Vector3i> faces;
+  for (int f = 0; f < cut_surface.F.rows(); ++f) {
+    const Eigen::Vector3i c(weld[cut_surface.F(f, 0)], weld[cut_surface.F(f, 1)], weld[cut_surface.F(f, 2)]);
+    if (c[0] != c[1] && c[1] != c[2] && c[0] != c[2]) faces.push_back(c);
+  }
+  half.F.resize(static_cast<int>(faces.size()), 3);
+  for (size_t f = 0; f < faces.size(); ++f) half.F.row(f) = faces[f].transpose();
+  return half;
 }
 
 }  // namespace softlab

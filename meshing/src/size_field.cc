@@ -39,7 +39,19 @@ double Number(const std::string& text, const std::string& what) {
   return value;
 }
 
+// "AXIS=VALUE" into its axis and value (m); `where` starts the error.
+AxisPlane ParsePlane(const std::string& plane, double metres_per_unit, const std::string& where) {
+  if (plane.size() < 3 || plane[1] != '=' || std::string("xyz").find(plane[0]) == std::string::npos) {
+    throw InputError(where + "a plane is AXIS=VALUE, AXIS one of x, y, z (got '" + plane + "')");
+  }
+  return {static_cast<int>(std::string("xyz").find(plane[0])), Number(plane.substr(2), where) * metres_per_unit};
+}
+
 }  // namespace
+
+AxisPlane ParseAxisPlane(const std::string& spec, double metres_per_unit, const std::string& what) {
+  return ParsePlane(spec, metres_per_unit, what + ": '" + spec + "': ");
+}
 
 double SizeRegion::Distance(const Eigen::Vector3d& p) const {
   if (shape == Shape::kPlane) return std::abs(p[axis] - offset_m);
@@ -96,12 +108,9 @@ SizeRegion ParseSizeRegion(const std::string& spec, double metres_per_unit, cons
     }
   } else if (parts[0] == "plane") {
     r.shape = SizeRegion::Shape::kPlane;
-    const std::string& plane = parts[1];
-    if (plane.size() < 3 || plane[1] != '=' || std::string("xyz").find(plane[0]) == std::string::npos) {
-      throw InputError(where + "a plane is AXIS=VALUE, AXIS one of x, y, z (got '" + plane + "')");
-    }
-    r.axis = static_cast<int>(std::string("xyz").find(plane[0]));
-    r.offset_m = Number(plane.substr(2), where) * metres_per_unit;
+    const AxisPlane plane = ParsePlane(parts[1], metres_per_unit, where);
+    r.axis = plane.axis;
+    r.offset_m = plane.value_m;
   } else {
     throw InputError(where + "unknown region '" + parts[0] + "' (expected box or plane)");
   }

@@ -387,4 +387,37 @@ int CompactTetMesh(TetMesh* mesh, int* flipped) {
   return removed;
 }
 
+TetMesh MirrorTetMesh(const TetMesh& half, int axis, double value_m, double tolerance_m) {
+  const int n = static_cast<int>(half.V.rows());
+  TetMesh out;
+  std::vector<int> image(n);  // each vertex's mirror image
+  std::vector<Eigen::RowVector3d> added;
+  out.V = half.V;
+  for (int v = 0; v < n; ++v) {
+    const double offset = half.V(v, axis) - value_m;
+    if (offset > tolerance_m) {
+      throw InputError("mesh: vertex " + std::to_string(v) + " lies " + std::to_string(offset * 1e3) +
+                       " mm beyond the mirror plane");
+    }
+    if (offset >= -tolerance_m) {
+      out.V(v, axis) = value_m;
+      image[v] = v;
+    } else {
+      Eigen::RowVector3d p = half.V.row(v);
+      p[axis] = 2 * value_m - p[axis];
+      image[v] = n + static_cast<int>(added.size());
+      added.push_back(p);
+    }
+  }
+  out.V.conservativeResize(n + static_cast<int>(added.size()), 3);
+  for (size_t k = 0; k < added.size(); ++k) out.V.row(n + static_cast<int>(k)) = added[k];
+  const int t = static_cast<int>(half.T.rows());
+  out.T.resize(2 * t, 4);
+  out.T.topRows(t) = half.T;
+  // A reflection reverses orientation: swap two corners.
+  for (int e = 0; e < t; ++e) out.T.row(t + e) << image[half.T(e, 1)], image[half.T(e, 0)], image[half.T(e, 2)],
+                                  image[half.T(e, 3)];
+  return out;
+}
+
 }  // namespace softlab

@@ -210,7 +210,7 @@ TEST(CliMeshTest, MeshesAnObjWithReportAndUnits) {
   std::system(("rm -rf " + folder).c_str());
 }
 
-TEST(CliMeshTest, RefineGradesTheMeshAndRefusesBadOrHugeFieldsWithoutOutput) {
+TEST(CliMeshTest, RefineAndMirrorShapeTheMeshAndBadOrHugeFieldsAreRefusedWithoutOutput) {
   const std::string folder = TempFolder();
   softlab::testing::WriteObj(softlab::testing::Box(50, 20, 10), folder + "/box.obj");
   const std::string mesh = "mesh " + folder + "/box.obj --units mm --size 5mm -o " + folder + "/";
@@ -222,10 +222,15 @@ TEST(CliMeshTest, RefineGradesTheMeshAndRefusesBadOrHugeFieldsWithoutOutput) {
                             "1 mm, grading 0.5\n"),
             std::string::npos)
       << graded.out;
+  const Outcome mirrored = Softlab(mesh + "mirrored.vtk --mirror x=25 --refine plane:x=0:1mm");
+  ASSERT_EQ(mirrored.exit_code, 0) << mirrored.out;
+  EXPECT_NE(mirrored.out.find("mirror: the part below x = 25 mm meshed and reflected\n"), std::string::npos)
+      << mirrored.out;
   const int uniform_tets = nlohmann::json::parse(ReadText(folder + "/u.json"))["tets"].get<int>();
   EXPECT_GT(nlohmann::json::parse(ReadText(folder + "/g.json"))["tets"].get<int>(), 4 * uniform_tets);
   for (const auto& [flags, expected] : std::vector<std::pair<std::string, std::string>>{
            {"--refine plane:q=0:1mm", "--refine: 'plane:q=0:1mm': a plane is AXIS=VALUE, AXIS one of x, y, z"},
+           {"--mirror x=10", "mesh: the surface is not symmetric about the mirror planes"},
            {"--refine box:0,0,0,50,20,10:0.05mm",
             "mesh: the size field needs about 44444444"},
        }) {

@@ -6,10 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "common/input_error.h"
 #include "meshing/procedural.h"
+#include "softlab/meshing/quality.h"
 #include "softlab/meshing/tet_mesher.h"
 
 namespace softlab {
@@ -99,6 +101,70 @@ TEST(SizeFieldTest, AFieldAboveTheTetLimitIsRefusedBeforeMeshing) {
   EXPECT_NE(message.find(" tets, above the limit of 4000000 (raise --max-tets, or coarsen --size or --refine)"),
             std::string::npos)
       << message;
+}
+
+// Every vertex's mirror image in the plane x[axis] = value is a vertex (to 1e-12 m).
+int VerticesWithoutImage(const TetMesh& mesh, int axis, double value) {
+  int missing = 0;
+  for (int v = 0; v < mesh.V.rows(); ++v) {
+    Eigen::RowVector3d image = mesh.V.row(v);
+    image[axis] = 2 * value - image[axis];
+    if ((mesh.V.rowwise() - image).rowwise().norm().minCoeff() > 1e-12) ++missing;
+  }
+  return missing;
+}
+
+TEST(MirrorTest, AMirroredMeshIsSymmetricConformingAndHasTheSurfacesVolume) {
+  // A 40 x 20 x 10 mm box, symmetric about x = 20 mm and y = 10 mm, graded
+  // towards one end so that only the mirror can make it symmetric.
+  const SurfaceMesh box = testing::Box(0.04, 0.02, 0.01);
+  MeshingOptions options;
+  options.size_m = 0.005;
+  options.refine = {ParseSizeRegion("plane:x=0:1.5mm:0.5", 1e-3, "--refine")};
+  options.mirror = {ParseAxisPlane("x=20", 1e-3, "--mirror"), ParseAxisPlane("y=10", 1e-3, "--mirror")};
+  const TetMesh mesh = MeshSurface(box, options);
+  EXPECT_EQ(VerticesWithoutImage(mesh, 0, 0.02), 0);
+  EXPECT_EQ(VerticesWithoutImage(mesh, 1, 0.01), 0);
+  const TetQuality quality = MeasureQuality(mesh, 0.04 * 0.02 * 0.01);
+  EXPECT_EQ(quality.inverted_tets, 0);
+  EXPECT_NEAR(quality.mesh_volume_m3, 0.04 * 0.02 * 0.01, 1e-12 * 0.04 * 0.02 * 0.01);
+  // Conforming: the boundary is the box's six faces, closed (every boundary
+  // edge used twice), with no faces left on the mirror planes.
+  const Eigen::MatrixX3i faces = BoundaryFaces(mesh.T);
+  double area = 0.0;
+  for (int f = 0; f < faces.rows(); ++f) {
+    const Eigen::Vector3d a = mesh.V.row(faces(f, 0)), b = mesh.V.row(faces(f, 1)), c = mesh.V.row(faces(f, 2));
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  EXPECT_NEAR(area, 2 * (0.04 * 0.02 + 0.04 * 0.01 + 0.02 * 0.01), 1e-12);
+}
+
+TEST(MirrorTest, ASurfaceThatIsNotSymmetricIsRefused) {
+  const SurfaceMesh box = testing::Box(0.04, 0.02, 0.01);
+  MeshingOptions options;
+  options.size_m = 0.005;
+  options.mirror = {ParseAxisPlane("x=15", 1e-3, "--mirror")};
+  EXPECT_NE(InputErrorOf([&] { MeshSurface(box, options); })
+                .find("mesh: the surface is not symmetric about the mirror planes: the mirrored mesh's volume is 6 "
+                      "cm^3 against the surface's 8 cm^3"),
+            std::string::npos);
+  options.mirror = {ParseAxisPlane("x=50", 1e-3, "--mirror")};
+  EXPECT_EQ(InputErrorOf([&] { MeshSurface(box, options); }),
+            "mesh: the plane x = 50 mm does not cut the surface (it spans 0 to 40 mm)");
+}
+
+TEST(MirrorTest, MirrorTetMeshSharesThePlanesVerticesAndReorients) {
+  const TetMesh half = MakeBoxTetMesh(0.02, 0.01, 0.01, BoxCells{2, 1, 1});  // x in [-10, 10] mm
+  TetMesh shifted = half;
+  shifted.V.col(0).array() -= 0.01;  // x in [-20, 0] mm
+  const TetMesh whole = MirrorTetMesh(shifted, 0, 0.0, 1e-12);
+  // The half's 3 x 2 x 2 nodes, and the mirror's 2 x 2 x 2 off the plane.
+  EXPECT_EQ(whole.V.rows(), 12 + 8);
+  EXPECT_EQ(whole.T.rows(), 2 * half.T.rows());
+  for (int t = 0; t < whole.T.rows(); ++t) EXPECT_GT(TetVolume(whole, t), 0) << t;
+  EXPECT_EQ(VerticesWithoutImage(whole, 0, 0.0), 0);
+  EXPECT_NE(InputErrorOf([&] { MirrorTetMesh(half, 0, 0.0, 1e-12); }).find("mm beyond the mirror plane"),
+            std::string::npos);
 }
 
 }  // namespace

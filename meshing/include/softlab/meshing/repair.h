@@ -30,4 +30,10 @@ struct RepairOptions {
 SurfaceMesh RepairSurface(const SurfaceMesh& surface, const RepairOptions& options,
                           std::vector<std::string>* changes);
 
+/// The part of `surface` (closed, manifold, outward) where x[axis] <= value,
+/// closed by its cut with the plane x[axis] = value (CGAL's clip). Throws
+/// InputError, naming the plane in millimetres, if the plane misses the
+/// surface (nothing would be cut off or nothing left).
+SurfaceMesh ClipSurfaceBelow(const SurfaceMesh& surface, int axis, double value_m);
+
 }  // namespace softlab

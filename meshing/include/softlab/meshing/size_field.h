@@ -42,6 +42,16 @@ double SizeAt(double base_size_m, const std::vector<SizeRegion>& regions, const 
 /// "<what>: '<spec>': what is wrong".
 SizeRegion ParseSizeRegion(const std::string& spec, double metres_per_unit, const std::string& what);
 
+/// A plane x[axis] = value_m: a mirror plane of `softlab mesh --mirror`.
+struct AxisPlane {
+  int axis{0};
+  double value_m{0.0};
+};
+
+/// Parses "AXIS=VALUE" (AXIS one of x, y, z; VALUE in the input's units), as
+/// in --refine's planes. InputError "<what>: '<spec>': what is wrong".
+AxisPlane ParseAxisPlane(const std::string& spec, double metres_per_unit, const std::string& what);
+
 /// The tets a mesh of `surface` (closed) with this size field is expected to
 /// have: its volume times the mean over its bounding box of 1 / (c h^3), c
 /// the volume per tet CGAL's meshes have at size h (0.18 h^3, measured on

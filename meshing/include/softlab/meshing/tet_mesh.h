@@ -67,6 +67,14 @@ struct BoxCells {
 /// sizes or cell counts.
 TetMesh MakeBoxTetMesh(double width_m, double thickness_m, double length_m, const BoxCells& cells);
 
+/// `half` (on the side x[axis] <= value) and its mirror image in the plane
+/// x[axis] = value, as one conforming mesh: vertices within tolerance_m of
+/// the plane are moved onto it and shared by both halves (the two sides'
+/// faces on the plane are then the same triangles), the mirror's tets are
+/// reoriented. The half's vertices come first, then the mirrored ones not
+/// on the plane, in the half's order. Throws InputError if a vertex lies beyond the plane.
+TetMesh MirrorTetMesh(const TetMesh& half, int axis, double value_m, double tolerance_m);
+
 /// Signed volume of tet t (m^3), positive for a well-oriented tet.
 double TetVolume(const TetMesh& mesh, int t);
 

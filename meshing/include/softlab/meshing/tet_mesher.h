@@ -38,6 +38,8 @@ struct MeshingOptions {
   std::vector<SizeRegion> refine;   // finer near these regions (size_field.h); size_m is the base size
                                     // away from them, and the facet distance follows the local size
   double max_tets{4e6};             // refused before meshing when EstimateTetCount exceeds this
+  std::vector<AxisPlane> mirror;    // mesh the part below every plane (x[axis] <= value), then reflect it in
+                                    // each, last first: a mesh as symmetric as the surface is meant to be
 
   /// True if usable; otherwise false with the reason.
   bool IsValid(std::string* error) const;
@@ -71,7 +73,9 @@ double DefaultMinFeatureLength(const SurfaceMesh& surface, double size_m);
 
 /// Meshes the inside of `surface` (closed, manifold, outward). Throws
 /// InputError if the options are invalid, if the size field's estimated tet
-/// count is above options.max_tets (quoting the estimate), if the surface is open,
+/// count is above options.max_tets (quoting the estimate), if a mirror plane
+/// does not cut the surface or the mirrored mesh's volume or extent differs
+/// from the surface's by more than 1% (the surface is not symmetric), if the surface is open,
 /// non-manifold, degenerate or inward (checked here too: CGAL would crash), or
 /// if CGAL produces no tets. Self-intersections are the caller's to check.
 TetMesh MeshSurface(const SurfaceMesh& surface, const MeshingOptions& options,
