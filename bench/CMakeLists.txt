@@ -28,7 +28,7 @@ target_include_directories(mocap_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(mocap_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(caterpillar_bench caterpillar_bench.cc)
-target_link_libraries(caterpillar_bench PRIVATE softlab::evolve softlab::sim softlab::meshing)
+target_link_libraries(caterpillar_bench PRIVATE softlab::evolve softlab::sim softlab::meshing softlab::validate)
 target_compile_definitions(caterpillar_bench PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(caterpillar_wave caterpillar_wave.cc)
@@ -70,3 +70,7 @@ target_include_directories(process_compare PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(process_compare PRIVATE
   SOFTLAB_BIN="$<TARGET_FILE:softlab>" SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(process_compare softlab)
+
+add_executable(caterpillar_mesh_study caterpillar_mesh_study.cc)
+target_link_libraries(caterpillar_mesh_study PRIVATE softlab::evolve softlab::sim softlab::meshing softlab::validate)
+target_compile_definitions(caterpillar_mesh_study PRIVATE SOFTLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

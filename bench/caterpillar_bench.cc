@@ -28,30 +28,13 @@
 #include "softlab/meshing/tet_io.h"
 #include "softlab/meshing/tet_mesher.h"
 #include "softlab/sim/peristaltic_wave.h"
+#include "softlab/validate/compare.h"
 
 namespace {
 
 using namespace softlab;
 
 double Now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-// Ranks (0 = lowest) of `values`, ties broken by index.
-std::vector<double> Ranks(const std::vector<double>& values) {
-  std::vector<int> order(values.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return values[a] < values[b]; });
-  std::vector<double> rank(values.size());
-  for (size_t r = 0; r < order.size(); ++r) rank[order[r]] = static_cast<double>(r);
-  return rank;
-}
-
-double Spearman(const std::vector<double>& a, const std::vector<double>& b) {
-  const std::vector<double> ra = Ranks(a), rb = Ranks(b);
-  const double n = static_cast<double>(a.size());
-  double d2 = 0.0;
-  for (size_t i = 0; i < a.size(); ++i) d2 += (ra[i] - rb[i]) * (ra[i] - rb[i]);
-  return 1.0 - 6.0 * d2 / (n * (n * n - 1.0));
-}
 
 double StepsPerSecond(const SoftRobotModel& model, const SoftSimOptions& options, int steps) {
   SoftRobotWorld world(model, options);
@@ -206,6 +189,6 @@ int main(int argc, char** argv) {
   for (double f : on_coarse) std::printf(" %6.2f", f * 1e3);
   std::printf("\n  fine:   ");
   for (double f : on_fine) std::printf(" %6.2f", f * 1e3);
-  std::printf("\n  Spearman rank correlation: %.2f\n", Spearman(on_coarse, on_fine));
+  std::printf("\n  Spearman rank correlation: %.2f\n", RankCorrelation(on_coarse, on_fine));
   return 0;
 }
