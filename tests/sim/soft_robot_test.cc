@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <fstream>
@@ -133,9 +134,11 @@ TEST(SoftRobotFileTest, AMarkerOutsideTheBodyIsAnError) {
 
 // The caterpillar's surface meshed at `size_m`, with the bundled robot file's
 // muscles, markers and leading edge.
-SoftRobotModel CaterpillarMeshedAt(double size_m) {
+SoftRobotModel CaterpillarMeshedAt(double size_m, bool mirrored = false) {
   MeshingOptions options;
   options.size_m = size_m;
+  const CaterpillarShape s;
+  if (mirrored) options.mirror = {{0, (s.segments * s.segment_length_m + (s.segments - 1) * s.gap_m) / 2}, {1, 0.0}};
   const TetMesh mesh = MeshSurface(MakeCaterpillarSurface(CaterpillarShape()), options);
   const std::string folder = testing::MakeTempFolder("caterpillar_mesh");
   WriteTetMesh(mesh, folder + "/caterpillar.vtk");
@@ -363,6 +366,29 @@ TEST(SoftWorldTest, SameCommandsGiveBitIdenticalRuns) {
     return world.NodePositions();
   };
   EXPECT_EQ(run(), run());
+}
+
+}  // namespace
+}  // namespace softlab
+
+namespace softlab {
+namespace {
+
+TEST(SoftWorldTest, OnAMirroredMeshTheWavesTravelEquallyBothWays) {
+  // The body and the wave are mirror images front to back: on a mesh with
+  // the same symmetry the centre of mass travels as far back as forward.
+  constexpr double kSymmetry = 0.03;
+  SOFTLAB_SKIP_WHEN_SANITIZED();
+  const SoftRobotModel model = CaterpillarMeshedAt(0.008, /*mirrored=*/true);
+  SoftSimOptions options;
+  options.body = SoftBodyKind::kSoftlabFem;
+  PeristalticWaveOptions wave;
+  wave.seconds = 2.5;  // one wave
+  const PeristalticWaveResult forward = RunPeristalticWave(model, options, wave);
+  wave.tail_to_head = false;
+  const PeristalticWaveResult backward = RunPeristalticWave(model, options, wave);
+  ASSERT_GT(forward.com_travel_m, 1e-4);
+  EXPECT_NEAR(-backward.com_travel_m, forward.com_travel_m, kSymmetry * forward.com_travel_m);
 }
 
 }  // namespace
