@@ -1,9 +1,10 @@
 // The soft caterpillar's convergence in the mesh and in the step: one gait
 // set scored on several meshes of the same surface, as evolve scores it.
-//   Bodies: the default robot (data/robots/caterpillar.json, or --robot) and
-//   the same surface meshed here at each --finer size (uniform; the finest
-//   is the reference), each with the default robot file's muscles, markers
-//   and leading edge.
+//   Bodies: the default robot (data/robots/caterpillar.json, or the first
+//   --robot), each further --robot (the same robot on other meshes, coarse
+//   to fine), and the same surface meshed here at each --finer size
+//   (uniform), each with the default robot file's muscles, markers and
+//   leading edge; the last body is the reference.
 //   Gaits: the hand-made wave tail to head and head to tail (0.5 s a gap),
 //   the hand-wired relay head first and tail first, --random spiking
 //   genomes (seeded), and every entry of each --hall file (a
@@ -17,7 +18,7 @@
 // mesh's wall seconds per simulated second. --half-step scores every body
 // at half its step too and prints the change.
 // Run: build/bench/caterpillar_mesh_study [--finer 2,1.6] [--random 14] [--hall FILE]... [--seconds 15]
-//        [--half-step] [--threads 2] [--robot FILE] [--small 0.02] [--only-default]
+//        [--half-step] [--threads 2] [--robot FILE]... [--small 0.02] [--only-default]
 
 #include <algorithm>
 #include <chrono>
@@ -129,7 +130,7 @@ std::vector<double> NumberList(const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string robot = std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json";
+  std::vector<std::string> robots;
   std::vector<double> finer_mm = {2.0, 1.6};
   std::vector<std::string> halls;
   int random_count = 14, threads = 2;
@@ -138,7 +139,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
-    if (arg == "--robot" && has_value) robot = argv[++i];
+    if (arg == "--robot" && has_value) robots.push_back(argv[++i]);
     else if (arg == "--finer" && has_value) finer_mm = NumberList(argv[++i]);
     else if (arg == "--hall" && has_value) halls.push_back(argv[++i]);
     else if (arg == "--random" && has_value) random_count = std::atoi(argv[++i]);
@@ -153,9 +154,13 @@ int main(int argc, char** argv) {
     }
   }
 
-  // The bodies: the default robot, then the finer uniform meshes of its surface.
+  // The bodies: the default robot, the other robot files, then the finer
+  // uniform meshes of its surface.
+  if (robots.empty()) robots.push_back(std::string(SOFTLAB_SOURCE_DIR) + "/data/robots/caterpillar.json");
+  const std::string& robot = robots[0];
   std::vector<Body> bodies;
   bodies.push_back({"default", ReadSoftRobotFile(robot)});
+  for (size_t r = 1; r < robots.size(); ++r) bodies.push_back({"robot " + std::to_string(r + 1), ReadSoftRobotFile(robots[r])});
   const std::string folder = "/tmp/softlab_caterpillar_mesh_study";
   MakeDirectories(folder);
   const Json robot_json = ParseJsonText(ReadFileBytes(robot), robot);
