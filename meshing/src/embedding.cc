@@ -91,68 +91,82 @@ Eigen::Vector4d Barycentric(const TetMesh& mesh, int t, const Eigen::Vector3d& p
   return {1.0 - b.sum(), b[0], b[1], b[2]};
 }
 
-TetCoordinates LocateInTets(const TetMesh& mesh, const Eigen::MatrixX3d& points) {
-  // Uniform grid of tet bounding boxes, about one tet per cell.
-  const Eigen::RowVector3d low = mesh.V.colwise().minCoeff(), high = mesh.V.colwise().maxCoeff();
-  const double volume = std::max((high - low).prod(), 1e-30);
-  const double cell = std::cbrt(volume / std::max<long>(1, mesh.T.rows())) * 2.0;
-  Eigen::Array3i dims = ((high - low) / cell).array().ceil().cast<int>().max(1).transpose();
-  auto cell_of = [&](const Eigen::Vector3d& p) {
-    Eigen::Array3i c = ((p.transpose() - low) / cell).array().floor().cast<int>().transpose();
-    return c.max(0).min(dims - 1).eval();
-  };
-  auto key = [&](const Eigen::Array3i& c) { return (static_cast<long>(c(2)) * dims(1) + c(1)) * dims(0) + c(0); };
-  std::unordered_map<long, std::vector<int>> grid;
+TetLocator::TetLocator(const TetMesh& mesh) : mesh_(&mesh) {
+  // A uniform grid of the tets' bounding boxes, about one tet per cell.
+  low_ = mesh.V.colwise().minCoeff();
+  const Eigen::RowVector3d high = mesh.V.colwise().maxCoeff();
+  const double volume = std::max((high - low_).prod(), 1e-30);
+  cell_ = std::cbrt(volume / std::max<long>(1, mesh.T.rows())) * 2.0;
+  dims_ = ((high - low_) / cell_).array().ceil().cast<int>().max(1).transpose();
   for (int t = 0; t < mesh.T.rows(); ++t) {
     Eigen::Vector3d tlow = mesh.V.row(mesh.T(t, 0)), thigh = tlow;
     for (int c = 1; c < 4; ++c) {
       tlow = tlow.cwiseMin(mesh.V.row(mesh.T(t, c)).transpose());
       thigh = thigh.cwiseMax(mesh.V.row(mesh.T(t, c)).transpose());
     }
-    const Eigen::Array3i a = cell_of(tlow), b = cell_of(thigh);
+    const Eigen::Array3i a = CellOf(tlow), b = CellOf(thigh);
     for (int z = a(2); z <= b(2); ++z)
       for (int y = a(1); y <= b(1); ++y)
-        for (int x = a(0); x <= b(0); ++x) grid[key({x, y, z})].push_back(t);
+        for (int x = a(0); x <= b(0); ++x) grid_[Key({x, y, z})].push_back(t);
   }
+}
+
+Eigen::Array3i TetLocator::CellOf(const Eigen::Vector3d& p) const {
+  // Clamped before the cast, so a point far outside stays in range.
+  const Eigen::Array3d f = ((p.transpose() - low_) / cell_).array().floor().transpose();
+  return f.max(0.0).min((dims_ - 1).cast<double>()).cast<int>();
+}
+
+long TetLocator::Key(const Eigen::Array3i& c) const {
+  return (static_cast<long>(c(2)) * dims_(1) + c(1)) * dims_(0) + c(0);
+}
+
+int TetLocator::Locate(const Eigen::Vector3d& point, Eigen::Vector4d* weights) const {
+  const Eigen::Array3i center = CellOf(point);
+  int best = -1;
+  double best_score = -std::numeric_limits<double>::infinity();
+  Eigen::Vector4d best_weights = Eigen::Vector4d::Zero();
+  // Search rings of cells outward until a containing tet or some candidates are found.
+  const int max_ring = dims_.maxCoeff();
+  for (int ring = 0; ring <= max_ring && (best < 0 || best_score < 0) && (ring <= 1 || best < 0); ++ring) {
+    for (int z = center(2) - ring; z <= center(2) + ring; ++z)
+      for (int y = center(1) - ring; y <= center(1) + ring; ++y)
+        for (int x = center(0) - ring; x <= center(0) + ring; ++x) {
+          if (std::max({std::abs(x - center(0)), std::abs(y - center(1)), std::abs(z - center(2))}) != ring) continue;
+          if (x < 0 || y < 0 || z < 0 || x >= dims_(0) || y >= dims_(1) || z >= dims_(2)) continue;
+          const auto found = grid_.find(Key({x, y, z}));
+          if (found == grid_.end()) continue;
+          for (int t : found->second) {
+            const Eigen::Vector4d w = Barycentric(*mesh_, t, point);
+            if (w.minCoeff() > best_score) {
+              best_score = w.minCoeff();
+              best = t;
+              best_weights = w;
+            }
+          }
+        }
+  }
+  *weights = best_weights;
+  return best;
+}
+
+TetCoordinates LocateInTets(const TetMesh& mesh, const Eigen::MatrixX3d& points) {
+  const TetLocator locator(mesh);
   TetCoordinates embedding;
   embedding.tet.resize(points.rows());
   embedding.weights.resize(points.rows(), 4);
   for (int p = 0; p < points.rows(); ++p) {
-    const Eigen::Vector3d point = points.row(p);
-    const Eigen::Array3i center = cell_of(point);
-    int best = -1;
-    double best_score = -std::numeric_limits<double>::infinity();
-    Eigen::Vector4d best_weights = Eigen::Vector4d::Zero();
-    // Search rings of cells outward until a containing tet or some candidates are found.
-    const int max_ring = dims.maxCoeff();
-    for (int ring = 0; ring <= max_ring && (best < 0 || best_score < 0) && (ring <= 1 || best < 0); ++ring) {
-      for (int z = center(2) - ring; z <= center(2) + ring; ++z)
-        for (int y = center(1) - ring; y <= center(1) + ring; ++y)
-          for (int x = center(0) - ring; x <= center(0) + ring; ++x) {
-            if (std::max({std::abs(x - center(0)), std::abs(y - center(1)), std::abs(z - center(2))}) != ring) continue;
-            const auto found = grid.find(key({x, y, z}));
-            if (x < 0 || y < 0 || z < 0 || x >= dims(0) || y >= dims(1) || z >= dims(2) || found == grid.end()) continue;
-            for (int t : found->second) {
-              const Eigen::Vector4d w = Barycentric(mesh, t, point);
-              if (w.minCoeff() > best_score) {
-                best_score = w.minCoeff();
-                best = t;
-                best_weights = w;
-              }
-            }
-          }
-    }
-    embedding.tet(p) = best;
-    embedding.weights.row(p) = best_weights.transpose();
+    Eigen::Vector4d w;
+    embedding.tet(p) = locator.Locate(points.row(p).transpose(), &w);
+    embedding.weights.row(p) = w.transpose();
   }
   return embedding;
 }
 
-Embedding EmbedPoint(const TetMesh& mesh, const Eigen::Vector3d& p) {
-  const TetCoordinates located = LocateInTets(mesh, p.transpose());
-  int t = located.tet(0);
+Embedding EmbedPoint(const TetMesh& mesh, const Eigen::Vector3d& p, const TetLocator* locator) {
+  Eigen::Vector4d b;
+  int t = locator != nullptr ? locator->Locate(p, &b) : TetLocator(mesh).Locate(p, &b);
   if (t < 0) return Embedding();
-  Eigen::Vector4d b = located.weights.row(0).transpose();
   double outside = 0.0;
   if (b.minCoeff() < 0) {
     // Outside every tet: the nearest point of the body, on the nearest tet.

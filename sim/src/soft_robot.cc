@@ -45,10 +45,11 @@ std::string Mm(const Eigen::Vector3d& p) {
 
 // The point field "point_m": [x, y, z], embedded in the tet holding it;
 // `what` names it ("marker 'HEAD'") in the error if it is outside the body.
-Embedding PointIn(const TetMesh& mesh, double mean_edge_m, const JsonField& field, const std::string& what) {
+Embedding PointIn(const TetMesh& mesh, const TetLocator& locator, double mean_edge_m, const JsonField& field,
+                  const std::string& what) {
   const std::vector<double> p = field.Numbers(3);
   const Eigen::Vector3d point(p[0], p[1], p[2]);
-  Embedding e = EmbedPoint(mesh, point);
+  Embedding e = EmbedPoint(mesh, point, &locator);
   if (e.empty() || e.outside_m > kEmbedTolerance * mean_edge_m) {
     std::ostringstream why;
     why << what << " at " << Mm(point) << " is " << e.outside_m * 1e3 << " mm outside the body (the mesh spans "
@@ -74,16 +75,21 @@ Embedding BoxMeanIn(const TetMesh& mesh, const JsonField& box, const std::string
 }
 
 // A wire end: a box ({"min_m", "max_m"}, the body's mean over it) or a point ({"point_m"}).
-Embedding WireEnd(const TetMesh& mesh, double mean_edge_m, const JsonField& end, const std::string& what) {
-  if (end.Has("point_m")) return PointIn(mesh, mean_edge_m, end["point_m"], what);
+Embedding WireEnd(const TetMesh& mesh, const TetLocator& locator, double mean_edge_m, const JsonField& end,
+                  const std::string& what) {
+  if (end.Has("point_m")) return PointIn(mesh, locator, mean_edge_m, end["point_m"], what);
   return BoxMeanIn(mesh, end, what);
 }
 
+// The mean length of the tets' edges (each tet's six; shared edges count once per tet).
 double MeanEdge(const TetMesh& mesh) {
-  const std::vector<std::pair<int, int>> edges = TetEdges(mesh.T);
   double sum = 0.0;
-  for (const auto& [a, b] : edges) sum += (mesh.V.row(a) - mesh.V.row(b)).norm();
-  return edges.empty() ? 0.0 : sum / static_cast<double>(edges.size());
+  for (int t = 0; t < mesh.T.rows(); ++t) {
+    for (int a = 0; a < 4; ++a) {
+      for (int b = a + 1; b < 4; ++b) sum += (mesh.V.row(mesh.T(t, a)) - mesh.V.row(mesh.T(t, b))).norm();
+    }
+  }
+  return mesh.T.rows() == 0 ? 0.0 : sum / (6.0 * static_cast<double>(mesh.T.rows()));
 }
 
 SoftMaterial ParseSoftMaterial(const JsonField& field) {
@@ -168,6 +174,7 @@ SoftRobotModel ParseSoftRobotJson(const std::string& text, const std::string& pa
 
   // Muscles and their groups; regions are in the mesh's coordinates (m).
   const double mean_edge = MeanEdge(model.mesh);
+  const TetLocator locator(model.mesh);
   const JsonField muscles = root["muscles"];
   if (muscles.size() == 0) muscles.Fail("a soft robot needs at least one muscle");
   std::map<std::string, int> group_index;
@@ -179,8 +186,8 @@ SoftRobotModel ParseSoftRobotJson(const std::string& text, const std::string& pa
       if (other.name == muscle.name) entry["name"].Fail("muscle '" + muscle.name + "' is named twice");
     }
     muscle.group = entry.StringOr("group", muscle.name);
-    muscle.a = WireEnd(model.mesh, mean_edge, entry["a"], "end a of muscle '" + muscle.name + "'");
-    muscle.b = WireEnd(model.mesh, mean_edge, entry["b"], "end b of muscle '" + muscle.name + "'");
+    muscle.a = WireEnd(model.mesh, locator, mean_edge, entry["a"], "end a of muscle '" + muscle.name + "'");
+    muscle.b = WireEnd(model.mesh, locator, mean_edge, entry["b"], "end b of muscle '" + muscle.name + "'");
     muscle.rest_length_m = (muscle.b.rest_m - muscle.a.rest_m).norm();
     if (!(muscle.rest_length_m > 1e-4)) {
       entry.Fail("the ends of muscle '" + muscle.name + "' coincide (" + Mm(muscle.a.rest_m) + " and " +
@@ -198,7 +205,7 @@ SoftRobotModel ParseSoftRobotJson(const std::string& text, const std::string& pa
       const JsonField entry = markers.At(i);
       SoftMarker marker;
       marker.name = entry["name"].String();
-      marker.at = PointIn(model.mesh, mean_edge, entry["point_m"], "marker '" + marker.name + "'");
+      marker.at = PointIn(model.mesh, locator, mean_edge, entry["point_m"], "marker '" + marker.name + "'");
       model.markers.push_back(marker);
     }
   }

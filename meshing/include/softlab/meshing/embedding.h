@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "softlab/meshing/tet_mesh.h"
@@ -46,22 +47,41 @@ struct Embedding {
 /// The barycentric coordinates (4) of p in tet t, from its rest positions.
 Eigen::Vector4d Barycentric(const TetMesh& mesh, int t, const Eigen::Vector3d& p);
 
-/// For each point (#P by 3, m), the tet that holds it (the one whose
-/// smallest barycentric coordinate is largest, found through a grid of the
-/// tets' bounding boxes), or for a point outside every tet, the nearby tet
-/// whose coordinates are least negative; and those coordinates (#P by 4,
-/// summing to 1, negative outside). -1 for a mesh with no tets.
+/// Finds the tet that holds a point, through a grid of the tets' bounding
+/// boxes (about one tet per cell): built once per mesh, asked many times.
+/// Holds `mesh` by reference.
+class TetLocator {
+ public:
+  explicit TetLocator(const TetMesh& mesh);
+  /// The tet holding p (the one whose smallest barycentric coordinate is
+  /// largest), or for a point outside every tet the nearby tet whose
+  /// coordinates are least negative, with those coordinates (summing to 1,
+  /// negative outside) in *weights; -1 for a mesh with no tets.
+  int Locate(const Eigen::Vector3d& p, Eigen::Vector4d* weights) const;
+
+ private:
+  Eigen::Array3i CellOf(const Eigen::Vector3d& p) const;
+  long Key(const Eigen::Array3i& cell) const;
+  const TetMesh* mesh_;
+  Eigen::RowVector3d low_;
+  double cell_{0.0};
+  Eigen::Array3i dims_;
+  std::unordered_map<long, std::vector<int>> grid_;
+};
+
+/// TetLocator for each point (#P by 3, m): the tets (-1 for none) and the
+/// coordinates (#P by 4).
 struct TetCoordinates {
   Eigen::VectorXi tet;       // #P
   Eigen::MatrixX4d weights;  // #P by 4
 };
 TetCoordinates LocateInTets(const TetMesh& mesh, const Eigen::MatrixX3d& points);
 
-/// p embedded in the tet that holds it (LocateInTets: a point on a shared
-/// face or edge picks one deterministically). A point outside the mesh is
-/// embedded at the nearest point of the body and its distance is in
-/// outside_m; the caller decides how far is too far.
-Embedding EmbedPoint(const TetMesh& mesh, const Eigen::Vector3d& p);
+/// p embedded in the tet that holds it (TetLocator, `locator` if given: a
+/// point on a shared face or edge picks one deterministically). A point
+/// outside the mesh is embedded at the nearest point of the body and its
+/// distance is in outside_m; the caller decides how far is too far.
+Embedding EmbedPoint(const TetMesh& mesh, const Eigen::Vector3d& p, const TetLocator* locator = nullptr);
 
 /// The mean of the body over the axis-aligned box [low, high] (m). Empty
 /// (no nodes, volume 0) if the box holds no part of the body.
