@@ -20,7 +20,7 @@
 namespace softlab {
 
 /// A marker or wire point farther outside the mesh than this fraction of its
-/// mean edge is refused; closer (a point on a curved surface the mesh's
+/// mean tet edge is refused; closer (a point on a curved surface the mesh's
 /// facets cut), it is embedded at the nearest point of the body.
 constexpr double kEmbedTolerance = 0.1;
 
@@ -110,7 +110,7 @@ struct SoftRobotModel {
 /// InputError "path: /pointer: what" on a malformed file, a mesh that cannot
 /// be read, an anchor or leading-edge box that holds no part of the body, a
 /// wire end or a marker outside the body (more than kEmbedTolerance of the
-/// mesh's mean edge), or a wire whose two ends coincide.
+/// mean tet edge), or a wire whose two ends coincide.
 SoftRobotModel ReadSoftRobotFile(const std::string& path);
 
 /// ReadSoftRobotFile on text already in memory; `origin` names it in errors,
