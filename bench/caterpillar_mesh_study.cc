@@ -25,7 +25,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -221,10 +221,17 @@ int main(int argc, char** argv) {
   const int per_step = static_cast<int>(bodies.size() * gaits.size());
   std::vector<Score> scores(steps.size() * per_step);
   const auto start = std::chrono::steady_clock::now();
+  std::mutex progress;
   ParallelFor(static_cast<int>(scores.size()), threads, [&](int i) {
     const int step = i / per_step, body = (i % per_step) / static_cast<int>(gaits.size()),
               gait = i % static_cast<int>(gaits.size());
     scores[i] = Run(bodies[body], gaits[gait], steps[step], seconds);
+    // Each run as it ends, on stderr: a long study shows what it has so far.
+    const std::lock_guard<std::mutex> lock(progress);
+    std::fprintf(stderr, "done: %.1f ms, %s, %s: %+.4f mm (leading edge %+.4f mm), %.0f s%s%s\n", steps[step] * 1e3,
+                 bodies[body].name.c_str(), gaits[gait].name.c_str(), scores[i].fitness_m * 1e3,
+                 scores[i].edge_m * 1e3, scores[i].wall_s, scores[i].failure.empty() ? "" : ", ",
+                 scores[i].failure.c_str());
   });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto at = [&](int step, int body, int gait) -> const Score& {
