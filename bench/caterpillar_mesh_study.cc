@@ -66,8 +66,19 @@ struct Body {
   SoftRobotModel model;
 };
 
-Score Run(const Body& body, const Gait& gait, double dt_s, double seconds) {
+// What a wave's result and a gait's result both report, under the same names.
+template <typename Result>
+Score ScoreOf(const Result& r) {
   Score s;
+  s.fitness_m = r.com_travel_m;
+  s.edge_m = r.travel_m;
+  s.simulated_s = r.simulated_s;
+  s.wall_s = r.wall_s;
+  s.failure = r.failure;
+  return s;
+}
+
+Score Run(const Body& body, const Gait& gait, double dt_s, double seconds) {
   SoftSimOptions sim;
   sim.body = SoftBodyKind::kSoftlabFem;
   sim.dt_s = dt_s;
@@ -76,12 +87,8 @@ Score Run(const Body& body, const Gait& gait, double dt_s, double seconds) {
     wave.tail_to_head = gait.tail_to_head;
     wave.seconds = seconds;
     const PeristalticWaveResult r = RunPeristalticWave(body.model, sim, wave);
-    s.fitness_m = r.com_travel_m;
-    s.edge_m = r.travel_m;
+    Score s = ScoreOf(r);
     s.contraction_m = r.contraction_m;
-    s.simulated_s = r.simulated_s;
-    s.wall_s = r.wall_s;
-    s.failure = r.failure;
     return s;
   }
   SoftGaitOptions options;
@@ -89,13 +96,7 @@ Score Run(const Body& body, const Gait& gait, double dt_s, double seconds) {
   // The controller at evolve's 10 ms whatever the step, so a half step runs the same controller.
   options.control_dt_s = std::max(0.01, SoftStep(body.model, sim));
   options.steps = static_cast<int>(std::lround(seconds / options.control_dt_s));
-  const SoftGaitResult r = EvaluateSoftGait(body.model, gait.snn, gait.genes, options);
-  s.fitness_m = r.com_travel_m;
-  s.edge_m = r.travel_m;
-  s.simulated_s = r.simulated_s;
-  s.wall_s = r.wall_s;
-  s.failure = r.failure;
-  return s;
+  return ScoreOf(EvaluateSoftGait(body.model, gait.snn, gait.genes, options));
 }
 
 // "+4.1%", or "+0.003 mm" for a gait whose reference travel is under `small`.
